@@ -1,0 +1,13 @@
+# What a user runs: study schema, DOE designs, the parallel runner, shipped inputs.
+file(GLOB VDVP_STUDIES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(MPI_CXX_FOUND)
+  file(GLOB VDVP_STUDIES_MPI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi/*.cpp)
+endif()
+add_library(vdvp_studies STATIC ${VDVP_STUDIES_SOURCES} ${VDVP_STUDIES_MPI_SOURCES})
+target_include_directories(vdvp_studies PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vdvp_studies PUBLIC vdvp_engine vdvp_fits vdvp_results TBB::tbb)
+if(MPI_CXX_FOUND)
+  target_link_libraries(vdvp_studies PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(vdvp_studies PUBLIC VDVP_HAVE_MPI=1)
+endif()
+target_compile_definitions(vdvp_studies PUBLIC VDVP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
