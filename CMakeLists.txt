@@ -43,6 +43,16 @@ endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 
+# A folder's library while it has no sources yet still needs one translation unit.
+function(vdvp_library name)
+  set(srcs ${ARGN})
+  if(NOT srcs)
+    set(srcs ${CMAKE_CURRENT_BINARY_DIR}/${name}_empty.cpp)
+    file(WRITE ${srcs} "// ${name} has no sources yet\n")
+  endif()
+  add_library(${name} STATIC ${srcs})
+endfunction()
+
 add_subdirectory(solvers)
 add_subdirectory(engine)
 add_subdirectory(fits)

@@ -1,5 +1,5 @@
 # Regression: nested polynomial surrogates, spring-rate and leakage identification, metrics.
 file(GLOB VDVP_FITS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(vdvp_fits STATIC ${VDVP_FITS_SOURCES})
+vdvp_library(vdvp_fits ${VDVP_FITS_SOURCES})
 target_include_directories(vdvp_fits PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vdvp_fits PUBLIC vdvp_solvers vdvp_engine nlohmann_json::nlohmann_json)

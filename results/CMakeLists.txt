@@ -1,6 +1,6 @@
 # The SQLite store: schema and migrations, writer, queries, export.
 file(GLOB VDVP_RESULTS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(vdvp_results STATIC ${VDVP_RESULTS_SOURCES})
+vdvp_library(vdvp_results ${VDVP_RESULTS_SOURCES})
 target_include_directories(vdvp_results PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vdvp_results PUBLIC SQLite::SQLite3 nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_definitions(vdvp_results PRIVATE

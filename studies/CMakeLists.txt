@@ -3,7 +3,7 @@ file(GLOB VDVP_STUDIES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c
 if(MPI_CXX_FOUND)
   file(GLOB VDVP_STUDIES_MPI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi/*.cpp)
 endif()
-add_library(vdvp_studies STATIC ${VDVP_STUDIES_SOURCES} ${VDVP_STUDIES_MPI_SOURCES})
+vdvp_library(vdvp_studies ${VDVP_STUDIES_SOURCES} ${VDVP_STUDIES_MPI_SOURCES})
 target_include_directories(vdvp_studies PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vdvp_studies PUBLIC vdvp_engine vdvp_fits vdvp_results TBB::tbb)
 if(MPI_CXX_FOUND)

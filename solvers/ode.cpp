@@ -1,0 +1,175 @@
+#include "solvers/ode.hpp"
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "solvers/error.hpp"
+
+namespace vdvp::solvers {
+
+std::string OdeOptions::IsValid(int n) const {
+  if (!(rtol > 0.0 && rtol < 1.0)) return "rtol must be in (0, 1)";
+  if (atol.size() != 1 && static_cast<int>(atol.size()) != n)
+    return "atol must have 1 or " + std::to_string(n) + " entries";
+  for (double a : atol)
+    if (!(a > 0.0)) return "atol entries must be > 0";
+  if (!(max_step >= 0.0)) return "max_step must be >= 0";
+  if (!(initial_step >= 0.0)) return "initial_step must be >= 0";
+  if (max_order < 1 || max_order > 5) return "max_order must be 1..5";
+  if (max_steps < 1) return "max_steps must be >= 1";
+  return "";
+}
+
+struct CvodeIntegrator::Impl {
+  SUNContext ctx = nullptr;
+  void* mem = nullptr;
+  N_Vector y = nullptr;
+  N_Vector atol = nullptr;
+  SUNMatrix A = nullptr;
+  SUNLinearSolver LS = nullptr;
+  std::string last_error;
+  bool initialised = false;
+};
+
+namespace {
+
+int rhs_cb(realtype t, N_Vector y, N_Vector ydot, void* user) {
+  auto* sys = static_cast<OdeSystem*>(user);
+  return sys->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot)) ? 0 : 1;
+}
+
+int jac_cb(realtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* user, N_Vector, N_Vector,
+           N_Vector) {
+  auto* sys = static_cast<OdeSystem*>(user);
+  const int n = static_cast<int>(SUNDenseMatrix_Rows(J));
+  Eigen::Map<Eigen::MatrixXd> Jm(SUNDenseMatrix_Data(J), n, n);  // SUNDIALS dense is column-major
+  return sys->jacobian(t, N_VGetArrayPointer(y), N_VGetArrayPointer(fy), Jm) ? 0 : 1;
+}
+
+void err_cb(int, const char* module, const char* function, char* msg, void* data) {
+  auto* impl = static_cast<std::string*>(data);
+  *impl = std::string(module) + "/" + function + ": " + msg;
+}
+
+void check(int flag, const char* what) {
+  if (flag < 0) throw SolverError(std::string("CVODE setup failed in ") + what);
+}
+
+}  // namespace
+
+CvodeIntegrator::CvodeIntegrator(OdeSystem& system, const OdeOptions& o)
+    : impl_(std::make_unique<Impl>()), system_(system) {
+  const int n = system.size();
+  if (const std::string e = o.IsValid(n); !e.empty()) throw InputError("solver options", e);
+  check(SUNContext_Create(nullptr, &impl_->ctx), "SUNContext_Create");
+  impl_->y = N_VNew_Serial(n, impl_->ctx);
+  N_VConst(0.0, impl_->y);
+  impl_->mem = CVodeCreate(CV_BDF, impl_->ctx);
+  if (impl_->mem == nullptr) throw SolverError("CVodeCreate failed");
+  check(CVodeSetErrHandlerFn(impl_->mem, err_cb, &impl_->last_error), "CVodeSetErrHandlerFn");
+  check(CVodeInit(impl_->mem, rhs_cb, 0.0, impl_->y), "CVodeInit");
+  check(CVodeSetUserData(impl_->mem, &system_), "CVodeSetUserData");
+  if (o.atol.size() == 1) {
+    check(CVodeSStolerances(impl_->mem, o.rtol, o.atol[0]), "CVodeSStolerances");
+  } else {
+    impl_->atol = N_VNew_Serial(n, impl_->ctx);
+    for (int i = 0; i < n; ++i) NV_Ith_S(impl_->atol, i) = o.atol[i];
+    check(CVodeSVtolerances(impl_->mem, o.rtol, impl_->atol), "CVodeSVtolerances");
+  }
+  impl_->A = SUNDenseMatrix(n, n, impl_->ctx);
+  impl_->LS = SUNLinSol_Dense(impl_->y, impl_->A, impl_->ctx);
+  check(CVodeSetLinearSolver(impl_->mem, impl_->LS, impl_->A), "CVodeSetLinearSolver");
+  if (o.use_analytic_jacobian && system.has_jacobian())
+    check(CVodeSetJacFn(impl_->mem, jac_cb), "CVodeSetJacFn");
+  if (o.max_step > 0) check(CVodeSetMaxStep(impl_->mem, o.max_step), "CVodeSetMaxStep");
+  if (o.initial_step > 0) check(CVodeSetInitStep(impl_->mem, o.initial_step), "CVodeSetInitStep");
+  check(CVodeSetMaxOrd(impl_->mem, o.max_order), "CVodeSetMaxOrd");
+  check(CVodeSetMaxNumSteps(impl_->mem, o.max_steps), "CVodeSetMaxNumSteps");
+  check(CVodeSetMaxErrTestFails(impl_->mem, 20), "CVodeSetMaxErrTestFails");
+  check(CVodeSetMaxConvFails(impl_->mem, 50), "CVodeSetMaxConvFails");
+}
+
+CvodeIntegrator::~CvodeIntegrator() {
+  if (impl_->mem) CVodeFree(&impl_->mem);
+  if (impl_->LS) SUNLinSolFree(impl_->LS);
+  if (impl_->A) SUNMatDestroy(impl_->A);
+  if (impl_->atol) N_VDestroy(impl_->atol);
+  if (impl_->y) N_VDestroy(impl_->y);
+  if (impl_->ctx) SUNContext_Free(&impl_->ctx);
+}
+
+void CvodeIntegrator::reset(double t0, const double* y0) {
+  const int n = system_.size();
+  double* y = N_VGetArrayPointer(impl_->y);
+  for (int i = 0; i < n; ++i) y[i] = y0[i];
+  check(CVodeReInit(impl_->mem, t0, impl_->y), "CVodeReInit");
+  t_ = t0;
+  impl_->initialised = true;
+}
+
+void CvodeIntegrator::set_stop_time(double tstop) {
+  check(CVodeSetStopTime(impl_->mem, tstop), "CVodeSetStopTime");
+}
+
+double CvodeIntegrator::one_step(double tout) {
+  realtype t = t_;
+  const int flag = CVode(impl_->mem, tout, impl_->y, &t, CV_ONE_STEP);
+  if (flag < 0) {
+    std::ostringstream msg;
+    msg.precision(9);
+    msg << "integration failed at t = " << t_ << " s (" << impl_->last_error << "); state:";
+    const double* y = N_VGetArrayPointer(impl_->y);
+    for (int i = 0; i < system_.size(); ++i) msg << (i ? ", " : " ") << y[i];
+    throw SolverError(msg.str());
+  }
+  t_ = t;
+  return t_;
+}
+
+double CvodeIntegrator::step_to(double tout) {
+  while (t_ < tout) one_step(tout);
+  return t_;
+}
+
+void CvodeIntegrator::interpolate(double t, double* y) const {
+  N_Vector out = N_VMake_Serial(system_.size(), y, impl_->ctx);
+  const int flag = CVodeGetDky(impl_->mem, t, 0, out);
+  N_VDestroy(out);
+  if (flag < 0) throw SolverError("dense output requested outside the last step at t = " +
+                                  std::to_string(t));
+}
+
+const double* CvodeIntegrator::state() const { return N_VGetArrayPointer(impl_->y); }
+
+OdeStats CvodeIntegrator::stats() const {
+  OdeStats s;
+  long v = 0;
+  CVodeGetNumSteps(impl_->mem, &v);
+  s.steps = v;
+  CVodeGetNumRhsEvals(impl_->mem, &v);
+  s.rhs_evals = v;
+  long lin_rhs = 0;
+  CVodeGetNumLinRhsEvals(impl_->mem, &lin_rhs);
+  s.rhs_evals += lin_rhs;
+  CVodeGetNumJacEvals(impl_->mem, &v);
+  s.jac_evals = v;
+  CVodeGetNumErrTestFails(impl_->mem, &v);
+  s.error_test_failures = v;
+  CVodeGetNumNonlinSolvConvFails(impl_->mem, &v);
+  s.nonlinear_failures = v;
+  int q = 0;
+  CVodeGetLastOrder(impl_->mem, &q);
+  s.last_order = q;
+  realtype h = 0;
+  CVodeGetLastStep(impl_->mem, &h);
+  s.last_step = h;
+  return s;
+}
+
+}  // namespace vdvp::solvers

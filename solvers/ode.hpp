@@ -1,0 +1,77 @@
+#pragma once
+// A small wrapper around SUNDIALS CVODE (BDF, Newton, dense direct linear solver) for stiff systems.
+// The system is const-free state-outside-model: the caller owns y; CVODE only sees callbacks.
+#include <Eigen/Dense>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace vdvp::solvers {
+
+class OdeSystem {
+ public:
+  virtual ~OdeSystem() = default;
+  virtual int size() const = 0;
+  // dy/dt = f(t, y). Must not allocate in hot loops. Return false on a recoverable failure
+  // (e.g. a non-finite intermediate) so CVODE retries with a smaller step.
+  virtual bool rhs(double t, const double* y, double* ydot) = 0;
+  // Dense Jacobian df/dy (column-major, J(i, j) = dfi/dyj). fy = f(t, y) is supplied.
+  virtual bool has_jacobian() const { return false; }
+  virtual bool jacobian(double /*t*/, const double* /*y*/, const double* /*fy*/,
+                        Eigen::Ref<Eigen::MatrixXd> /*J*/) {
+    return false;
+  }
+};
+
+struct OdeOptions {
+  double rtol = 1e-6;
+  std::vector<double> atol = {1e-8};  // one value for all components, or one per component
+  double max_step = 0.0;              // 0 = unlimited (seconds)
+  double initial_step = 0.0;          // 0 = CVODE's estimate
+  int max_order = 5;                  // BDF order limit (1..5)
+  long max_steps = 500000;            // per call to advance()
+  bool use_analytic_jacobian = true;  // else CVODE's internal difference quotient
+  // "" when valid, else the name of the bad field and why.
+  std::string IsValid(int n) const;
+};
+
+struct OdeStats {
+  long steps = 0;
+  long rhs_evals = 0;  // includes those spent on difference-quotient Jacobians
+  long jac_evals = 0;
+  long error_test_failures = 0;
+  long nonlinear_failures = 0;
+  int last_order = 0;
+  double last_step = 0.0;
+  long failures() const { return error_test_failures + nonlinear_failures; }
+};
+
+class CvodeIntegrator {
+ public:
+  CvodeIntegrator(OdeSystem& system, const OdeOptions& options);
+  ~CvodeIntegrator();
+  CvodeIntegrator(const CvodeIntegrator&) = delete;
+  CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
+
+  // Starts (or restarts, e.g. after a discontinuity) the integration at t0 with state y0.
+  void reset(double t0, const double* y0);
+  // Takes internal steps until t >= tout (never beyond tstop when set); returns the time reached.
+  // Throws SolverError with the time and the state when CVODE fails.
+  double step_to(double tout);
+  // One internal step towards tout.
+  double one_step(double tout);
+  // Dense output anywhere inside the last step: y(t) from CVODE's interpolating polynomial.
+  void interpolate(double t, double* y) const;
+  void set_stop_time(double tstop);
+  double time() const { return t_; }
+  const double* state() const;
+  OdeStats stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  OdeSystem& system_;
+  double t_ = 0.0;
+};
+
+}  // namespace vdvp::solvers

@@ -1,0 +1,153 @@
+#include "solvers/ode.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "solvers/error.hpp"
+
+namespace vdvp::solvers {
+namespace {
+
+// Robertson's chemical kinetics: the classic stiff test with a known solution at t = 40.
+class Robertson : public OdeSystem {
+ public:
+  int size() const override { return 3; }
+  bool rhs(double, const double* y, double* f) override {
+    f[0] = -0.04 * y[0] + 1e4 * y[1] * y[2];
+    f[2] = 3e7 * y[1] * y[1];
+    f[1] = -f[0] - f[2];
+    return true;
+  }
+  bool has_jacobian() const override { return true; }
+  bool jacobian(double, const double* y, const double*, Eigen::Ref<Eigen::MatrixXd> J) override {
+    J << -0.04, 1e4 * y[2], 1e4 * y[1], 0.04, -1e4 * y[2] - 6e7 * y[1], -1e4 * y[1], 0,
+        6e7 * y[1], 0;
+    return true;
+  }
+};
+
+// y' = -lambda (y - cos t): stiff relaxation onto a known closed form.
+class Relax : public OdeSystem {
+ public:
+  double lambda = 1e6;
+  int size() const override { return 1; }
+  bool rhs(double t, const double* y, double* f) override {
+    f[0] = -lambda * (y[0] - std::cos(t));
+    return true;
+  }
+};
+
+TEST(CvodeIntegrator, RobertsonMatchesReferenceAtT40) {
+  Robertson sys;
+  OdeOptions o;
+  o.rtol = 1e-8;
+  o.atol = {1e-12, 1e-16, 1e-12};
+  CvodeIntegrator cv(sys, o);
+  const double y0[3] = {1, 0, 0};
+  cv.reset(0, y0);
+  cv.set_stop_time(40.0);
+  cv.step_to(40.0);
+  // Reference values (Hairer & Wanner, Solving ODEs II) at t = 40.
+  EXPECT_NEAR(cv.state()[0], 0.7158270687, 1e-6);
+  EXPECT_NEAR(cv.state()[2], 0.2841637457, 1e-6);
+  EXPECT_NEAR(cv.state()[0] + cv.state()[1] + cv.state()[2], 1.0, 1e-9);  // conserved
+  EXPECT_GT(cv.stats().jac_evals, 0);
+}
+
+// Harmonic oscillator y'' = -y: the global error must fall as the tolerance is tightened.
+class Oscillator : public OdeSystem {
+ public:
+  int size() const override { return 2; }
+  bool rhs(double, const double* y, double* f) override {
+    f[0] = y[1];
+    f[1] = -y[0];
+    return true;
+  }
+};
+
+TEST(CvodeIntegrator, ErrorShrinksWithTolerance) {
+  double err_prev = 1e9;
+  for (double rtol : {1e-4, 1e-6, 1e-8, 1e-10}) {
+    Oscillator sys;
+    OdeOptions o;
+    o.rtol = rtol;
+    o.atol = {rtol};
+    CvodeIntegrator cv(sys, o);
+    const double y0[2] = {0.0, 1.0};
+    cv.reset(0, y0);
+    cv.set_stop_time(10.0);
+    cv.step_to(10.0);
+    const double err = std::abs(cv.state()[0] - std::sin(10.0));
+    EXPECT_LT(err, err_prev) << "rtol " << rtol;
+    err_prev = err;
+  }
+  EXPECT_LT(err_prev, 1e-7);
+}
+
+TEST(CvodeIntegrator, StiffRelaxationStaysOnSlowManifold) {
+  Relax sys;
+  OdeOptions o;
+  o.rtol = 1e-8;
+  o.atol = {1e-10};
+  CvodeIntegrator cv(sys, o);
+  const double y0[1] = {1.0};
+  cv.reset(0, y0);
+  cv.set_stop_time(3.0);
+  cv.step_to(3.0);
+  // Outer solution y = cos t + sin t / lambda + O(1/lambda^2).
+  EXPECT_NEAR(cv.state()[0], std::cos(3.0) + std::sin(3.0) / sys.lambda, 1e-7);
+  EXPECT_LT(cv.stats().steps, 2000);  // an explicit method would need ~1e6 steps
+}
+
+TEST(CvodeIntegrator, DenseOutputInsideStep) {
+  Relax sys;
+  sys.lambda = 1.0;
+  OdeOptions o;
+  o.rtol = 1e-10;
+  o.atol = {1e-12};
+  CvodeIntegrator cv(sys, o);
+  const double y0[1] = {0.5};  // y = cos t + sin t)/2 + c e^-t solves y' = cos t - y
+  cv.reset(0, y0);
+  cv.step_to(1.0);
+  double y = 0;
+  const double t = cv.time() - 0.25 * cv.stats().last_step;
+  cv.interpolate(t, &y);
+  const double exact = 0.5 * (std::cos(t) + std::sin(t));
+  EXPECT_NEAR(y, exact, 1e-8);
+}
+
+TEST(CvodeIntegrator, RejectsBadOptions) {
+  Relax sys;
+  OdeOptions o;
+  o.rtol = -1;
+  EXPECT_THROW(CvodeIntegrator(sys, o), InputError);
+}
+
+class Blowup : public OdeSystem {
+ public:
+  int size() const override { return 1; }
+  bool rhs(double, const double* y, double* f) override {
+    f[0] = y[0] * y[0];
+    return std::isfinite(f[0]);
+  }
+};
+
+TEST(CvodeIntegrator, FailureReportsTimeAndState) {
+  Blowup sys;
+  OdeOptions o;
+  o.max_steps = 2000;
+  CvodeIntegrator cv(sys, o);
+  const double y0[1] = {1.0};  // blows up at t = 1
+  cv.reset(0, y0);
+  try {
+    cv.step_to(2.0);
+    FAIL() << "expected a SolverError";
+  } catch (const SolverError& e) {
+    EXPECT_NE(std::string(e.what()).find("t = "), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("state"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace vdvp::solvers
