@@ -1,0 +1,91 @@
+#pragma once
+// Pure-oil property models and the entrained-air mixture of Sec. 3.7 (Eq. 3.21, 3.22).
+// Every model is const and cheap: it is evaluated in the ODE right-hand side for each volume.
+#include <memory>
+#include <nlohmann/json_fwd.hpp>
+#include <string>
+
+namespace vdvp::engine {
+
+// A pure (air-free) oil. Pressures are absolute, in Pa; temperatures in degC.
+// Evaluation never throws and extrapolates smoothly outside the validity range (so that
+// derivatives stay consistent while an integrator probes a state); check_range() is where the
+// range is enforced, at the boundary (operating point).
+class OilModel {
+ public:
+  virtual ~OilModel() = default;
+  virtual std::string name() const = 0;
+  virtual double density(double p_abs_Pa, double T_C) const = 0;  // kg/m^3
+  // Isothermal TANGENT bulk modulus K = rho * dp/drho (not the secant modulus), Pa.
+  virtual double bulk_modulus(double p_abs_Pa, double T_C) const = 0;
+  virtual double bulk_modulus_dp(double p_abs_Pa, double T_C) const = 0;  // dK/dp (-), analytic
+  virtual double viscosity(double p_abs_Pa, double T_C) const = 0;        // Pa*s, dynamic
+  // Throws InputError(where, ...) when (p, T) lies outside the model's stated validity range.
+  virtual void check_range(double p_abs_Pa, double T_C, const std::string& where) const = 0;
+};
+
+// HLP32 (ISO VG 32 mineral oil) correlation of the Maha Fluid Power Research Center, as
+// published in the public repository mitgandhi/PRJ_FSTI (oil.cpp, class HLP32_oil). Stated range
+// 0.9..1000 bar, 0..130 degC. The pressure is ABSOLUTE: the published code clamps p to
+// [0.9e5, 1000e5] Pa, a lower bound that only makes sense for an absolute pressure (a gauge
+// range would start at 0 or below). At 40 degC, 1 bar: 858.2 kg/m^3, 29.7 cSt, 1.414 GPa.
+class Hlp32Oil final : public OilModel {
+ public:
+  static constexpr double kPMinPa = 0.9e5;
+  static constexpr double kPMaxPa = 1000e5;
+  static constexpr double kTMinC = 0.0;
+  static constexpr double kTMaxC = 130.0;
+
+  std::string name() const override { return "hlp32"; }
+  double density(double p_abs_Pa, double T_C) const override;
+  double bulk_modulus(double p_abs_Pa, double T_C) const override;
+  double bulk_modulus_dp(double p_abs_Pa, double T_C) const override;
+  double viscosity(double p_abs_Pa, double T_C) const override;
+  void check_range(double p_abs_Pa, double T_C, const std::string& where) const override;
+};
+
+// Constant properties given by the user (an ATF, or tests). dK/dp = 0. No range of its own:
+// check_range() only rejects non-finite or non-positive absolute pressure.
+class ConstantOil final : public OilModel {
+ public:
+  ConstantOil(double density_kg_m3, double bulk_modulus_Pa, double viscosity_Pa_s);
+  std::string name() const override { return "constant"; }
+  double density(double, double) const override { return rho_; }
+  double bulk_modulus(double, double) const override { return k_; }
+  double bulk_modulus_dp(double, double) const override { return 0.0; }
+  double viscosity(double, double) const override { return mu_; }
+  void check_range(double p_abs_Pa, double T_C, const std::string& where) const override;
+
+ private:
+  double rho_, k_, mu_;
+};
+
+// JSON: {"model":"hlp32"} or
+// {"model":"constant","density_kg_m3":..,"bulk_modulus_bar":..,"viscosity_cP":..}.
+// Unknown model, missing or unknown key, wrong type, non-positive value -> InputError naming
+// where and the key.
+std::shared_ptr<const OilModel> make_oil(const nlohmann::json& j, const std::string& where);
+nlohmann::json to_json(const OilModel& oil);  // inverse of make_oil (for result provenance)
+
+// Density of dry air at STP (273.15 K, 101.325 kPa): p*M/(R*T) with M = 28.9647 g/mol,
+// R = 8.314462 J/(mol K) -> 1.2922 kg/m^3. Eq. 3.22 assumes air at STP.
+inline constexpr double kAirDensitySTP = 1.2922;
+
+// Eq. 3.21: K_mix = K_oil*p / (p + r_air*K_oil), p ABSOLUTE (isothermal air, K_air = p).
+// r_air is the entrained air volume fraction 0..1 (air_fraction). Needs p_abs_Pa > 0; the
+// caller keeps chamber pressures above its floor.
+inline double mixture_bulk_modulus(double K_oil, double p_abs_Pa, double r_air) {
+  return K_oil * p_abs_Pa / (p_abs_Pa + r_air * K_oil);
+}
+// d/dp of Eq. 3.21 with K_oil = K_oil(p): (K' p^2 + r K^2) / (p + r K)^2.
+inline double mixture_bulk_modulus_dp(double K_oil, double dK_oil_dp, double p_abs_Pa,
+                                      double r_air) {
+  const double den = p_abs_Pa + r_air * K_oil;
+  return (dK_oil_dp * p_abs_Pa * p_abs_Pa + r_air * K_oil * K_oil) / (den * den);
+}
+// Eq. 3.22 (V_DC cancels): rho_mix = (1 - r_air)*rho_oil + r_air*rho_air(STP).
+inline double mixture_density(double rho_oil, double r_air) {
+  return (1.0 - r_air) * rho_oil + r_air * kAirDensitySTP;
+}
+
+}  // namespace vdvp::engine
