@@ -1,0 +1,27 @@
+#pragma once
+// Reading the user's JSON inputs: parse errors carry file:line:col, duplicate keys are refused,
+// and file references ("pump", "base_case", CSV point files) resolve relative to the file that
+// names them, so a study directory can be moved as a whole.
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace vdvp::studies {
+
+// Parses a JSON file. Throws vdvp::InputError with what() = "<path>:<line>:<col>: <reason>" for
+// malformed JSON (line and column of the last character read, i.e. the end of the offending
+// token), "<path>: duplicate key ..." for a key given twice in one object, and
+// "<path>: cannot open ..." for a missing file.
+nlohmann::json load_json_file(const std::string& path);
+
+// `ref` as written in `referring_file`: absolute paths stay, relative ones are taken from the
+// referring file's directory. Lexically normalised; the file need not exist.
+std::string resolve_path(const std::string& ref, const std::string& referring_file);
+
+// A case is an object {"pump": PATH | {...}, "operating_point": {...}, "model": {...}?,
+// "label": "..."?, "description": "..."?} or a string naming a file holding one. Returns the case
+// with the pump inlined: keys "pump" (object), "operating_point" (object), "model" (object, only
+// if given) and "label" (only if given). "description" is documentation and is dropped so it
+// does not change the case key. The pump's content is not interpreted here.
+nlohmann::json resolve_case(const nlohmann::json& case_or_ref, const std::string& referring_file);
+
+}  // namespace vdvp::studies

@@ -1,0 +1,140 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "solvers/error.hpp"
+#include "studies/json_io.hpp"
+
+namespace vdvp::studies {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// A fresh directory per test, removed afterwards.
+class JsonIo : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("vdvp_json_io_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    fs::create_directories(p.parent_path());
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  std::string error_of(const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    ADD_FAILURE() << "no InputError thrown";
+    return "";
+  }
+  fs::path dir_;
+};
+
+TEST_F(JsonIo, LoadsValidFile) {
+  const auto p = write("a.json", R"({"x": [1, 2], "y": {"z": "w"}})");
+  EXPECT_EQ(load_json_file(p), json::parse(R"({"x": [1, 2], "y": {"z": "w"}})"));
+}
+
+TEST_F(JsonIo, ParseErrorHasLineAndColumn) {
+  // The missing comma is detected on the token "b" (line 3, columns 3-5); like nlohmann, the
+  // position is that of the last character read, the token's closing quote.
+  const auto p = write("bad.json", "{\n  \"a\": 1\n  \"b\": 2\n}\n");
+  const std::string msg = error_of([&] { load_json_file(p); });
+  EXPECT_EQ(msg.rfind(p + ":3:5: ", 0), 0u) << msg;
+  EXPECT_NE(msg.find("syntax error"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find("json.exception"), std::string::npos) << msg;
+}
+
+TEST_F(JsonIo, ParseErrorOnFirstLineAndAtEnd) {
+  const auto p1 = write("bad1.json", "{\"a\": tru}");
+  EXPECT_EQ(error_of([&] { load_json_file(p1); }).rfind(p1 + ":1:", 0), 0u);
+  const auto p2 = write("bad2.json", "{\"a\": [1, 2,\n");
+  const std::string msg = error_of([&] { load_json_file(p2); });
+  EXPECT_EQ(msg.rfind(p2 + ":2:", 0), 0u) << msg;
+  EXPECT_NE(msg.find("end of input"), std::string::npos) << msg;
+}
+
+TEST_F(JsonIo, MissingFileNamed) {
+  const std::string p = (dir_ / "nope.json").string();
+  const std::string msg = error_of([&] { load_json_file(p); });
+  EXPECT_NE(msg.find(p), std::string::npos);
+  EXPECT_NE(msg.find("cannot open"), std::string::npos);
+}
+
+TEST_F(JsonIo, DuplicateKeyRefused) {
+  const auto p = write("dup.json", R"({"design": {"seed": 1, "type": "random", "seed": 2}})");
+  const std::string msg = error_of([&] { load_json_file(p); });
+  EXPECT_NE(msg.find("duplicate key \"seed\" in design"), std::string::npos) << msg;
+  // The same key in sibling objects is fine.
+  const auto ok = write("ok.json", R"({"a": {"k": 1}, "b": [{"k": 1}, {"k": 2}], "k": 3})");
+  EXPECT_NO_THROW(load_json_file(ok));
+}
+
+TEST_F(JsonIo, ResolvePath) {
+  EXPECT_EQ(resolve_path("../pumps/p.json", "/x/studies/cases/c.json"), "/x/studies/pumps/p.json");
+  EXPECT_EQ(resolve_path("/abs/p.json", "/x/c.json"), "/abs/p.json");
+  EXPECT_EQ(resolve_path("p.json", "c.json"), "p.json");
+}
+
+TEST_F(JsonIo, ResolveCaseInlinesPumpRelativeToCaseFile) {
+  write("pumps/p.json", R"({"vanes": 7})");
+  const auto c = write("cases/c.json", R"({"pump": "../pumps/p.json", "description": "doc",
+      "operating_point": {"speed_rpm": 1500}, "model": {"revolutions": 3}})");
+  // Referred to as a string from a study in another directory.
+  const auto study = (dir_ / "doe" / "s.json").string();
+  const json r = resolve_case("../cases/c.json", study);
+  EXPECT_EQ(r, json::parse(R"({"pump": {"vanes": 7}, "operating_point": {"speed_rpm": 1500},
+                                "model": {"revolutions": 3}})"));
+  EXPECT_EQ(resolve_case(c, "/elsewhere/x.json"), r);  // absolute reference
+}
+
+TEST_F(JsonIo, ResolveInlineCaseRelativeToReferringFile) {
+  write("pumps/p.json", R"({"vanes": 7})");
+  const json inline_case = {{"pump", "pumps/p.json"}, {"operating_point", {{"speed_rpm", 600}}}};
+  const json r = resolve_case(inline_case, (dir_ / "study.json").string());
+  EXPECT_EQ(r["pump"], json({{"vanes", 7}}));
+  EXPECT_FALSE(r.contains("model"));
+  const json with_pump = {{"pump", {{"vanes", 9}}}, {"operating_point", json::object()}};
+  EXPECT_EQ(resolve_case(with_pump, "x.json")["pump"]["vanes"], 9);
+}
+
+TEST_F(JsonIo, BadCasesNamed) {
+  const std::string s = (dir_ / "s.json").string();
+  EXPECT_NE(error_of([&] {
+              resolve_case(json::parse(R"({"operating_point": {}})"), s);
+            }).find("no \"pump\""),
+            std::string::npos);
+  EXPECT_NE(error_of([&] {
+              resolve_case(json::parse(R"({"pump": {}})"), s);
+            }).find("no \"operating_point\""),
+            std::string::npos);
+  EXPECT_NE(error_of([&] {
+              resolve_case(json::parse(R"({"pump": 3, "operating_point": {}})"), s);
+            }).find("\"pump\" must be"),
+            std::string::npos);
+  const std::string typo =
+      error_of([&] { resolve_case(json::parse(R"({"pump": {}, "operating_piont": {}})"), s); });
+  EXPECT_NE(typo.find("unknown key \"operating_piont\""), std::string::npos) << typo;
+  EXPECT_NE(typo.find("operating_point"), std::string::npos) << typo;  // lists allowed keys
+  const std::string missing = error_of(
+      [&] { resolve_case(json::parse(R"({"pump": "nope.json", "operating_point": {}})"), s); });
+  EXPECT_NE(missing.find((dir_ / "nope.json").string()), std::string::npos) << missing;
+  EXPECT_NE(error_of([&] { resolve_case(json(3), s); }).find("must be a file name"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace vdvp::studies
