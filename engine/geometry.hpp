@@ -1,0 +1,86 @@
+#pragma once
+// Kinematics of the pivoting-cam vane pump (Sec. 3.2-3.4, 3.9-3.10).
+//
+// Frame (Fig. 10): pivot O1 at the origin, rotor centre O2 = (l, 0), stator centre
+// O3 = (L cos b, L sin b) with b = beta counter-clockwise. Angles psi about O2 are measured
+// clockwise from the direction O2->O1, so a ray at psi has unit vector u(psi) = (-cos psi, sin psi).
+// A DC with centroid angle phi and half-angle alpha spans psi in [phi - alpha, phi + alpha]; its
+// leading vane (kappa = +1) is at phi + alpha and the shaft turns towards increasing phi.
+//
+// Everything here is evaluated in closed form. In particular the volume integral (3.9) has an exact
+// antiderivative, so no quadrature error enters the tables; tests check it against Gauss-Legendre
+// quadrature of (3.9) itself and every derivative against central finite differences.
+#include <string>
+#include <vector>
+
+namespace vdvp::engine {
+
+struct PumpGeometry {
+  double l = 0.041;          // pivot to rotor centre [m]
+  double L = 0.041;          // pivot to stator centre [m]
+  double R = 0.029;          // stator inner radius [m]
+  double r = 0.0248;         // rotor radius [m]
+  double H = 0.01895;        // vane height = rotor axial length [m]
+  double w = 0.0018;         // vane width (thickness) [m]
+  double l_v = 0.011;        // vane length [m]
+  double vane_mass = 0.0;    // m_v [kg]
+  double dead_volume = 0.0;  // volume per DC not swept by the vanes (chamfers, slot ends) [m^3]
+  std::vector<double> alpha;   // DC half-angles alpha_i [rad] (Table 1 spans / 2)
+  std::vector<double> offset;  // DC centroid angle minus shaft angle [rad]
+  double beta_min = 0.0;       // [rad]
+  double beta_max = 0.0;       // [rad]
+
+  int n_dc() const { return static_cast<int>(alpha.size()); }
+  // "" when valid, else the field and why (e.g. the rotor would hit the stator).
+  std::string IsValid() const;
+};
+
+// Centroid offsets for DCs numbered against the direction of rotation: DC i+1 trails DC i.
+std::vector<double> centroid_offsets(const std::vector<double>& alpha);
+
+// e(beta) (3.2) and theta(beta) (3.3) with first and second derivatives. theta is computed with
+// atan2 of the O2->O3 vector (erratum to (3.3): the arccos form is 0/0 at l = L, beta = 0).
+struct Eccentricity {
+  double e, theta;
+  double de, dtheta;    // d/dbeta
+  double d2e, d2theta;  // d2/dbeta2
+};
+Eccentricity eccentricity(const PumpGeometry& g, double beta);
+
+// lambda (3.6): distance from O2 to the stator along the ray at psi, with derivatives with
+// respect to phi (the ray turns with the shaft) and beta.
+struct Ray {
+  double lam;
+  double d_phi, d_beta;
+  double d_phiphi, d_phibeta, d_betabeta;
+};
+Ray stator_ray(const PumpGeometry& g, double beta, double psi);
+
+// Per-DC geometric quantities at (phi, beta) that the DC module and force model need.
+struct DcGeometry {
+  double V;       // DC volume (3.9) plus dead volume [m^3]
+  double V_phi;   // dV/dphi (3.11, sign of the e^2 sin cos term corrected, see erratum (3.12))
+  double V_beta;  // dV/dbeta (3.13)
+  double tau;     // stator pressure moment arm tau_DC (3.53) [m^3], positive increases beta
+  double psi_t;   // rotor torque factor psi_i (3.28) [m^3]
+  // Oil centroid radius r_o (3.29) and leading-vane centroid radius r_v (3.30) with derivatives,
+  // from which the inertial accelerations (3.33-3.34, 3.57-3.58) are formed directly.
+  double ro, ro_phi, ro_beta, ro_phiphi, ro_phibeta, ro_betabeta;
+  double rv, rv_phi, rv_beta, rv_phiphi, rv_phibeta, rv_betabeta;
+  double gamma_o;  // Gamma_o (3.79): moment arm of a radial force through the oil centroid point
+  double gamma_v;  // Gamma_v (3.80): moment arm of a radial force along the leading vane
+};
+DcGeometry dc_geometry(const PumpGeometry& g, double alpha, double phi, double beta);
+
+// The same volume by n-point Gauss-Legendre quadrature of (3.9) as printed: the reference the
+// closed form is tested against.
+double dc_volume_quadrature(const PumpGeometry& g, double alpha, double phi, double beta, int n);
+// tau_DC by n-point Gauss-Legendre quadrature of (3.53) as printed.
+double dc_tau_quadrature(const PumpGeometry& g, double alpha, double phi, double beta, int n);
+
+// Geometric displacement: sum over DCs of V(ODC) - V(IDC) (Sec. 3.4, 3.17-3.18) [m^3/rev].
+double displacement(const PumpGeometry& g, double beta);
+// Displaced volume of each DC at beta [m^3].
+std::vector<double> displaced_volumes(const PumpGeometry& g, double beta);
+
+}  // namespace vdvp::engine

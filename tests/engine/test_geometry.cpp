@@ -1,0 +1,219 @@
+#include "engine/geometry.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace vdvp::engine {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+PumpGeometry reference_geometry() {
+  PumpGeometry g;  // DESIGN.md starting values
+  for (double span : {53.3, 49.3, 52.3, 50.1, 53.0, 49.8, 52.2}) g.alpha.push_back(0.5 * span * kDeg);
+  g.offset = centroid_offsets(g.alpha);
+  g.beta_max = 5.6 * kDeg;
+  g.vane_mass = 7850 * g.w * g.H * g.l_v;
+  return g;
+}
+
+PumpGeometry offset_pivot_geometry() {  // l != L exercises the general e(beta), theta(beta)
+  PumpGeometry g = reference_geometry();
+  g.l = 0.043;
+  g.L = 0.040;
+  g.r = 0.0245;
+  return g;
+}
+
+TEST(Geometry, ReferenceIsValid) { EXPECT_EQ(reference_geometry().IsValid(), ""); }
+
+TEST(Geometry, RotorHittingStatorIsRejected) {
+  PumpGeometry g = reference_geometry();
+  g.r = 0.0252;  // gap R - r - e(beta_max) < 0
+  EXPECT_NE(g.IsValid().find("rotor would hit the stator"), std::string::npos) << g.IsValid();
+}
+
+TEST(Geometry, ThetaIsNinetyMinusHalfBetaWhenLEqualsl) {
+  const PumpGeometry g = reference_geometry();
+  for (double b : {0.0, 1e-9, 0.01, 0.05, 0.0977}) {
+    EXPECT_NEAR(eccentricity(g, b).theta, 0.5 * std::numbers::pi - 0.5 * b, 1e-12);
+    EXPECT_NEAR(eccentricity(g, b).e, 2 * g.L * std::sin(0.5 * b), 1e-15);
+  }
+}
+
+// Sec. 3.10: |gamma_3P| = R for every point produced by lambda (3.6).
+TEST(Geometry, StatorPointsLieOnStatorCircle) {
+  for (const PumpGeometry& g : {reference_geometry(), offset_pivot_geometry()}) {
+    for (double b : {0.0, 0.02, 0.0977})
+      for (double psi = 0; psi < 2 * std::numbers::pi; psi += 0.1) {
+        const Ray ray = stator_ray(g, b, psi);
+        const double px = g.l - ray.lam * std::cos(psi), py = ray.lam * std::sin(psi);
+        const double gx = px - g.L * std::cos(b), gy = py - g.L * std::sin(b);  // (3.43-3.44)
+        EXPECT_NEAR(std::hypot(gx, gy), g.R, 1e-14);
+      }
+  }
+}
+
+TEST(Geometry, EccentricityDerivativesMatchFiniteDifferences) {
+  const PumpGeometry g = offset_pivot_geometry();
+  const double h = 1e-6;
+  for (double b : {0.01, 0.05, 0.09}) {
+    const Eccentricity e0 = eccentricity(g, b), ep = eccentricity(g, b + h),
+                       em = eccentricity(g, b - h);
+    EXPECT_NEAR(e0.de, (ep.e - em.e) / (2 * h), 1e-8);
+    EXPECT_NEAR(e0.dtheta, (ep.theta - em.theta) / (2 * h), 1e-7);
+    EXPECT_NEAR(e0.d2e, (ep.de - em.de) / (2 * h), 1e-6);
+    EXPECT_NEAR(e0.d2theta, (ep.dtheta - em.dtheta) / (2 * h), 1e-5);
+  }
+}
+
+TEST(Geometry, RayDerivativesMatchFiniteDifferences) {
+  for (const PumpGeometry& g : {reference_geometry(), offset_pivot_geometry()}) {
+    const double h = 1e-5;
+    for (double b : {0.0, 0.03, 0.0977})
+      for (double psi = 0.05; psi < 6.2; psi += 0.37) {
+        const Ray r = stator_ray(g, b, psi);
+        const Ray pp = stator_ray(g, b, psi + h), pm = stator_ray(g, b, psi - h);
+        const Ray bp = stator_ray(g, b + h, psi), bm = stator_ray(g, b - h, psi);
+        const double tol = 1e-9;  // lambda ~ 3e-2 m; FD truncation ~ h^2 * lambda'''
+        EXPECT_NEAR(r.d_phi, (pp.lam - pm.lam) / (2 * h), tol);
+        EXPECT_NEAR(r.d_beta, (bp.lam - bm.lam) / (2 * h), tol);
+        EXPECT_NEAR(r.d_phiphi, (pp.d_phi - pm.d_phi) / (2 * h), 1e-8);
+        EXPECT_NEAR(r.d_betabeta, (bp.d_beta - bm.d_beta) / (2 * h), 1e-8);
+        EXPECT_NEAR(r.d_phibeta, (bp.d_phi - bm.d_phi) / (2 * h), 1e-8);
+        EXPECT_NEAR(r.d_phibeta, (pp.d_beta - pm.d_beta) / (2 * h), 1e-8);
+      }
+  }
+}
+
+// The closed-form volume must agree with Gauss-Legendre quadrature of (3.9) as printed.
+TEST(Geometry, ClosedFormVolumeMatchesQuadratureOf39) {
+  for (const PumpGeometry& g : {reference_geometry(), offset_pivot_geometry()})
+    for (double b : {0.0, 0.04, 0.0977})
+      for (double phi = 0; phi < 6.28; phi += 0.29) {
+        const double closed = dc_geometry(g, g.alpha[1], phi, b).V;
+        EXPECT_NEAR(closed, dc_volume_quadrature(g, g.alpha[1], phi, b, 24), 1e-15);
+      }
+}
+
+TEST(Geometry, QuadratureOf39ConvergesToClosedForm) {
+  const PumpGeometry g = reference_geometry();
+  const double exact = dc_geometry(g, g.alpha[0], 1.0, 0.0977).V;
+  double prev = 1;
+  for (int n : {1, 2, 3, 4}) {
+    const double err = std::abs(dc_volume_quadrature(g, g.alpha[0], 1.0, 0.0977, n) - exact);
+    EXPECT_LT(err, prev);
+    prev = err;
+  }
+  EXPECT_LT(prev / exact, 1e-6);
+}
+
+TEST(Geometry, ClosedFormTauMatchesQuadratureOf353) {
+  for (const PumpGeometry& g : {reference_geometry(), offset_pivot_geometry()})
+    for (double b : {0.0, 0.04, 0.0977})
+      for (double phi = 0; phi < 6.28; phi += 0.29) {
+        const double closed = dc_geometry(g, g.alpha[2], phi, b).tau;
+        EXPECT_NEAR(closed, dc_tau_quadrature(g, g.alpha[2], phi, b, 24), 1e-13);
+      }
+}
+
+TEST(Geometry, VolumeDerivativesMatchFiniteDifferences) {
+  for (const PumpGeometry& g : {reference_geometry(), offset_pivot_geometry()}) {
+    const double h = 1e-6, a = g.alpha[3];
+    for (double b : {0.0, 0.05, 0.0977})
+      for (double phi = 0.1; phi < 6.28; phi += 0.41) {
+        const DcGeometry d = dc_geometry(g, a, phi, b);
+        const double fd_phi =
+            (dc_geometry(g, a, phi + h, b).V - dc_geometry(g, a, phi - h, b).V) / (2 * h);
+        const double fd_beta = (dc_geometry(g, a, phi, b + h).V - dc_geometry(g, a, phi, b - h).V) /
+                               (2 * h);
+        EXPECT_NEAR(d.V_phi, fd_phi, 1e-12);
+        EXPECT_NEAR(d.V_beta, fd_beta, 1e-12);
+      }
+  }
+}
+
+TEST(Geometry, CentroidRadiusDerivativesMatchFiniteDifferences) {
+  const PumpGeometry g = offset_pivot_geometry();
+  const double h = 1e-5, a = g.alpha[4];
+  for (double b : {0.01, 0.07})
+    for (double phi = 0.2; phi < 6.28; phi += 0.53) {
+      const DcGeometry d = dc_geometry(g, a, phi, b);
+      const DcGeometry pp = dc_geometry(g, a, phi + h, b), pm = dc_geometry(g, a, phi - h, b);
+      const DcGeometry bp = dc_geometry(g, a, phi, b + h), bm = dc_geometry(g, a, phi, b - h);
+      EXPECT_NEAR(d.ro_phi, (pp.ro - pm.ro) / (2 * h), 1e-9);
+      EXPECT_NEAR(d.ro_beta, (bp.ro - bm.ro) / (2 * h), 1e-9);
+      EXPECT_NEAR(d.ro_phiphi, (pp.ro_phi - pm.ro_phi) / (2 * h), 1e-8);
+      EXPECT_NEAR(d.ro_phibeta, (bp.ro_phi - bm.ro_phi) / (2 * h), 1e-8);
+      EXPECT_NEAR(d.ro_betabeta, (bp.ro_beta - bm.ro_beta) / (2 * h), 1e-8);
+      EXPECT_NEAR(d.rv_phi, (pp.rv - pm.rv) / (2 * h), 1e-9);
+      EXPECT_NEAR(d.rv_beta, (bp.rv - bm.rv) / (2 * h), 1e-9);
+      EXPECT_NEAR(d.rv_phiphi, (pp.rv_phi - pm.rv_phi) / (2 * h), 1e-8);
+      EXPECT_NEAR(d.rv_betabeta, (bp.rv_beta - bm.rv_beta) / (2 * h), 1e-8);
+    }
+}
+
+// Virtual work: with zero vane width the stator moment arm of a DC equals dV/dbeta exactly.
+TEST(Geometry, TauEqualsDVdBetaForThinVanes) {
+  PumpGeometry g = offset_pivot_geometry();
+  g.w = 0;
+  for (double b : {0.0, 0.05, 0.0977})
+    for (double phi = 0; phi < 6.28; phi += 0.37) {
+      const DcGeometry d = dc_geometry(g, g.alpha[0], phi, b);
+      EXPECT_NEAR(d.tau, d.V_beta, 1e-14);
+      // and the rotor torque factor (3.28) is -dV/dphi: torque times angle = p dV
+      EXPECT_NEAR(d.psi_t, -d.V_phi, 1e-14);
+    }
+}
+
+// Sec. 3.4: the ODC lies at phi = theta (3.17), the IDC at theta + pi (3.18).
+TEST(Geometry, OdcAtTheta) {
+  for (const PumpGeometry& g : {reference_geometry(), offset_pivot_geometry()})
+    for (double b : {0.02, 0.0977}) {
+      const double th = eccentricity(g, b).theta;
+      for (double a : g.alpha) {
+        EXPECT_NEAR(dc_geometry(g, a, th, b).V_phi, 0.0, 1e-15);
+        EXPECT_NEAR(dc_geometry(g, a, th + std::numbers::pi, b).V_phi, 0.0, 1e-15);
+        EXPECT_GT(dc_geometry(g, a, th, b).V, dc_geometry(g, a, th + 0.1, b).V);
+        EXPECT_LT(dc_geometry(g, a, th + std::numbers::pi, b).V,
+                  dc_geometry(g, a, th + std::numbers::pi + 0.1, b).V);
+      }
+    }
+}
+
+TEST(Geometry, VolumePeriodicInPhi) {
+  const PumpGeometry g = reference_geometry();
+  for (double phi = 0; phi < 6.28; phi += 0.5)
+    EXPECT_NEAR(dc_geometry(g, g.alpha[0], phi, 0.05).V,
+                dc_geometry(g, g.alpha[0], phi + 2 * std::numbers::pi, 0.05).V, 1e-15);
+}
+
+// Sec. 3.3, 5.4: 25.0 cc/rev at beta_max for the reference geometry, linear in beta when l = L.
+TEST(Geometry, ReferenceDisplacementAndLinearity) {
+  const PumpGeometry g = reference_geometry();
+  const double vmax = displacement(g, g.beta_max);
+  EXPECT_NEAR(vmax * 1e6, 25.0, 0.05);
+  EXPECT_NEAR(displacement(g, 0.0), 0.0, 1e-15);
+  // e = 2 L sin(beta/2) is linear in beta to O(beta^3): check the deviation is that small.
+  for (double f : {0.2, 0.5, 0.8}) {
+    const double b = f * g.beta_max;
+    const double e_ratio = std::sin(0.5 * b) / std::sin(0.5 * g.beta_max);
+    EXPECT_NEAR(displacement(g, b) / vmax, e_ratio, 5e-4);  // O(e^2) terms of (3.6)
+    EXPECT_NEAR(displacement(g, b) / vmax, f, 1e-3);
+  }
+}
+
+TEST(Geometry, TauSumsToZeroOverAFullRing) {
+  // A uniform pressure all round the stator produces no moment: the chords close.
+  const PumpGeometry g = offset_pivot_geometry();
+  for (double b : {0.0, 0.05}) {
+    double sum = 0;
+    for (int i = 0; i < g.n_dc(); ++i) sum += dc_geometry(g, g.alpha[i], 0.3 + g.offset[i], b).tau;
+    EXPECT_NEAR(sum, 0.0, 1e-15);
+  }
+}
+
+}  // namespace
+}  // namespace vdvp::engine
