@@ -1,0 +1,34 @@
+#pragma once
+// A study: a base case, factors addressed by path into it, and a design that expands into
+// fully resolved cases. The schema is documented with examples in studies/doe/README.md.
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace vdvp::studies {
+
+struct DesignPoint {
+  int64_t index;                 // position in the design, 0-based
+  nlohmann::json resolved_case;  // fully resolved case (pump inlined), factors applied
+  std::vector<std::pair<std::string, double>> factors;  // typed factor columns, design order
+};
+
+struct Study {
+  std::string name;
+  std::string source_path;
+  nlohmann::json definition;                // the study JSON as given (for provenance)
+  std::vector<std::string> factor_columns;  // column names, design order
+  bool record_profiles = false;
+  std::vector<DesignPoint> points;  // expanded design
+};
+
+// Loads and expands a study file. Throws vdvp::InputError: "<file>:<line>:<col>: ..." for
+// malformed JSON, "<file>: <key or factor>: why" for a schema violation.
+Study load_study(const std::string& path);
+
+// Same from an in-memory object; relative file references resolve against `path`'s directory.
+Study parse_study(const nlohmann::json& j, const std::string& path);
+
+}  // namespace vdvp::studies

@@ -1,0 +1,353 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <string>
+
+#include "solvers/error.hpp"
+#include "studies/design.hpp"
+#include "studies/json_io.hpp"
+#include "studies/study.hpp"
+
+namespace vdvp::studies {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// A temporary study tree: pumps/p.json, cases/c.json and the study under doe/.
+class StudyTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("vdvp_study_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    write("pumps/p.json", R"({"vanes": 7, "geometry": {"R_mm": 29.0, "spans_deg": [53.3, 49.3]}})");
+    write("cases/c.json", R"({"pump": "../pumps/p.json", "operating_point": {
+        "speed_rpm": 1500, "p_out_bar": 5.2, "displacement_fraction": 1.0,
+        "temperature_C": 50, "air_fraction": 0.005}, "model": {"revolutions": 4}})");
+    study_path_ = (dir_ / "doe" / "s.json").string();
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    fs::create_directories(p.parent_path());
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  // A study around the temporary case with the given factors and design.
+  Study parse(const std::string& factors, const std::string& design) {
+    return parse_study(study_json(factors, design), study_path_);
+  }
+  json study_json(const std::string& factors, const std::string& design) {
+    return json::parse(R"({"name": "t", "base_case": "../cases/c.json", "factors": )" + factors +
+                       R"(, "design": )" + design + "}");
+  }
+  std::string error_of(const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    ADD_FAILURE() << "no InputError thrown";
+    return "";
+  }
+  // Expects parse(factors, design) to fail with a message holding the study path and `part`.
+  void expect_error(const std::string& factors, const std::string& design,
+                    const std::string& part) {
+    const std::string msg = error_of([&] { parse(factors, design); });
+    EXPECT_EQ(msg.rfind(study_path_ + ": ", 0), 0u) << msg;
+    EXPECT_NE(msg.find(part), std::string::npos) << "expected \"" << part << "\" in: " << msg;
+  }
+
+  fs::path dir_;
+  std::string study_path_;
+};
+
+const char* kSpeedPressure = R"([
+    {"path": "operating_point.speed_rpm", "levels": [600, 3000]},
+    {"path": "operating_point.p_out_bar", "column": "p_bar", "min": 5, "max": 18,
+     "levels_count": 3}])";
+
+TEST_F(StudyTest, FullFactorialAppliesFactorsToResolvedCase) {
+  const Study s = parse(kSpeedPressure, R"({"type": "full_factorial"})");
+  EXPECT_EQ(s.name, "t");
+  EXPECT_EQ(s.source_path, study_path_);
+  EXPECT_EQ(s.definition, study_json(kSpeedPressure, R"({"type": "full_factorial"})"));
+  EXPECT_EQ(s.factor_columns, (std::vector<std::string>{"speed_rpm", "p_bar"}));
+  EXPECT_FALSE(s.record_profiles);
+  ASSERT_EQ(s.points.size(), 6u);
+  const double p[] = {5, 11.5, 18};
+  for (int i = 0; i < 6; ++i) {
+    const DesignPoint& d = s.points[i];
+    EXPECT_EQ(d.index, i);
+    const double speed = i < 3 ? 600 : 3000;  // first factor slowest
+    ASSERT_EQ(d.factors.size(), 2u);
+    EXPECT_EQ(d.factors[0], (std::pair<std::string, double>{"speed_rpm", speed}));
+    EXPECT_EQ(d.factors[1], (std::pair<std::string, double>{"p_bar", p[i % 3]}));
+    const json& op = d.resolved_case["operating_point"];
+    EXPECT_EQ(op["speed_rpm"].get<double>(), speed);
+    EXPECT_EQ(op["p_out_bar"].get<double>(), p[i % 3]);
+    EXPECT_EQ(op["temperature_C"], 50);              // untouched
+    EXPECT_EQ(d.resolved_case["pump"]["vanes"], 7);  // pump inlined
+    EXPECT_EQ(d.resolved_case["model"]["revolutions"], 4);
+    EXPECT_FALSE(d.resolved_case.contains("label"));
+  }
+}
+
+TEST_F(StudyTest, DesignLevelsCountAppliesToAllRanges) {
+  const Study s = parse(R"([{"path": "operating_point.speed_rpm", "min": 600, "max": 5500},
+      {"path": "operating_point.p_out_bar", "min": 5, "max": 18},
+      {"path": "operating_point.displacement_fraction", "min": 0.2, "max": 1.0}])",
+                        R"({"type": "full_factorial", "levels_count": 4})");
+  ASSERT_EQ(s.points.size(), 64u);
+  std::set<double> speeds;
+  for (const auto& d : s.points) {
+    speeds.insert(d.factors[0].second);
+    EXPECT_GE(d.factors[2].second, 0.2);
+    EXPECT_LE(d.factors[2].second, 1.0);
+  }
+  EXPECT_EQ(speeds, (std::set<double>{600, 600 + 4900.0 / 3, 600 + 2 * 4900.0 / 3, 5500}));
+}
+
+TEST_F(StudyTest, LatinHypercubeAndRandomMatchTheGenerators) {
+  const char* factors = R"([{"path": "operating_point.speed_rpm", "min": 600, "max": 5500},
+      {"path": "operating_point.p_out_bar", "min": 5, "max": 18}])";
+  const std::vector<Range> box = {{600, 5500}, {5, 18}};
+  const Study lhs = parse(factors, R"({"type": "latin_hypercube", "samples": 10, "seed": 5})");
+  const Study rnd = parse(factors, R"({"type": "random", "samples": 10, "seed": 5})");
+  const Points lp = latin_hypercube(box, 10, 5), rp = uniform_random(box, 10, 5);
+  ASSERT_EQ(lhs.points.size(), 10u);
+  ASSERT_EQ(rnd.points.size(), 10u);
+  for (size_t i = 0; i < 10; ++i) {
+    EXPECT_EQ(lhs.points[i].factors[0].second, lp[i][0]);
+    EXPECT_EQ(lhs.points[i].resolved_case["operating_point"]["p_out_bar"].get<double>(), lp[i][1]);
+    EXPECT_EQ(rnd.points[i].factors[1].second, rp[i][1]);
+  }
+  const Study again = parse(factors, R"({"type": "random", "samples": 10, "seed": 5})");
+  const Study other = parse(factors, R"({"type": "random", "samples": 10, "seed": 6})");
+  EXPECT_EQ(again.points[3].resolved_case, rnd.points[3].resolved_case);
+  EXPECT_NE(other.points[3].resolved_case, rnd.points[3].resolved_case);
+}
+
+TEST_F(StudyTest, ListWithLabels) {
+  const Study s = parse(R"([{"path": "operating_point.speed_rpm"},
+                            {"path": "operating_point.p_out_bar"}])",
+                        R"({"type": "list", "points": [[1000, 6], [2000, 7.5]],
+                            "labels": ["a", "b"]})");
+  ASSERT_EQ(s.points.size(), 2u);
+  EXPECT_EQ(s.points[1].resolved_case["operating_point"]["p_out_bar"].get<double>(), 7.5);
+  EXPECT_EQ(s.points[1].resolved_case["label"], "b");
+}
+
+TEST_F(StudyTest, CsvRelativeToStudyFile) {
+  write("doe/pts.csv", "p_out_bar,speed_rpm\n6,1000\n7.5,2000\n9,3000\n");
+  const Study s = parse(R"([{"path": "operating_point.speed_rpm"},
+                            {"path": "operating_point.p_out_bar"}])",
+                        R"({"type": "csv", "file": "pts.csv"})");
+  ASSERT_EQ(s.points.size(), 3u);
+  EXPECT_EQ(s.points[2].factors[0].second, 3000);
+  EXPECT_EQ(s.points[2].resolved_case["operating_point"]["p_out_bar"].get<double>(), 9);
+  const std::string msg = error_of([&] {
+    parse(R"([{"path": "operating_point.speed_rpm"}])", R"({"type": "csv", "file": "no.csv"})");
+  });
+  EXPECT_NE(msg.find((dir_ / "doe" / "no.csv").string()), std::string::npos) << msg;
+}
+
+TEST_F(StudyTest, OneAtATimeLabelsAndBaseValues) {
+  const Study s = parse(R"([
+      {"path": "operating_point.air_fraction", "levels": [0.02], "labels": ["Higher Air"]},
+      {"path": "operating_point.speed_rpm", "levels": [3000, 4500]}])",
+                        R"({"type": "one_at_a_time"})");
+  ASSERT_EQ(s.points.size(), 4u);
+  EXPECT_EQ(s.points[0].resolved_case["label"], "Baseline");
+  EXPECT_EQ(s.points[1].resolved_case["label"], "Higher Air");
+  EXPECT_EQ(s.points[2].resolved_case["label"], "speed_rpm=3000");
+  EXPECT_EQ(s.points[3].resolved_case["label"], "speed_rpm=4500");
+  // Columns hold the base values of the factors not moved.
+  EXPECT_EQ(s.points[0].factors[0].second, 0.005);
+  EXPECT_EQ(s.points[0].factors[1].second, 1500);
+  EXPECT_EQ(s.points[1].factors[1].second, 1500);
+  EXPECT_EQ(s.points[3].factors[0].second, 0.005);
+  // Only the moved factor (and the label) differ from the base case.
+  for (size_t i = 1; i < s.points.size(); ++i) {
+    json a = s.points[0].resolved_case, b = s.points[i].resolved_case;
+    a.erase("label");
+    b.erase("label");
+    EXPECT_EQ(json::diff(a, b).size(), 1u) << json::diff(a, b).dump();
+  }
+  const Study named = parse(R"([{"path": "operating_point.speed_rpm", "levels": [3000]}])",
+                            R"({"type": "one_at_a_time", "base_label": "Table 2"})");
+  EXPECT_EQ(named.points[0].resolved_case["label"], "Table 2");
+}
+
+TEST_F(StudyTest, DisplacementFractionAndBetaReplaceEachOther) {
+  Study s = parse(R"([{"path": "operating_point.beta_deg", "levels": [2.8]}])",
+                  R"({"type": "full_factorial"})");
+  json op = s.points[0].resolved_case["operating_point"];
+  EXPECT_EQ(op["beta_deg"].get<double>(), 2.8);
+  EXPECT_FALSE(op.contains("displacement_fraction"));
+
+  write("cases/beta.json", R"({"pump": "../pumps/p.json",
+      "operating_point": {"speed_rpm": 1500, "beta_deg": 5.6}})");
+  json j = json::parse(R"({"name": "t", "base_case": "../cases/beta.json", "factors": [
+      {"path": "operating_point.displacement_fraction", "levels": [0.5]}],
+      "design": {"type": "full_factorial"}})");
+  s = parse_study(j, study_path_);
+  op = s.points[0].resolved_case["operating_point"];
+  EXPECT_EQ(op["displacement_fraction"].get<double>(), 0.5);
+  EXPECT_FALSE(op.contains("beta_deg"));
+}
+
+TEST_F(StudyTest, PumpPathsArrayIndicesAndIntegerTypes) {
+  const Study s = parse(R"([{"path": "pump.vanes", "levels": [7, 9]},
+      {"path": "pump.geometry.spans_deg.1", "column": "span1_deg", "levels": [50.5]}])",
+                        R"({"type": "full_factorial"})");
+  ASSERT_EQ(s.points.size(), 2u);
+  const json& pump = s.points[1].resolved_case["pump"];
+  EXPECT_TRUE(pump["vanes"].is_number_integer());
+  EXPECT_EQ(pump["vanes"], 9);
+  EXPECT_EQ(pump["geometry"]["spans_deg"], json::parse("[53.3, 50.5]"));
+}
+
+TEST_F(StudyTest, RecordProfilesAndInlineBaseCase) {
+  json j = json::parse(R"({"name": "inline", "record": {"profiles": true},
+      "base_case": {"pump": "pumps/p.json", "operating_point": {"speed_rpm": 1500}},
+      "factors": [{"path": "operating_point.speed_rpm", "levels": [1000]}],
+      "design": {"type": "full_factorial"}})");
+  const Study s = parse_study(j, (dir_ / "inline.json").string());
+  EXPECT_TRUE(s.record_profiles);
+  EXPECT_EQ(s.points[0].resolved_case["pump"]["vanes"], 7);
+}
+
+TEST_F(StudyTest, LoadStudyFromFileAndMalformedJson) {
+  const std::string good =
+      write("doe/good.json", study_json(kSpeedPressure, R"({"type": "full_factorial"})").dump(2));
+  EXPECT_EQ(load_study(good).points.size(), 6u);
+  const std::string bad = write("doe/bad.json", "{\"name\": \"x\",\n  \"design\": {\"type\": }\n}");
+  const std::string msg = error_of([&] { load_study(bad); });
+  EXPECT_EQ(msg.rfind(bad + ":2:", 0), 0u) << msg;
+}
+
+TEST_F(StudyTest, UnknownFactorPath) {
+  const std::string msg = error_of([&] {
+    parse(R"([{"path": "operating_point.sped_rpm", "levels": [1]}])",
+          R"({"type": "full_factorial"})");
+  });
+  EXPECT_EQ(msg.rfind(study_path_ + ": factors[0] (operating_point.sped_rpm): ", 0), 0u) << msg;
+  EXPECT_NE(msg.find("operating_point.sped_rpm not found in base case"), std::string::npos);
+  EXPECT_NE(msg.find("speed_rpm"), std::string::npos);  // lists what is there
+  expect_error(R"([{"path": "pump.geometry.spans_deg.5", "levels": [1]}])",
+               R"({"type": "full_factorial"})", "not found in base case");
+  expect_error(R"([{"path": "operating_point..speed_rpm", "levels": [1]}])",
+               R"({"type": "full_factorial"})", "empty segment");
+  expect_error(R"([{"path": "pump.geometry", "levels": [1]}])", R"({"type": "full_factorial"})",
+               "a factor must address a number");
+  expect_error(R"([{"levels": [1]}])", R"({"type": "full_factorial"})", "needs \"path\"");
+}
+
+TEST_F(StudyTest, BadLevelsAndRanges) {
+  expect_error(R"([{"path": "operating_point.speed_rpm", "levels": []}])",
+               R"({"type": "full_factorial"})",
+               "factors[0] (operating_point.speed_rpm): \"levels\" is empty");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "levels": [1, "2"]}])",
+               R"({"type": "full_factorial"})", "levels[1] must be a number");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "levels": [1, 1]}])",
+               R"({"type": "full_factorial"})", "level 1 is given twice");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "min": 10, "max": 10}])",
+               R"({"type": "random", "samples": 2, "seed": 1})",
+               "min (10) must be less than max (10)");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "min": 10}])",
+               R"({"type": "random", "samples": 2, "seed": 1})", "give both \"min\" and \"max\"");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "min": 1, "max": 2}])",
+               R"({"type": "full_factorial"})", "needs \"levels_count\"");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "min": 1, "max": 2, "levels_count": 1}])",
+               R"({"type": "full_factorial"})", "levels_count must be an integer >= 2");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "levels": [1], "min": 1, "max": 2}])",
+               R"({"type": "full_factorial"})", "either \"levels\" or \"min\"/\"max\"");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "levels": [1, 2], "labels": ["a"]}])",
+               R"({"type": "one_at_a_time"})", "one per level");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "min": 1, "max": 2},
+                   {"path": "operating_point.p_out_bar", "min": 1, "max": 2},
+                   {"path": "operating_point.air_fraction", "min": 0, "max": 1}])",
+               R"({"type": "full_factorial", "levels_count": 1000})", "at most 10000000");
+}
+
+TEST_F(StudyTest, BadSamplesAndSeeds) {
+  const char* f = R"([{"path": "operating_point.speed_rpm", "min": 600, "max": 5500}])";
+  expect_error(f, R"({"type": "latin_hypercube", "samples": 0, "seed": 1})",
+               "design.samples must be an integer >= 1, got 0");
+  expect_error(f, R"({"type": "random", "samples": 2.5, "seed": 1})", "design.samples");
+  expect_error(f, R"({"type": "random", "seed": 1})", "design.samples is required");
+  expect_error(f, R"({"type": "random", "samples": 3})", "design.seed is required");
+  expect_error(f, R"({"type": "random", "samples": 3, "seed": -1})", "non-negative integer");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "levels": [600]}])",
+               R"({"type": "latin_hypercube", "samples": 3, "seed": 1})",
+               "\"levels\" is not used by design type latin_hypercube");
+}
+
+TEST_F(StudyTest, MisspelledKeysListAllowedOnes) {
+  const std::string msg = error_of([&] {
+    json j = study_json(kSpeedPressure, R"({"type": "full_factorial"})");
+    j["desing"] = 1;
+    parse_study(j, study_path_);
+  });
+  EXPECT_NE(msg.find("unknown key \"desing\" in study; allowed: base_case, description, design, "
+                     "factors, name, record"),
+            std::string::npos)
+      << msg;
+  expect_error(kSpeedPressure, R"({"type": "full_factorial", "sead": 1})",
+               "unknown key \"sead\" in design (full_factorial); allowed: levels_count, type");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "level": [1]}])",
+               R"({"type": "full_factorial"})", "unknown key \"level\" in factors[0]; allowed:");
+  expect_error(kSpeedPressure, R"({"type": "fractional_factorial"})",
+               "design.type must be one of: csv, full_factorial, latin_hypercube, list, "
+               "one_at_a_time, random; got \"fractional_factorial\"");
+  expect_error(kSpeedPressure, R"({"samples": 3})", "design.type must be one of");
+  const std::string rec = error_of([&] {
+    json j = study_json(kSpeedPressure, R"({"type": "full_factorial"})");
+    j["record"] = {{"profile", true}};
+    parse_study(j, study_path_);
+  });
+  EXPECT_NE(rec.find("unknown key \"profile\" in record; allowed: profiles"), std::string::npos);
+}
+
+TEST_F(StudyTest, OtherBadInputs) {
+  expect_error(R"([])", R"({"type": "full_factorial"})", "non-empty \"factors\"");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "levels": [1]},
+                   {"path": "operating_point.speed_rpm", "levels": [2]}])",
+               R"({"type": "full_factorial"})", "path given twice");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "levels": [1]},
+                   {"path": "pump.vanes", "column": "speed_rpm", "levels": [2]}])",
+               R"({"type": "full_factorial"})", "column \"speed_rpm\" given twice");
+  expect_error(R"([{"path": "pump.geometry.spans_deg.0", "levels": [1]}])",
+               R"({"type": "full_factorial"})", "column name \"0\"");
+  expect_error(R"([{"path": "operating_point.beta_deg", "levels": [1]},
+                   {"path": "operating_point.displacement_fraction", "levels": [1]}])",
+               R"({"type": "full_factorial"})", "cannot both be factors");
+  expect_error(R"([{"path": "operating_point.speed_rpm"}])",
+               R"({"type": "list", "points": [[1, 2]]})", "design.points[0] must hold 1 numbers");
+  expect_error(R"([{"path": "operating_point.speed_rpm"}])", R"({"type": "list", "points": []})",
+               "design.points must be a non-empty array");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "min": 1, "max": 2}])",
+               R"({"type": "list", "points": [[1]]})", "its factors take only path and column");
+  expect_error(R"([{"path": "operating_point.beta_deg", "levels": [1]}])",
+               R"({"type": "one_at_a_time"})", "needs the base value of operating_point.beta_deg");
+  const std::string msg = error_of(
+      [&] { parse_study(json::parse(R"({"base_case": "../cases/c.json"})"), study_path_); });
+  EXPECT_NE(msg.find("\"name\""), std::string::npos);
+  const std::string nocase = error_of([&] {
+    parse_study(json::parse(R"({"name": "x", "base_case": "../cases/none.json",
+        "factors": [], "design": {"type": "list"}})"),
+                study_path_);
+  });
+  EXPECT_NE(nocase.find((dir_ / "cases" / "none.json").string()), std::string::npos) << nocase;
+}
+
+}  // namespace
+}  // namespace vdvp::studies
