@@ -1,0 +1,115 @@
+#include "results/export.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <iomanip>
+#include <set>
+#include <sstream>
+
+namespace vdvp::results {
+namespace {
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  out += '"';
+  return out;
+}
+
+std::string opt_number(const std::optional<double>& v) { return v ? format_number(*v) : ""; }
+
+nlohmann::json opt_json(const std::optional<double>& v) {
+  if (!v || !std::isfinite(*v)) return nullptr;
+  return *v;
+}
+
+}  // namespace
+
+std::string format_number(double x) {
+  if (!std::isfinite(x)) return "";
+  char buf[64];
+  auto [end, ec] = std::to_chars(buf, buf + sizeof(buf), x);
+  (void)ec;
+  return std::string(buf, end);
+}
+
+void export_csv(const Store& store, const std::string& study, std::ostream& out,
+                const ExportOptions& options) {
+  const StudyInfo info = store.study(study);
+  const auto rows = store.list_cases(study, options.status);
+  std::set<std::string> factor_set(info.factor_columns.begin(), info.factor_columns.end());
+  std::set<std::string> outputs;
+  for (const auto& r : rows)
+    for (const auto& [n, v] : r.scalars)
+      if (!factor_set.count(n)) outputs.insert(n);
+
+  out << "index,key,status,exit_class";
+  for (const auto& f : info.factor_columns) out << ',' << csv_field(f);
+  for (const auto& s : outputs) out << ',' << csv_field(s);
+  if (options.timing) out << ",wall_time_s,attempts";
+  out << ",error\n";
+  for (const auto& r : rows) {
+    out << r.index << ',' << r.key << ',' << r.status << ',' << r.exit_class;
+    for (const auto& f : info.factor_columns) {
+      std::string v;
+      for (const auto& [n, x] : r.factors)
+        if (n == f) v = opt_number(x);
+      out << ',' << v;
+    }
+    // r.scalars is sorted by name, as is `outputs`: merge.
+    auto it = r.scalars.begin();
+    for (const auto& s : outputs) {
+      while (it != r.scalars.end() && it->first < s) ++it;
+      out << ',' << ((it != r.scalars.end() && it->first == s) ? opt_number(it->second) : "");
+    }
+    if (options.timing) out << ',' << opt_number(r.wall_time_s) << ',' << r.attempts;
+    out << ',' << csv_field(r.error) << '\n';
+  }
+}
+
+nlohmann::json export_json(const Store& store, const std::string& study,
+                           const ExportOptions& options) {
+  const auto rows = store.list_cases(study, options.status);
+  nlohmann::json arr = nlohmann::json::array();
+  for (const auto& r : rows) {
+    nlohmann::json o;
+    o["index"] = r.index;
+    o["key"] = r.key;
+    o["status"] = r.status;
+    o["exit_class"] = r.exit_class.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.exit_class);
+    o["error"] = r.error.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.error);
+    nlohmann::json f = nlohmann::json::object(), s = nlohmann::json::object();
+    for (const auto& [n, v] : r.factors) f[n] = opt_json(v);
+    for (const auto& [n, v] : r.scalars) s[n] = opt_json(v);
+    o["factors"] = std::move(f);
+    o["scalars"] = std::move(s);
+    o["solver"] = r.solver;
+    if (options.timing) {
+      o["wall_time_s"] = opt_json(r.wall_time_s);
+      o["attempts"] = r.attempts;
+    }
+    arr.push_back(std::move(o));
+  }
+  return arr;
+}
+
+void print_table(const std::vector<CaseRow>& rows, std::ostream& out) {
+  out << std::left << std::setw(7) << "index" << std::setw(9) << "status" << std::setw(16)
+      << "exit_class" << std::right << std::setw(10) << "wall_s"
+      << "  " << std::left << std::setw(14) << "key"
+      << "error\n";
+  for (const auto& r : rows) {
+    std::ostringstream wall;
+    if (r.wall_time_s) wall << std::fixed << std::setprecision(3) << *r.wall_time_s;
+    out << std::left << std::setw(7) << r.index << std::setw(9) << r.status << std::setw(16)
+        << (r.exit_class.empty() ? "-" : r.exit_class) << std::right << std::setw(10)
+        << (wall.str().empty() ? "-" : wall.str()) << "  " << std::left << std::setw(14)
+        << r.key.substr(0, 12) << r.error << '\n';
+  }
+}
+
+}  // namespace vdvp::results

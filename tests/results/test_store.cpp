@@ -1,0 +1,355 @@
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "results/provenance.hpp"
+#include "results/schema.hpp"
+#include "results/store.hpp"
+#include "solvers/error.hpp"
+#include "tests/results/temp_dir.hpp"
+
+namespace vdvp::results {
+namespace {
+
+using namespace testing;
+
+// Runs the sweep-side calls for a study of n cases and stores results for the first k.
+RunPlan run_some(Store& s, int64_t n, int64_t k, const StudySpec& spec = make_spec()) {
+  RunPlan plan = s.begin_run(spec, make_cases(n), {});
+  std::vector<CaseResult> res;
+  for (int64_t i = 0; i < k; ++i)
+    res.push_back(done_result(plan.todo[i].case_id, static_cast<double>(plan.todo[i].index)));
+  s.write_batch(plan.run_id, {}, res);
+  return plan;
+}
+
+TEST(Store, NewStudyRegistersPendingCasesWithProvenance) {
+  TempDir dir;
+  Store s(dir.file("r.db"));
+  RunPlan plan = s.begin_run(make_spec(), make_cases(5), {});
+  EXPECT_EQ(plan.total, 5);
+  EXPECT_EQ(plan.already_done, 0);
+  ASSERT_EQ(plan.todo.size(), 5u);
+  for (size_t i = 0; i < 5; ++i) EXPECT_EQ(plan.todo[i].index, static_cast<int64_t>(i));
+  const StudyInfo info = s.study("demo");
+  EXPECT_EQ(info.n_cases, 5);
+  EXPECT_EQ(info.status_counts.at("pending"), 5);
+  EXPECT_EQ(info.git_sha, provenance().git_sha);
+  EXPECT_FALSE(info.host.empty());
+  EXPECT_FALSE(info.created_at.empty());
+  EXPECT_FALSE(info.finished_at.has_value());
+  EXPECT_EQ(info.view_name, "study_demo");
+}
+
+TEST(Store, ResumeSkipsDoneAndRedoesRunningAndFailed) {
+  TempDir dir;
+  Store s(dir.file("r.db"));
+  RunPlan p1 = run_some(s, 6, 2);
+  CaseResult failed;
+  failed.case_id = p1.todo[2].case_id;
+  failed.status = "failed";
+  failed.exit_class = "solver_failure";
+  failed.error = "boom";
+  s.write_batch(p1.run_id, {p1.todo[3].case_id}, {failed});  // case 3 left 'running' (killed)
+  EXPECT_EQ(s.study("demo").status_counts.at("running"), 1);
+
+  RunPlan p2 = s.begin_run(make_spec(), make_cases(6), {});
+  EXPECT_EQ(p2.already_done, 2);
+  EXPECT_EQ(p2.already_failed, 1);
+  ASSERT_EQ(p2.todo.size(), 4u);  // 2 (failed), 3 (was running), 4, 5
+  EXPECT_EQ(p2.todo[0].index, 2);
+  EXPECT_EQ(p2.todo[1].index, 3);
+  EXPECT_EQ(s.study("demo").status_counts.at("running"), 0);
+
+  RunSpec keep_failed;
+  keep_failed.retry_failed = false;
+  RunPlan p3 = s.begin_run(make_spec(), make_cases(6), keep_failed);
+  EXPECT_EQ(p3.todo.size(), 3u);
+  // The first run was left 'running' by a process that is us: marked aborted, not a conflict.
+  Db raw(dir.file("r.db"), SQLITE_OPEN_READONLY);
+  EXPECT_EQ(raw.scalar_int("SELECT count(*) FROM runs WHERE status='aborted'"), 2);
+}
+
+TEST(Store, RecordingAgainReplacesRowsInsteadOfDuplicating) {
+  TempDir dir;
+  Store s(dir.file("r.db"));
+  RunPlan p = s.begin_run(make_spec(), make_cases(1), {});
+  CaseResult f;
+  f.case_id = p.todo[0].case_id;
+  f.status = "failed";
+  f.exit_class = "other";
+  f.error = "first attempt";
+  f.scalars = {{"partial", 1.0}};
+  s.write_batch(p.run_id, {}, {f});
+  s.write_batch(p.run_id, {}, {done_result(p.todo[0].case_id, 3.0)});
+  Db raw(dir.file("r.db"), SQLITE_OPEN_READONLY);
+  EXPECT_EQ(raw.scalar_int("SELECT count(*) FROM cases"), 1);
+  EXPECT_EQ(raw.scalar_int("SELECT count(*) FROM scalars"), 2);  // y, z; 'partial' gone
+  EXPECT_EQ(raw.scalar_int("SELECT attempts FROM cases"), 2);
+  auto rows = s.list_cases("demo");
+  EXPECT_EQ(rows[0].status, "done");
+  EXPECT_EQ(rows[0].error, "");
+}
+
+TEST(Store, DuplicateKeysAreImpossible) {
+  TempDir dir;
+  Store s(dir.file("r.db"));
+  auto cases = make_cases(3);
+  cases[2].key = cases[0].key;
+  EXPECT_THROW(s.begin_run(make_spec(), cases, {}), InputError);
+  EXPECT_TRUE(s.study_names().empty());
+  // Even bypassing the check, the UNIQUE constraint refuses a second row with the same key.
+  s.begin_run(make_spec(), make_cases(2), {});
+  auto ins = s.db().prepare(
+      "INSERT INTO cases(study_id, idx, key, params) SELECT study_id, 99, key, params FROM "
+      "cases WHERE idx=0");
+  EXPECT_THROW(ins.run(), StoreError);
+}
+
+TEST(Store, ChangedStudyIsRefusedAndLeavesTheDatabaseAlone) {
+  TempDir dir;
+  Store s(dir.file("r.db"));
+  run_some(s, 4, 4);
+  Db raw(dir.file("r.db"), SQLITE_OPEN_READONLY);
+  const int64_t runs = raw.scalar_int("SELECT count(*) FROM runs");
+  StudySpec other_model = make_spec();
+  other_model.model_version = "test-model-2";
+  EXPECT_THROW(s.begin_run(other_model, make_cases(4), {}), InputError);
+  EXPECT_THROW(s.begin_run(make_spec(), make_cases(5), {}), InputError);
+  EXPECT_THROW(s.begin_run(make_spec(), make_cases(4, 1), {}), InputError);
+  EXPECT_EQ(raw.scalar_int("SELECT count(*) FROM runs"), runs);
+  EXPECT_EQ(raw.scalar_int("SELECT count(*) FROM cases"), 4);
+  // The same cases under a cosmetically different definition text are the same study.
+  StudySpec reworded = make_spec();
+  reworded.definition = "{\"name\":\"demo\",\"description\":\"new words\"}";
+  EXPECT_EQ(s.begin_run(reworded, make_cases(4), {}).already_done, 4);
+}
+
+TEST(Store, ConcurrentSweepOfTheSameStudyIsRefused) {
+  TempDir dir;
+  Store s(dir.file("r.db"));
+  RunPlan p = s.begin_run(make_spec(), make_cases(2), {});
+  // Pretend the run belongs to another live process on this host (our parent).
+  auto up = s.db().prepare("UPDATE runs SET pid=? WHERE run_id=?");
+  up.bind(1, static_cast<int64_t>(getppid())).bind(2, p.run_id).run();
+  try {
+    s.begin_run(make_spec(), make_cases(2), {});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("being swept by process"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Store, FinishRunMarksTheStudyFinishedOnlyWhenComplete) {
+  TempDir dir;
+  Store s(dir.file("r.db"));
+  RunPlan p = run_some(s, 3, 2);
+  s.finish_run(p.run_id, false, 2, 0);
+  EXPECT_FALSE(s.study("demo").finished_at.has_value());  // one case still pending
+  RunPlan p2 = s.begin_run(make_spec(), make_cases(3), {});
+  s.write_batch(p2.run_id, {}, {done_result(p2.todo[0].case_id, 2)});
+  s.finish_run(p2.run_id, true, 1, 0);
+  EXPECT_FALSE(s.study("demo").finished_at.has_value());  // interrupted
+  RunPlan p3 = s.begin_run(make_spec(), make_cases(3), {});
+  EXPECT_TRUE(p3.todo.empty());
+  s.finish_run(p3.run_id, false, 0, 0);
+  EXPECT_TRUE(s.study("demo").finished_at.has_value());
+}
+
+TEST(Store, SelectScalarsReturnsDoneCasesHavingAllNames) {
+  TempDir dir;
+  Store s(dir.file("r.db"));
+  RunPlan p = s.begin_run(make_spec(), make_cases(5), {});
+  std::vector<CaseResult> res;
+  for (int i = 0; i < 4; ++i) res.push_back(done_result(p.todo[i].case_id, i));
+  res[1].scalars.pop_back();                // case 1 lacks z
+  res[2].scalars[1].second = std::nan("");  // case 2: z is NaN -> NULL
+  res[3].scalars.push_back({"x", 1000.0});  // a scalar shadowing the factor x
+  res.push_back(done_result(p.todo[4].case_id, 4));
+  res.back().status = "failed";
+  res.back().exit_class = "other";
+  s.write_batch(p.run_id, {}, res);
+  auto rows = s.select_scalars("demo", {"x", "y", "z"});
+  ASSERT_EQ(rows.size(), 2u);  // cases 0 and 3
+  EXPECT_EQ(rows[0].case_id, p.todo[0].case_id);
+  EXPECT_EQ(rows[0].key, fake_key(0));
+  EXPECT_EQ(rows[0].values.at("y"), 0.0);
+  EXPECT_EQ(rows[1].values.at("x"), 3.0);  // the factor wins
+  EXPECT_EQ(rows[1].values.at("z"), 9.0);
+  EXPECT_EQ(s.select_scalars("demo", {"y"}).size(), 4u);  // the failed case is left out
+  EXPECT_EQ(s.select_scalars("demo", {}).size(), 4u);
+  EXPECT_TRUE(s.select_scalars("demo", {"nope"}).empty());
+  EXPECT_THROW(s.select_scalars("missing", {"y"}), InputError);
+}
+
+TEST(Store, StudyViewPivotsFactorsAndScalarsForPlainSql) {
+  TempDir dir;
+  Store s(dir.file("r.db"));
+  RunPlan p = run_some(s, 3, 3);
+  s.finish_run(p.run_id, false, 3, 0);
+  Store reader(dir.file("r.db"), {.read_only = true});
+  auto q = reader.db().prepare(
+      "SELECT \"index\", x, y, z, status FROM study_demo WHERE status='done' ORDER BY x");
+  int n = 0;
+  while (q.step()) {
+    EXPECT_EQ(q.col_double(1), n);
+    EXPECT_EQ(q.col_double(2), 2.0 * n);
+    EXPECT_EQ(q.col_double(3), 1.0 * n * n);
+    ++n;
+  }
+  EXPECT_EQ(n, 3);
+  EXPECT_EQ(reader.db().scalar_int("SELECT count(*) FROM case_scalars WHERE study='demo'"), 6);
+}
+
+TEST(Store, ListCasesFiltersByStatus) {
+  TempDir dir;
+  Store s(dir.file("r.db"));
+  run_some(s, 4, 1);
+  EXPECT_EQ(s.list_cases("demo").size(), 4u);
+  auto done = s.list_cases("demo", "done");
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_EQ(done[0].solver.at("steps"), 10);
+  ASSERT_EQ(done[0].factors.size(), 1u);
+  EXPECT_EQ(done[0].factors[0].first, "x");
+  ASSERT_EQ(done[0].scalars.size(), 2u);
+  EXPECT_EQ(s.list_cases("demo", "pending").size(), 3u);
+  EXPECT_THROW(s.list_cases("demo", "finished"), InputError);
+}
+
+TEST(Store, ProfilesRoundTripThroughTheDatabase) {
+  TempDir dir;
+  Store s(dir.file("r.db"));
+  RunPlan p = s.begin_run(make_spec(), make_cases(1), {});
+  CaseResult r = done_result(p.todo[0].case_id, 0);
+  r.profiles.push_back({"dc1", {0, 10, 20}, {"p_bar", "q_lpm"}, {1, 2, 3, 4, 5, 6}});
+  s.write_batch(p.run_id, {}, {r});
+  auto got = s.profiles(p.todo[0].case_id);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].name, "dc1");
+  EXPECT_EQ(got[0].columns, r.profiles[0].columns);
+  EXPECT_EQ(got[0].phi_deg, r.profiles[0].phi_deg);
+  EXPECT_EQ(got[0].values, r.profiles[0].values);
+}
+
+TEST(Store, InsertFitLinksCasesAtomically) {
+  TempDir dir;
+  Store s(dir.file("r.db"));
+  RunPlan p = run_some(s, 3, 3);
+  const int64_t id = s.insert_fit("surrogate", "demo", "", "{\"r2\":0.99}",
+                                  {p.todo[0].case_id, p.todo[1].case_id});
+  EXPECT_GT(id, 0);
+  EXPECT_EQ(s.db().scalar_int("SELECT count(*) FROM fit_cases"), 2);
+  EXPECT_EQ(s.db().scalar_int("SELECT count(*) FROM fits WHERE validate_study IS NULL"), 1);
+  EXPECT_THROW(s.insert_fit("surrogate", "demo", "", "{}", {p.todo[0].case_id, 12345}), InputError);
+  EXPECT_EQ(s.db().scalar_int("SELECT count(*) FROM fits"), 1);  // rolled back
+  EXPECT_THROW(s.insert_fit("surrogate", "nope", "", "{}", {}), InputError);
+  EXPECT_THROW(s.insert_fit("surrogate", "demo", "", "{not json", {}), InputError);
+}
+
+// --- bad input: each class throws InputError and leaves the file exactly as it was -------
+
+class BadDatabase : public ::testing::Test {
+ protected:
+  void expect_refused(const std::string& path, const std::string& fragment, StoreOptions opt = {}) {
+    const bool existed = std::filesystem::exists(path);
+    const std::string before = existed ? read_bytes(path) : "";
+    const auto listing = dir_listing(std::filesystem::path(path).parent_path());
+    try {
+      Store s(path, opt);
+      FAIL() << "expected InputError for " << path;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    }
+    if (existed) {
+      EXPECT_EQ(read_bytes(path), before);
+    }
+    EXPECT_EQ(dir_listing(std::filesystem::path(path).parent_path()), listing);
+  }
+  TempDir dir;
+};
+
+TEST_F(BadDatabase, TextFile) {
+  const std::string p = dir.file("notes.db");
+  write_bytes(p, "this is not a database\n");
+  expect_refused(p, "not a SQLite database");
+}
+
+TEST_F(BadDatabase, UnrelatedSqliteDatabase) {
+  const std::string p = dir.file("other.db");
+  {
+    Db db(p, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+    db.exec("CREATE TABLE customers(id INTEGER PRIMARY KEY, name TEXT)");
+  }
+  expect_refused(p, "not a vdvp results database");
+  StoreOptions ro;
+  ro.read_only = true;
+  expect_refused(p, "not a vdvp results database", ro);
+}
+
+TEST_F(BadDatabase, NewerSchemaVersion) {
+  const std::string p = dir.file("future.db");
+  { Store s(p); }
+  {
+    Db db(p, SQLITE_OPEN_READWRITE);
+    db.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion + 1));
+    db.exec("PRAGMA journal_mode = DELETE");  // fold the WAL in so the snapshot is the file
+  }
+  expect_refused(p, "newer than this vdvp supports");
+}
+
+TEST_F(BadDatabase, ReadOnlyFile) {
+  const std::string p = dir.file("ro.db");
+  {
+    Store s(p);
+    s.db().exec("PRAGMA journal_mode = DELETE");
+  }
+  chmod(p.c_str(), 0444);
+  expect_refused(p, "read-only");
+  StoreOptions ro;
+  ro.read_only = true;
+  Store reader(p, ro);  // queries still work
+  EXPECT_TRUE(reader.study_names().empty());
+}
+
+TEST_F(BadDatabase, ReadOnlyDirectory) {
+  const std::string sub = dir.file("locked-dir");
+  std::filesystem::create_directory(sub);
+  chmod(sub.c_str(), 0555);
+  const std::string p = sub + "/new.db";
+  expect_refused(p, "read-only");
+  EXPECT_FALSE(std::filesystem::exists(p));
+  chmod(sub.c_str(), 0755);
+}
+
+TEST_F(BadDatabase, MissingFileForReading) {
+  StoreOptions ro;
+  ro.read_only = true;
+  expect_refused(dir.file("absent.db"), "no such database", ro);
+}
+
+TEST_F(BadDatabase, DirectoryInsteadOfFile) { expect_refused(dir.path().string(), "directory"); }
+
+TEST_F(BadDatabase, LockedByAnotherWriter) {
+  const std::string p = dir.file("busy.db");
+  { Store s(p); }
+  Db other(p, SQLITE_OPEN_READWRITE);
+  other.exec("BEGIN EXCLUSIVE; CREATE TABLE scratch(x);");
+  StoreOptions opt;
+  opt.busy_timeout_ms = 100;
+  Store s(p, opt);  // opening only reads: WAL readers are not blocked
+  try {
+    s.begin_run(make_spec(), make_cases(3), {});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("locked"), std::string::npos) << e.what();
+  }
+  other.exec("ROLLBACK");
+  EXPECT_TRUE(s.study_names().empty());
+}
+
+}  // namespace
+}  // namespace vdvp::results
