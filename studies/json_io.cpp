@@ -113,8 +113,10 @@ std::string resolve_path(const std::string& ref, const std::string& referring_fi
 namespace {
 
 json resolve_case_object(const json& c, const std::string& file) {
-  static const std::set<std::string> kAllowed = {"pump", "operating_point", "model", "label",
-                                                 "description"};
+  // The same top-level keys engine::parse_case accepts, so a case valid for `vdvp simulate`
+  // is valid as a base case and vice versa.
+  static const std::set<std::string> kAllowed = {
+      "pump", "operating_point", "model", "label", "name", "note"};
   for (const auto& [key, value] : c.items()) {
     if (!kAllowed.count(key)) {
       throw InputError(file,
@@ -147,8 +149,10 @@ json resolve_case_object(const json& c, const std::string& file) {
     if (!c["label"].is_string()) throw InputError(file, "\"label\" must be a string");
     out["label"] = c["label"];
   }
-  if (c.contains("description") && !c["description"].is_string()) {
-    throw InputError(file, "\"description\" must be a string");
+  for (const char* doc : {"name", "note"}) {
+    if (c.contains(doc) && !c[doc].is_string()) {
+      throw InputError(file, std::string("\"") + doc + "\" must be a string");
+    }
   }
   return out;
 }

@@ -18,10 +18,11 @@ nlohmann::json load_json_file(const std::string& path);
 std::string resolve_path(const std::string& ref, const std::string& referring_file);
 
 // A case is an object {"pump": PATH | {...}, "operating_point": {...}, "model": {...}?,
-// "label": "..."?, "description": "..."?} or a string naming a file holding one. Returns the case
-// with the pump inlined: keys "pump" (object), "operating_point" (object), "model" (object, only
-// if given) and "label" (only if given). "description" is documentation and is dropped so it
-// does not change the case key. The pump's content is not interpreted here.
+// "label": "..."?, "name": "..."?, "note": "..."?} or a string naming a file holding one.
+// Returns the case with the pump inlined: keys "pump" (object), "operating_point" (object),
+// "model" (object, only if given) and "label" (only if given). "name" and "note" describe the
+// file, not the point, and are dropped so they do not change the case key. The content of pump,
+// operating_point and model is not interpreted here (engine::parse_case does that).
 nlohmann::json resolve_case(const nlohmann::json& case_or_ref, const std::string& referring_file);
 
 }  // namespace vdvp::studies

@@ -91,7 +91,7 @@ TEST_F(JsonIo, ResolvePath) {
 
 TEST_F(JsonIo, ResolveCaseInlinesPumpRelativeToCaseFile) {
   write("pumps/p.json", R"({"vanes": 7})");
-  const auto c = write("cases/c.json", R"({"pump": "../pumps/p.json", "description": "doc",
+  const auto c = write("cases/c.json", R"({"pump": "../pumps/p.json", "name": "c", "note": "doc",
       "operating_point": {"speed_rpm": 1500}, "model": {"revolutions": 3}})");
   // Referred to as a string from a study in another directory.
   const auto study = (dir_ / "doe" / "s.json").string();
