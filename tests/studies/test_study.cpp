@@ -349,5 +349,137 @@ TEST_F(StudyTest, OtherBadInputs) {
   EXPECT_NE(nocase.find((dir_ / "cases" / "none.json").string()), std::string::npos) << nocase;
 }
 
+// The shipped studies (studies/doe/). ShippedStudy tests their content against a stand-in
+// base case so they do not depend on the engine's pump; ShippedStudyFiles loads them as a
+// user would, through studies/cases/table2.json.
+const std::string kDoe = std::string(VDVP_SOURCE_DIR) + "/studies/doe/";
+
+class ShippedStudy : public StudyTest {
+ protected:
+  Study load(const std::string& file) {
+    json j = load_json_file(kDoe + file);
+    EXPECT_EQ(j["base_case"], "../cases/table2.json");
+    j["base_case"] = (dir_ / "cases" / "c.json").string();
+    return parse_study(j, kDoe + file);
+  }
+};
+
+void expect_surrogate_box(const Study& s) {
+  EXPECT_EQ(s.factor_columns,
+            (std::vector<std::string>{"speed_rpm", "p_out_bar", "displacement_fraction"}));
+  EXPECT_FALSE(s.record_profiles);
+  for (const auto& d : s.points) {
+    const json& op = d.resolved_case["operating_point"];
+    EXPECT_GE(op["speed_rpm"].get<double>(), 600);
+    EXPECT_LE(op["speed_rpm"].get<double>(), 5500);
+    EXPECT_GE(op["p_out_bar"].get<double>(), 5);
+    EXPECT_LE(op["p_out_bar"].get<double>(), 18);
+    EXPECT_GE(op["displacement_fraction"].get<double>(), 0.2);
+    EXPECT_LE(op["displacement_fraction"].get<double>(), 1.0);
+    EXPECT_FALSE(op.contains("beta_deg"));
+  }
+}
+
+TEST_F(ShippedStudy, SurrogateIs4x4x4FullFactorial) {
+  const Study s = load("surrogate.json");
+  EXPECT_EQ(s.name, "surrogate");
+  ASSERT_EQ(s.points.size(), 64u);
+  expect_surrogate_box(s);
+  std::set<double> levels[3];
+  std::set<std::vector<double>> unique;
+  for (const auto& d : s.points) {
+    std::vector<double> v;
+    for (int f = 0; f < 3; ++f) {
+      levels[f].insert(d.factors[f].second);
+      v.push_back(d.factors[f].second);
+    }
+    unique.insert(v);
+    // Temperature and air stay at the base case's values.
+    EXPECT_EQ(d.resolved_case["operating_point"]["temperature_C"], 50);
+    EXPECT_EQ(d.resolved_case["operating_point"]["air_fraction"], 0.005);
+  }
+  EXPECT_EQ(unique.size(), 64u);
+  EXPECT_EQ(levels[0], (std::set<double>{600, 600 + 4900.0 / 3, 600 + 9800.0 / 3, 5500}));
+  EXPECT_EQ(levels[1], (std::set<double>{5, 5 + 13.0 / 3, 5 + 26.0 / 3, 18}));
+  EXPECT_EQ(levels[2].size(), 4u);
+  EXPECT_EQ(*levels[2].begin(), 0.2);
+  EXPECT_EQ(*levels[2].rbegin(), 1.0);
+}
+
+TEST_F(ShippedStudy, ValidationIs32RandomPointsInTheSameBox) {
+  const Study s = load("surrogate-validation.json");
+  EXPECT_EQ(s.name, "surrogate-validation");
+  ASSERT_EQ(s.points.size(), 32u);
+  expect_surrogate_box(s);
+  const Study train = load("surrogate.json");
+  std::set<std::vector<double>> train_points, points;
+  for (const auto& d : train.points) {
+    train_points.insert({d.factors[0].second, d.factors[1].second, d.factors[2].second});
+  }
+  for (const auto& d : s.points) {
+    const std::vector<double> v = {d.factors[0].second, d.factors[1].second, d.factors[2].second};
+    EXPECT_FALSE(train_points.count(v));
+    points.insert(v);
+  }
+  EXPECT_EQ(points.size(), 32u);
+  // Pinned: the first point of seed 8222 over the box, so a generator change is noticed.
+  const Points expected = uniform_random({{600, 5500}, {5, 18}, {0.2, 1.0}}, 32, 8222);
+  EXPECT_EQ(s.points[0].factors[0].second, expected[0][0]);
+  EXPECT_EQ(s.points[31].factors[2].second, expected[31][2]);
+}
+
+TEST_F(ShippedStudy, SensitivityIsTable3) {
+  const Study s = load("sensitivity.json");
+  EXPECT_EQ(s.name, "sensitivity");
+  EXPECT_TRUE(s.record_profiles);
+  ASSERT_EQ(s.points.size(), 6u);
+  const std::vector<std::string> labels = {"Baseline",           "Higher Air Content",
+                                           "Higher Temperature", "Higher Pressure",
+                                           "Higher Pump Speed",  "Lower Displacement"};
+  for (size_t i = 0; i < 6; ++i) EXPECT_EQ(s.points[i].resolved_case["label"], labels[i]);
+  const json& base = s.points[0].resolved_case["operating_point"];
+  EXPECT_EQ(s.points[4].resolved_case["operating_point"]["speed_rpm"].get<double>(),
+            2 * base["speed_rpm"].get<double>());
+  EXPECT_EQ(s.points[5].resolved_case["operating_point"]["displacement_fraction"].get<double>(),
+            0.5);
+}
+
+// Each one-at-a-time case differs from the baseline in exactly its own factor.
+void expect_one_change_each(const Study& s) {
+  json base = s.points[0].resolved_case;
+  base.erase("label");
+  for (size_t i = 1; i < s.points.size(); ++i) {
+    json c = s.points[i].resolved_case;
+    c.erase("label");
+    const json diff = json::diff(base, c);
+    ASSERT_EQ(diff.size(), 1u) << s.points[i].resolved_case["label"] << ": " << diff.dump();
+    EXPECT_EQ(diff[0]["op"], "replace") << diff.dump();
+    EXPECT_EQ(diff[0]["path"], "/operating_point/" + s.factor_columns[i - 1]) << diff.dump();
+  }
+}
+
+TEST_F(ShippedStudy, SensitivityChangesOneValueEach) {
+  expect_one_change_each(load("sensitivity.json"));
+}
+
+TEST(ShippedStudyFiles, LoadThroughTable2) {
+  const std::string table2 = std::string(VDVP_SOURCE_DIR) + "/studies/cases/table2.json";
+  if (!fs::exists(table2)) GTEST_SKIP() << table2 << " not there yet";
+  const Study surrogate = load_study(kDoe + "surrogate.json");
+  const Study validation = load_study(kDoe + "surrogate-validation.json");
+  const Study sensitivity = load_study(kDoe + "sensitivity.json");
+  EXPECT_EQ(surrogate.points.size(), 64u);
+  EXPECT_EQ(validation.points.size(), 32u);
+  EXPECT_EQ(sensitivity.points.size(), 6u);
+  expect_surrogate_box(surrogate);
+  expect_surrogate_box(validation);
+  expect_one_change_each(sensitivity);
+  // The baseline is the Table 2 case itself, labelled.
+  json base = sensitivity.points[0].resolved_case;
+  EXPECT_EQ(base["label"], "Baseline");
+  base.erase("label");
+  EXPECT_EQ(base, resolve_case(table2, table2));
+}
+
 }  // namespace
 }  // namespace vdvp::studies
