@@ -1,0 +1,167 @@
+#include "engine/adjustment.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "engine/json_read.hpp"
+#include "solvers/error.hpp"
+
+namespace vdvp::engine {
+
+namespace {
+constexpr double kBar = 1e5;
+constexpr double kLpm = 1e-3 / 60.0;
+}  // namespace
+
+double SpringModel::rate(double beta) const {
+  if (kind == Kind::kLinear) return k_linear;
+  return a - b * std::tanh(c * beta - d);
+}
+
+double SpringModel::rate_dbeta(double beta) const {
+  if (kind == Kind::kLinear) return 0.0;
+  const double t = std::tanh(c * beta - d);
+  return -b * c * (1 - t * t);
+}
+
+std::string SpringModel::IsValid() const {
+  if (kind == Kind::kLinear) return k_linear > 0 ? "" : "spring.k_N_per_mm must be > 0";
+  if (!(a > 0)) return "spring.a_N_per_mm must be > 0";
+  if (!(b >= 0 && b < a)) return "spring.b_N_per_mm must be in [0, a) so the rate stays positive";
+  if (!std::isfinite(c) || !std::isfinite(d)) return "spring.c_per_rad and spring.d must be finite";
+  return "";
+}
+
+double LeakageModel::c1_of(double mu_cP) const {
+  const double x = std::log10(mu_cP);
+  return ((c1[0] * x + c1[1]) * x + c1[2]) * x + c1[3];  // (6.15)
+}
+
+double LeakageModel::c2_of(double mu_cP) const {
+  return (c2[0] * mu_cP + c2[1]) * mu_cP + c2[2];  // (6.16)
+}
+
+double LeakageModel::pivot_flow(double dp_Pa, double mu_Pa_s) const {
+  if (!pivot_enabled) return 0.0;
+  const double mu_cP = mu_Pa_s * 1e3, k1 = c1_of(mu_cP), k2 = c2_of(mu_cP);
+  const double q = std::sqrt(k1 * std::abs(dp_Pa) / kBar + k2 * k2) - k2;  // (6.14), L/min
+  return std::copysign(q * kLpm, dp_Pa);
+}
+
+double LeakageModel::pivot_flow_ddp(double dp_Pa, double mu_Pa_s) const {
+  if (!pivot_enabled) return 0.0;
+  const double mu_cP = mu_Pa_s * 1e3, k1 = c1_of(mu_cP), k2 = c2_of(mu_cP);
+  return 0.5 * k1 / std::sqrt(k1 * std::abs(dp_Pa) / kBar + k2 * k2) * kLpm / kBar;
+}
+
+double LeakageModel::case_drain_flow(double dp_Pa) const {
+  const double q = std::sqrt(c3 * std::abs(dp_Pa) / kBar + c4 * c4) - c4;  // (6.17)
+  return std::copysign(q * kLpm, dp_Pa);
+}
+
+double LeakageModel::case_drain_flow_ddp(double dp_Pa) const {
+  return 0.5 * c3 / std::sqrt(c3 * std::abs(dp_Pa) / kBar + c4 * c4) * kLpm / kBar;
+}
+
+double AdjustmentSystem::spring_moment(double beta) const {
+  return spring.rate(beta) * b_L * (l_f - (b_L * std::sin(beta) + l_0));
+}
+
+double AdjustmentSystem::spring_moment_dbeta(double beta) const {
+  const double comp = l_f - (b_L * std::sin(beta) + l_0);
+  return spring.rate_dbeta(beta) * b_L * comp - spring.rate(beta) * b_L * b_L * std::cos(beta);
+}
+
+double AdjustmentSystem::stop_moment(double beta, double beta_dot, double beta_min,
+                                     double beta_max) const {
+  if (beta > beta_max) return k_stop * (beta_max - beta) - 3 * C_S * beta_dot;
+  if (beta > 0.97 * beta_max) return -0.8 * C_S * beta_dot;
+  if (beta < beta_min) return k_stop * (beta_min - beta);
+  return 0.0;
+}
+
+double AdjustmentSystem::natural_frequency_hz(double beta) const {
+  return std::sqrt(b_L * b_L * spring.rate(beta) / I_S) / (2 * std::numbers::pi);
+}
+
+std::string AdjustmentSystem::IsValid() const {
+  if (!(I_S > 0)) return "stator_inertia_kg_m2 must be > 0";
+  if (!(C_S >= 0)) return "damping_kg_m2_per_s must be >= 0";
+  if (!(b_L > 0)) return "spring_arm_mm must be > 0";
+  if (!(l_f > l_0)) return "spring_free_length_mm must exceed spring_length_at_zero_mm";
+  if (!(k_stop > 0)) return "k_stop_Nm_per_rad must be > 0";
+  if (!(V_D0 > 0)) return "control_chamber.V0_cc must be > 0";
+  if (!(V_SC0 > 0)) return "spring_chamber.V0_cc must be > 0";
+  return spring.IsValid();
+}
+
+SpringModel parse_spring(const nlohmann::json& j, const std::string& where) {
+  JsonReader r(j, where);
+  SpringModel s;
+  const std::string model = r.string("model");
+  if (model == "progressive") {
+    r.only({"model", "a_N_per_mm", "b_N_per_mm", "c_per_rad", "d", "note"});
+    s.kind = SpringModel::Kind::kProgressive;
+    s.a = r.number_in("a_N_per_mm", 0.01, 1e4) * 1e3;
+    s.b = r.number_in("b_N_per_mm", 0, 1e4) * 1e3;
+    s.c = r.number_in("c_per_rad", -1e4, 1e4);
+    s.d = r.number_in("d", -1e4, 1e4);
+  } else if (model == "linear") {
+    r.only({"model", "k_N_per_mm", "note"});
+    s.kind = SpringModel::Kind::kLinear;
+    s.k_linear = r.number_in("k_N_per_mm", 0.01, 1e4) * 1e3;
+  } else {
+    throw InputError(r.path("model"), "expected \"progressive\" or \"linear\", got \"" + model + "\"");
+  }
+  if (const std::string e = s.IsValid(); !e.empty()) throw InputError(where, e);
+  return s;
+}
+
+nlohmann::json to_json(const SpringModel& s) {
+  if (s.kind == SpringModel::Kind::kLinear) return {{"model", "linear"}, {"k_N_per_mm", s.k_linear * 1e-3}};
+  return {{"model", "progressive"}, {"a_N_per_mm", s.a * 1e-3}, {"b_N_per_mm", s.b * 1e-3},
+          {"c_per_rad", s.c}, {"d", s.d}};
+}
+
+LeakageModel parse_leakage(const nlohmann::json& j, const std::string& where) {
+  JsonReader r(j, where);
+  r.only({"pivot", "case_drain", "note"});
+  LeakageModel l;
+  if (r.has("pivot")) {
+    if (r.raw().at("pivot").is_null()) {
+      l.pivot_enabled = false;  // a solid pivot pin (Ch. 8): no control chamber leakage
+    } else {
+      JsonReader p = r.object("pivot");
+      p.only({"c1_log10mu_cubic", "c2_mu_quadratic", "enabled", "note"});
+      l.pivot_enabled = p.boolean("enabled", true);
+      if (p.has("c1_log10mu_cubic")) {
+        const auto v = p.numbers("c1_log10mu_cubic");
+        if (v.size() != 4) throw InputError(p.path("c1_log10mu_cubic"), "expected 4 coefficients");
+        for (int i = 0; i < 4; ++i) l.c1[i] = v[i];
+      }
+      if (p.has("c2_mu_quadratic")) {
+        const auto v = p.numbers("c2_mu_quadratic");
+        if (v.size() != 3) throw InputError(p.path("c2_mu_quadratic"), "expected 3 coefficients");
+        for (int i = 0; i < 3; ++i) l.c2[i] = v[i];
+      }
+    }
+  }
+  if (r.has("case_drain")) {
+    JsonReader c = r.object("case_drain");
+    c.only({"c3", "c4", "note"});
+    l.c3 = c.number_in("c3", 1e-9, 1e9, l.c3);
+    l.c4 = c.number_in("c4", 1e-9, 1e9, l.c4);
+  }
+  return l;
+}
+
+nlohmann::json to_json(const LeakageModel& l) {
+  nlohmann::json j;
+  j["pivot"] = {{"enabled", l.pivot_enabled},
+                {"c1_log10mu_cubic", {l.c1[0], l.c1[1], l.c1[2], l.c1[3]}},
+                {"c2_mu_quadratic", {l.c2[0], l.c2[1], l.c2[2]}}};
+  j["case_drain"] = {{"c3", l.c3}, {"c4", l.c4}};
+  return j;
+}
+
+}  // namespace vdvp::engine

@@ -1,0 +1,84 @@
+#pragma once
+// One simulation case: a pump, an operating point and the model options (Sec. 3.8 outlet
+// variants, Ch. 6 stator modes, solver and run settings). SI inside.
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/geometry_tables.hpp"
+#include "engine/pump.hpp"
+
+namespace vdvp::engine {
+
+struct OperatingPoint {
+  double speed_rpm = 1500;
+  double omega = 0;          // shaft speed [rad/s]
+  double p_out = 5.2e5;      // outlet pressure, gauge [Pa]
+  double beta = 0;           // stator angle [rad] (locked value, or initial value when free)
+  double temperature_C = 40;
+  double air_fraction = 0.0;
+};
+
+struct OutletModel {
+  // kFixedPressure: p_A = p_out through A_load (3.24); kLoadLine: p_A = R_Line Q_A (3.25);
+  // kImpedance: p_A = a Q_A^2 + b Q_A (8.23). Gauge pressures.
+  enum class Kind { kFixedPressure, kLoadLine, kImpedance };
+  Kind kind = Kind::kFixedPressure;
+  double a = 0;  // Pa/(m^3/s)^2
+  double b = 0;  // Pa/(m^3/s)
+};
+
+// Piecewise-linear table of (t [s], value [SI]); held constant outside its range.
+struct TimeTable {
+  std::vector<double> t, v;
+  double at(double time) const;
+  bool empty() const { return t.empty(); }
+};
+
+struct StatorMode {
+  // kLocked: beta fixed (Sec. 8.2.2 DOE); kFreePressure: p_D(t) given; kFreeFlow: Q_D(t) given
+  // and the control chamber pressure follows (6.8).
+  enum class Kind { kLocked, kFreePressure, kFreeFlow };
+  Kind kind = Kind::kLocked;
+  TimeTable drive;  // gauge Pa for kFreePressure, m^3/s for kFreeFlow
+  double p_D0 = 0;  // initial control pressure for kFreeFlow, gauge [Pa]
+};
+
+struct SolverSettings {
+  double rtol = 1e-5;
+  double atol_pressure = 5.0;  // Pa
+  double max_step_deg = 2.0;   // shaft degrees
+  int max_order = 5;
+  bool analytic_jacobian = true;
+};
+
+struct RunSettings {
+  int min_revolutions = 3;
+  int max_revolutions = 60;
+  double steady_tol = 1e-4;     // relative change of mean Q_A and mean M_1 between revolutions
+  double duration_s = 0;        // free stator: simulate this long (0: until steady)
+  double output_dphi_deg = 0.5; // profile and time-series resolution
+  TableOptions tables;
+};
+
+struct Case {
+  std::shared_ptr<const Pump> pump;
+  OperatingPoint op;
+  OutletModel outlet;
+  StatorMode stator;
+  SolverSettings solver;
+  RunSettings run;
+  std::string where;  // file name for messages
+};
+
+// `j` is a case object whose "pump" is an inline object or a path relative to base_dir.
+Case parse_case(const nlohmann::json& j, const std::string& where, const std::string& base_dir);
+Case load_case(const std::string& path);
+
+// Model version: part of every result key; bump when results of the same input change.
+inline constexpr const char* kModelVersion = "vdvp-full-1";
+
+}  // namespace vdvp::engine

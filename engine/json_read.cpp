@@ -1,0 +1,138 @@
+#include "engine/json_read.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "solvers/error.hpp"
+
+namespace vdvp::engine {
+
+namespace {
+
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string type_name(const nlohmann::json& v) { return v.type_name(); }
+
+}  // namespace
+
+JsonReader::JsonReader(const nlohmann::json& j, std::string where)
+    : j_(j), where_(std::move(where)) {
+  if (!j_.is_object()) throw InputError(where_, "expected an object, got " + type_name(j_));
+}
+
+std::string JsonReader::path(const char* key) const {
+  return where_ + (where_.empty() || where_.back() == ' ' ? "" : ".") + key;
+}
+
+bool JsonReader::has(const char* key) const { return j_.contains(key); }
+
+void JsonReader::only(std::initializer_list<const char*> allowed) const {
+  for (auto it = j_.begin(); it != j_.end(); ++it) {
+    const std::string& k = it.key();
+    bool ok = false;
+    for (const char* a : allowed) ok = ok || k == a;
+    if (ok) continue;
+    std::string best;
+    size_t best_d = 1000;
+    for (const char* a : allowed) {
+      const size_t d = edit_distance(k, a);
+      if (d < best_d) best_d = d, best = a;
+    }
+    std::ostringstream m;
+    m << "unknown key '" << k << "'";
+    if (best_d <= 3) m << " (did you mean '" << best << "'?)";
+    m << "; allowed keys:";
+    for (const char* a : allowed) m << " " << a;
+    throw InputError(path(k.c_str()), m.str());
+  }
+}
+
+const nlohmann::json& JsonReader::at(const char* key) const {
+  auto it = j_.find(key);
+  if (it == j_.end()) throw InputError(path(key), "missing required key");
+  return *it;
+}
+
+double JsonReader::number(const char* key) const {
+  const auto& v = at(key);
+  if (!v.is_number()) throw InputError(path(key), "expected a number, got " + type_name(v));
+  const double x = v.get<double>();
+  if (!std::isfinite(x)) throw InputError(path(key), "expected a finite number");
+  return x;
+}
+
+double JsonReader::number(const char* key, double fallback) const {
+  return has(key) ? number(key) : fallback;
+}
+
+double JsonReader::number_in(const char* key, double lo, double hi) const {
+  const double x = number(key);
+  if (x < lo || x > hi) {
+    std::ostringstream m;
+    m << "value " << x << " is out of range: expected " << lo << " <= value <= " << hi;
+    throw InputError(path(key), m.str());
+  }
+  return x;
+}
+
+double JsonReader::number_in(const char* key, double lo, double hi, double fallback) const {
+  return has(key) ? number_in(key, lo, hi) : fallback;
+}
+
+int JsonReader::integer(const char* key, int lo, int hi, int fallback) const {
+  if (!has(key)) return fallback;
+  const auto& v = at(key);
+  if (!v.is_number_integer()) throw InputError(path(key), "expected an integer, got " + type_name(v));
+  const long long x = v.get<long long>();
+  if (x < lo || x > hi) {
+    std::ostringstream m;
+    m << "value " << x << " is out of range: expected " << lo << " <= value <= " << hi;
+    throw InputError(path(key), m.str());
+  }
+  return static_cast<int>(x);
+}
+
+bool JsonReader::boolean(const char* key, bool fallback) const {
+  if (!has(key)) return fallback;
+  const auto& v = at(key);
+  if (!v.is_boolean()) throw InputError(path(key), "expected true or false, got " + type_name(v));
+  return v.get<bool>();
+}
+
+std::string JsonReader::string(const char* key) const {
+  const auto& v = at(key);
+  if (!v.is_string()) throw InputError(path(key), "expected a string, got " + type_name(v));
+  return v.get<std::string>();
+}
+
+std::string JsonReader::string(const char* key, const std::string& fallback) const {
+  return has(key) ? string(key) : fallback;
+}
+
+std::vector<double> JsonReader::numbers(const char* key) const {
+  const auto& v = at(key);
+  if (!v.is_array()) throw InputError(path(key), "expected an array of numbers, got " + type_name(v));
+  std::vector<double> out;
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (!v[i].is_number())
+      throw InputError(path(key) + "[" + std::to_string(i) + "]",
+                       "expected a number, got " + type_name(v[i]));
+    out.push_back(v[i].get<double>());
+  }
+  return out;
+}
+
+JsonReader JsonReader::object(const char* key) const { return JsonReader(at(key), path(key)); }
+
+}  // namespace vdvp::engine

@@ -1,0 +1,41 @@
+#pragma once
+// Strict reading of JSON inputs: every accessor names the file and key path on failure, and
+// unknown keys are refused so a misspelling is never silently ignored.
+#include <nlohmann/json.hpp>
+#include <initializer_list>
+#include <string>
+#include <vector>
+
+namespace vdvp::engine {
+
+class JsonReader {
+ public:
+  // `where` is "file: key.path" style context, `j` the object at that path.
+  JsonReader(const nlohmann::json& j, std::string where);
+
+  const nlohmann::json& raw() const { return j_; }
+  const std::string& where() const { return where_; }
+  bool has(const char* key) const;
+  // Refuses keys outside `allowed` (suggests the closest allowed key).
+  void only(std::initializer_list<const char*> allowed) const;
+
+  double number(const char* key) const;
+  double number(const char* key, double fallback) const;
+  // Numbers with a closed range check [lo, hi]; message states the range and unit in the key.
+  double number_in(const char* key, double lo, double hi) const;
+  double number_in(const char* key, double lo, double hi, double fallback) const;
+  int integer(const char* key, int lo, int hi, int fallback) const;
+  bool boolean(const char* key, bool fallback) const;
+  std::string string(const char* key) const;
+  std::string string(const char* key, const std::string& fallback) const;
+  std::vector<double> numbers(const char* key) const;
+  JsonReader object(const char* key) const;
+  std::string path(const char* key) const;  // where + "." + key, for messages
+
+ private:
+  const nlohmann::json& at(const char* key) const;
+  const nlohmann::json& j_;
+  std::string where_;
+};
+
+}  // namespace vdvp::engine

@@ -1,0 +1,216 @@
+#include "engine/simulate.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <complex>
+#include <numbers>
+
+#include "solvers/error.hpp"
+
+namespace vdvp::engine {
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+constexpr double kLpm = 1e-3 / 60.0;
+
+double mean_of(const std::vector<Observables>& s, double Observables::*m) {
+  double sum = 0;
+  for (const auto& o : s) sum += o.*m;
+  return sum / s.size();  // periodic trapezoid rule on a uniform grid
+}
+
+SignalStats stats_of(const std::vector<Observables>& s, double Observables::*m, double period) {
+  std::vector<double> x;
+  x.reserve(s.size());
+  for (const auto& o : s) x.push_back(o.*m);
+  SignalStats st;
+  double lo = x[0], hi = x[0], sum = 0;
+  for (double v : x) lo = std::min(lo, v), hi = std::max(hi, v), sum += v;
+  st.mean = sum / x.size();
+  st.amplitude = 0.5 * (hi - lo);
+  st.frequency_hz = dominant_harmonic(x) / period;
+  return st;
+}
+
+double rel_change(double now, double before, double scale) {
+  return std::abs(now - before) / std::max(std::abs(now), scale);
+}
+
+}  // namespace
+
+int dominant_harmonic(const std::vector<double>& x) {
+  const int n = static_cast<int>(x.size());
+  int best = 0;
+  double best_mag = -1;
+  for (int k = 1; k <= n / 2; ++k) {
+    std::complex<double> acc = 0;
+    for (int j = 0; j < n; ++j) acc += x[j] * std::polar(1.0, -2 * kPi * k * j / n);
+    if (std::abs(acc) > best_mag) best_mag = std::abs(acc), best = k;
+  }
+  return best;
+}
+
+std::shared_ptr<const GeometryTables> build_geometry_tables(const Case& c) {
+  if (c.stator.kind == StatorMode::Kind::kLocked)
+    return std::make_shared<GeometryTables>(c.pump->geometry, c.run.tables, c.op.beta, c.op.beta);
+  return std::make_shared<GeometryTables>(c.pump->geometry, c.run.tables);
+}
+
+std::shared_ptr<const AreaTable> build_area_table(const Pump& p, const TableOptions& o) {
+  if (!p.has_port_plate) return p.area_file;
+  const PumpGeometry& g = p.geometry;
+  std::vector<double> levels;
+  for (double f : kAreaLevels) levels.push_back(g.beta_min + f * (g.beta_max - g.beta_min));
+  const StatorFrame frame{g.l, g.L, g.R, g.beta_max};
+  const int n_phi = static_cast<int>(std::lround(360.0 / o.dphi_deg));
+  return std::make_shared<AreaTable>(generate_areas(p.ports, frame, g.alpha, n_phi, levels));
+}
+
+SimulationResult simulate(const Case& c, const SimulateOptions& opt,
+                          std::shared_ptr<const GeometryTables> geo,
+                          std::shared_ptr<const AreaTable> areas) {
+  const auto t_start = std::chrono::steady_clock::now();
+  SimulationResult res;
+  if (!geo) geo = build_geometry_tables(c);
+  if (!areas) areas = build_area_table(*c.pump, c.run.tables);
+  res.table_build_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+
+  FullPumpModel model(c, geo, areas);
+  const int n = model.size();
+  const double period = 2 * kPi / c.op.omega;
+  const int n_out = static_cast<int>(std::lround(360.0 / c.run.output_dphi_deg));
+  const double dt_out = period / n_out;
+
+  solvers::OdeOptions oo;
+  oo.rtol = c.solver.rtol;
+  oo.atol = model.abs_tolerances();
+  oo.max_step = c.solver.max_step_deg / 360.0 * period;
+  oo.max_order = c.solver.max_order;
+  oo.use_analytic_jacobian = c.solver.analytic_jacobian;
+  oo.max_steps = 2000000;
+  solvers::CvodeIntegrator cv(model, oo);
+  std::vector<double> y(n);
+  model.initial_state(y.data());
+  cv.reset(0.0, y.data());
+
+  const bool free = model.free_stator();
+  const double t_end_free = c.run.duration_s;
+  int max_revs = c.run.max_revolutions;
+  if (free && t_end_free > 0) max_revs = static_cast<int>(std::ceil(t_end_free / period - 1e-9));
+
+  std::vector<Observables> rev(n_out);
+  double prev_q = 0, prev_m = 0;
+  const double m_scale = 0.01;  // N m: M_1 can cross zero, compare against this floor
+  const double q_scale = 1e-3 * kLpm;
+  for (int k = 0; k < max_revs; ++k) {
+    for (int j = 1; j <= n_out; ++j) {
+      const double t = (static_cast<double>(k) * n_out + j) * dt_out;
+      while (cv.time() < t) cv.one_step(t + period);
+      cv.interpolate(t, y.data());
+      model.observe(t, y.data(), rev[j - 1]);
+      for (int i = 0; i < n; ++i)
+        if (!std::isfinite(y[i]))
+          throw SolverError("non-finite state at t = " + std::to_string(t) + " s");
+      if (opt.keep_timeseries) res.timeseries.push_back(rev[j - 1]);
+    }
+    res.revolutions = k + 1;
+    const double q = mean_of(rev, &Observables::q_a), m = mean_of(rev, &Observables::m_1);
+    if (k > 0) res.last_change = std::max(rel_change(q, prev_q, q_scale), rel_change(m, prev_m, m_scale));
+    prev_q = q;
+    prev_m = m;
+    if (!free && k + 1 >= c.run.min_revolutions && k > 0 && res.last_change < c.run.steady_tol) {
+      res.steady = true;
+      break;
+    }
+  }
+  if (free) res.steady = res.last_change < c.run.steady_tol;
+
+  // Order the last revolution by the profile angle: DC 1 measured CW from its ODC at beta_max.
+  const double theta_max = eccentricity(c.pump->geometry, c.pump->geometry.beta_max).theta;
+  std::vector<std::pair<double, int>> order;
+  for (int j = 0; j < n_out; ++j) {
+    double a = std::fmod(rev[j].phi - theta_max, 2 * kPi);
+    if (a < 0) a += 2 * kPi;
+    order.push_back({a * 180 / kPi, j});
+  }
+  std::sort(order.begin(), order.end());
+  for (const auto& [a, j] : order) {
+    res.profile_phi_deg.push_back(a);
+    res.last_revolution.push_back(rev[j]);
+  }
+
+  res.q_a = stats_of(rev, &Observables::q_a, period);
+  res.m_1 = stats_of(rev, &Observables::m_1, period);
+  res.m_dc_mean = mean_of(rev, &Observables::m_dc);
+  res.m_vo_mean = mean_of(rev, &Observables::m_vo);
+  res.m_p_mean = mean_of(rev, &Observables::m_p);
+  res.m_p_energy_mean = mean_of(rev, &Observables::m_p_energy);
+  res.p_hp_mean = mean_of(rev, &Observables::p_hp);
+  res.p_lp_mean = mean_of(rev, &Observables::p_lp);
+  res.p_a_mean = mean_of(rev, &Observables::p_a);
+  res.q_in_mean = mean_of(rev, &Observables::q_in);
+  res.q_delivery_mean = mean_of(rev, &Observables::q_delivery);
+  res.q_suction_mean = mean_of(rev, &Observables::q_suction);
+  res.q_floor_mean = mean_of(rev, &Observables::q_floor_sum);
+  res.q_kin_mean = mean_of(rev, &Observables::q_kin);
+  res.p_d_mean = mean_of(rev, &Observables::p_d_gauge);
+  res.beta_mean = mean_of(rev, &Observables::beta);
+  res.beta_final = rev.back().beta;
+  res.displacement = displacement(c.pump->geometry, res.beta_mean);
+  const double n_rev_s = c.op.omega / (2 * kPi);
+  res.q_theoretical = n_rev_s * res.displacement;
+  // (5.2)-(5.4) with n in rad/s for the torque (erratum of 5.3) and V_p the displacement at the
+  // operating beta, so part-displacement efficiencies are comparable (Table 3 does the same).
+  res.eta_v = res.q_theoretical > 0 ? res.q_a.mean / res.q_theoretical : 0;
+  const double hyd_power = res.q_a.mean * (res.p_hp_mean - res.p_lp_mean);
+  res.eta_t = res.m_p_mean > 0 ? hyd_power / (c.op.omega * res.m_p_mean) : 0;
+  res.eta_t_energy = res.m_p_energy_mean > 0 ? hyd_power / (c.op.omega * res.m_p_energy_mean) : 0;
+  res.eta_m = res.eta_v > 0 ? res.eta_t / res.eta_v : 0;
+  res.solver = cv.stats();
+  res.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return res;
+}
+
+std::vector<std::pair<std::string, double>> SimulationResult::scalars(const Case& c) const {
+  constexpr double kBar = 1e5;
+  const double deg = 180 / kPi;
+  return {
+      {"displacement_cc_per_rev", displacement * 1e6},
+      {"speed_rpm", c.op.speed_rpm},
+      {"p_out_bar", (p_a_mean - kAtmosphere) / kBar},
+      {"beta_deg", beta_mean * deg},
+      {"displacement_fraction", (beta_mean - c.pump->geometry.beta_min) /
+                                    (c.pump->geometry.beta_max - c.pump->geometry.beta_min)},
+      {"temperature_C", c.op.temperature_C},
+      {"air_fraction", c.op.air_fraction},
+      {"q_a_mean_lpm", q_a.mean / kLpm},
+      {"q_a_amplitude_lpm", q_a.amplitude / kLpm},
+      {"q_a_frequency_hz", q_a.frequency_hz},
+      {"q_theoretical_lpm", q_theoretical / kLpm},
+      {"q_kinematic_lpm", q_kin_mean / kLpm},
+      {"q_in_mean_lpm", q_in_mean / kLpm},
+      {"q_floor_lpm", q_floor_mean / kLpm},
+      {"m1_mean_nm", m_1.mean},
+      {"m1_amplitude_nm", m_1.amplitude},
+      {"m1_frequency_hz", m_1.frequency_hz},
+      {"m_dc_mean_nm", m_dc_mean},
+      {"m_vo_mean_nm", m_vo_mean},
+      {"torque_mean_nm", m_p_mean},
+      {"torque_energy_mean_nm", m_p_energy_mean},
+      {"p_hp_mean_bar", (p_hp_mean - kAtmosphere) / kBar},
+      {"p_lp_mean_bar", (p_lp_mean - kAtmosphere) / kBar},
+      {"p_d_mean_bar", p_d_mean / kBar},
+      {"eta_v", eta_v},
+      {"eta_m", eta_m},
+      {"eta_t", eta_t},
+      {"eta_t_energy", eta_t_energy},
+      {"revolutions", static_cast<double>(revolutions)},
+      {"steady", steady ? 1.0 : 0.0},
+      {"wall_time_s", wall_time_s},
+  };
+}
+
+}  // namespace vdvp::engine

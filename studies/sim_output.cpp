@@ -1,0 +1,132 @@
+#include "studies/sim_output.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <numbers>
+#include <sstream>
+
+#include "solvers/error.hpp"
+
+namespace vdvp::studies {
+
+namespace {
+constexpr double kBar = 1e5, kLpm = 1e-3 / 60.0;
+
+void write_csv(const std::string& path, const std::vector<std::string>& cols,
+               const std::vector<std::vector<double>>& rows) {
+  std::ofstream out(path);
+  if (!out) throw InputError(path, "cannot open for writing");
+  for (size_t i = 0; i < cols.size(); ++i) out << (i ? "," : "") << cols[i];
+  out << "\n" << std::setprecision(10);
+  for (const auto& row : rows) {
+    for (size_t i = 0; i < row.size(); ++i) out << (i ? "," : "") << row[i];
+    out << "\n";
+  }
+  if (!out) throw std::runtime_error("writing " + path + " failed");
+}
+}  // namespace
+
+nlohmann::json summary_json(const engine::Case& c, const engine::SimulationResult& r) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [k, v] : r.scalars(c)) j[k] = v;
+  j["revolutions"] = r.revolutions;
+  j["steady"] = r.steady;
+  j["solver"] = {{"steps", r.solver.steps},
+                 {"rhs_evals", r.solver.rhs_evals},
+                 {"jac_evals", r.solver.jac_evals},
+                 {"failures", r.solver.failures()}};
+  j["table_build_s"] = r.table_build_s;
+  j["model_version"] = engine::kModelVersion;
+  j["m1_sign_convention"] = "positive increases beta (Eq. 6.1)";
+  return j;
+}
+
+std::string summary_text(const engine::Case& c, const engine::SimulationResult& r) {
+  std::ostringstream s;
+  s << std::fixed;
+  auto get = [&](const char* key) {
+    for (const auto& [k, v] : r.scalars(c))
+      if (k == key) return v;
+    return 0.0;
+  };
+  s << std::setprecision(1) << "pump " << c.pump->name << " at " << c.op.speed_rpm << " rpm, "
+    << std::setprecision(2) << get("p_out_bar") << " bar, beta " << std::setprecision(3)
+    << get("beta_deg") << " deg (" << std::setprecision(1) << 100 * get("displacement_fraction")
+    << " % displacement), " << c.op.temperature_C << " degC, air " << 100 * c.op.air_fraction
+    << " %\n";
+  s << std::setprecision(3);
+  s << "  displacement      " << get("displacement_cc_per_rev") << " cc/rev\n";
+  s << "  Q_A mean          " << get("q_a_mean_lpm") << " L/min (theoretical "
+    << get("q_theoretical_lpm") << ", kinematic " << get("q_kinematic_lpm") << ")\n";
+  s << "  Q_A ripple        +/-" << get("q_a_amplitude_lpm") << " L/min at "
+    << get("q_a_frequency_hz") << " Hz\n";
+  s << "  M_1 mean          " << get("m1_mean_nm") << " N m (M_DC " << get("m_dc_mean_nm")
+    << ", M_vo " << get("m_vo_mean_nm") << "; + increases beta)\n";
+  s << "  M_1 amplitude     " << get("m1_amplitude_nm") << " N m at " << get("m1_frequency_hz")
+    << " Hz\n";
+  s << "  shaft torque      " << get("torque_mean_nm") << " N m (3.41), energy-consistent "
+    << get("torque_energy_mean_nm") << " N m\n";
+  s << "  eta_V eta_M eta_T " << get("eta_v") << " " << get("eta_m") << " " << get("eta_t")
+    << "\n";
+  s << "  p_D to hold beta  " << get("p_d_mean_bar") << " bar\n";
+  s << "  floor make-up     " << get("q_floor_lpm") << " L/min\n";
+  s << "  revolutions " << r.revolutions << (r.steady ? " (steady)" : " (NOT steady)")
+    << ", steps " << r.solver.steps << ", rhs " << r.solver.rhs_evals << ", jac "
+    << r.solver.jac_evals << ", wall " << std::setprecision(3) << r.wall_time_s << " s\n";
+  return s.str();
+}
+
+std::vector<std::string> sample_columns(int n_dc, bool with_time) {
+  std::vector<std::string> c;
+  if (with_time) c.push_back("t_s");
+  c.push_back("phi_deg");
+  for (int i = 1; i <= n_dc; ++i) c.push_back("p_dc" + std::to_string(i) + "_bar");
+  for (int i = 1; i <= n_dc; ++i) c.push_back("q_rhp" + std::to_string(i) + "_lpm");
+  for (int i = 1; i <= n_dc; ++i) c.push_back("q_rlp" + std::to_string(i) + "_lpm");
+  for (const char* n : {"p_hp_bar", "p_lp_bar", "q_a_lpm", "p_a_bar", "m_dc_nm", "m_vo_nm",
+                        "m_1_nm", "m_p_nm", "beta_deg", "p_d_bar"})
+    c.push_back(n);
+  return c;
+}
+
+std::vector<double> sample_row(const engine::Observables& o, double phi_deg, bool with_time) {
+  // Pressures gauge in bar; flows into the DC positive (3.19-3.20).
+  std::vector<double> r;
+  if (with_time) r.push_back(o.t);
+  r.push_back(phi_deg);
+  for (double p : o.p_dc) r.push_back((p - engine::kAtmosphere) / kBar);
+  for (double q : o.q_hp) r.push_back(q / kLpm);
+  for (double q : o.q_lp) r.push_back(q / kLpm);
+  r.push_back((o.p_hp - engine::kAtmosphere) / kBar);
+  r.push_back((o.p_lp - engine::kAtmosphere) / kBar);
+  r.push_back(o.q_a / kLpm);
+  r.push_back((o.p_a - engine::kAtmosphere) / kBar);
+  r.push_back(o.m_dc);
+  r.push_back(o.m_vo);
+  r.push_back(o.m_1);
+  r.push_back(o.m_p);
+  r.push_back(o.beta * 180 / std::numbers::pi);
+  r.push_back(o.p_d_gauge / kBar);
+  return r;
+}
+
+void write_profile_csv(const std::string& path, const engine::SimulationResult& r, int n_dc) {
+  std::vector<std::vector<double>> rows;
+  for (size_t j = 0; j < r.last_revolution.size(); ++j)
+    rows.push_back(sample_row(r.last_revolution[j], r.profile_phi_deg[j], false));
+  write_csv(path, sample_columns(n_dc, false), rows);
+}
+
+void write_timeseries_csv(const std::string& path, const engine::SimulationResult& r, int n_dc,
+                          double theta_max) {
+  std::vector<std::vector<double>> rows;
+  for (const auto& o : r.timeseries) {
+    double a = std::fmod(o.phi - theta_max, 2 * std::numbers::pi);
+    if (a < 0) a += 2 * std::numbers::pi;
+    rows.push_back(sample_row(o, a * 180 / std::numbers::pi, true));
+  }
+  write_csv(path, sample_columns(n_dc, true), rows);
+}
+
+}  // namespace vdvp::studies
