@@ -2,6 +2,10 @@
 
 #include <cmath>
 #include <numbers>
+#include <string>
+
+#include "solvers/error.hpp"
+#include "solvers/ode.hpp"
 
 namespace vdvp::fits {
 
@@ -27,6 +31,136 @@ double Prng::normal() {
   spare_ = r * std::sin(2.0 * std::numbers::pi * u2);
   have_spare_ = true;
   return r * std::cos(2.0 * std::numbers::pi * u2);
+}
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// Eq. (6.1) as an ODE for CVODE, inputs interpolated linearly between the record's samples
+// exactly as the fit's integrator does.
+class StatorOde : public solvers::OdeSystem {
+ public:
+  StatorOde(const StatorParams& s, SpringKind kind, const std::vector<double>& th,
+            const StepRecord& r)
+      : s_(s), kind_(kind), th_(th), r_(r) {}
+  int size() const override { return 2; }
+  bool rhs(double t, const double* y, double* yd) override {
+    yd[0] = y[1];
+    yd[1] =
+        stator_moment(s_, kind_, th_.data(), y[0], y[1], input(r_.p_D, t), r_.m1_const, nullptr).M /
+        s_.I_S;
+    return std::isfinite(yd[1]);
+  }
+  bool has_jacobian() const override { return true; }
+  bool jacobian(double t, const double* y, const double*, Eigen::Ref<Eigen::MatrixXd> J) override {
+    const auto m =
+        stator_moment(s_, kind_, th_.data(), y[0], y[1], input(r_.p_D, t), r_.m1_const, nullptr);
+    J(0, 0) = 0.0;
+    J(0, 1) = 1.0;
+    J(1, 0) = m.dM_dbeta / s_.I_S;
+    J(1, 1) = m.dM_domega / s_.I_S;
+    return true;
+  }
+  size_t k = 0;  // current sample interval
+
+ private:
+  double input(const std::vector<double>& v, double t) const {
+    if (k + 1 >= r_.t.size()) return v.back();
+    const double w = (t - r_.t[k]) / (r_.t[k + 1] - r_.t[k]);
+    return v[k] + w * (v[k + 1] - v[k]);
+  }
+  const StatorParams& s_;
+  SpringKind kind_;
+  const std::vector<double>& th_;
+  const StepRecord& r_;
+};
+
+}  // namespace
+
+Dataset synthetic_spring_points(SpringKind kind, const std::vector<double>& theta, int n,
+                                double beta_min, double beta_max, double noise_N_per_mm,
+                                uint64_t seed) {
+  Prng rng(seed);
+  Dataset d;
+  d.source = "synthetic spring points";
+  d.names = {"beta_deg", "k_N_per_mm"};
+  d.columns.assign(2, {});
+  for (int i = 0; i < n; ++i) {
+    const double b = beta_min + (beta_max - beta_min) * i / std::max(n - 1, 1);
+    d.columns[0].push_back(b / kDeg);
+    d.columns[1].push_back(spring_rate(kind, theta.data(), b) * 1e-3 +
+                           noise_N_per_mm * rng.normal());
+    d.row_where.push_back("synthetic point " + std::to_string(i + 1));
+  }
+  return d;
+}
+
+StepRecord synthetic_step_record(const StatorParams& s, SpringKind kind,
+                                 const std::vector<double>& theta, const StepProgram& program,
+                                 uint64_t seed) {
+  StepRecord r;
+  r.source = "synthetic step record";
+  r.m1_const = program.m1_Nm;
+  const double total = program.hold_s * program.levels_bar.size();
+  const int n = static_cast<int>(std::llround(total / program.sample_s)) + 1;
+  // Pressure: plateaus joined by a first-order lag (a regulated supply, not an ideal step).
+  double p = program.levels_bar.empty() ? 0.0 : program.levels_bar[0] * 1e5;
+  for (int i = 0; i < n; ++i) {
+    const double t = i * program.sample_s;
+    r.t.push_back(t);
+    const size_t seg =
+        std::min(static_cast<size_t>(t / program.hold_s + 1e-9), program.levels_bar.size() - 1);
+    const double target = program.levels_bar[seg] * 1e5;
+    if (i > 0) p = target + (p - target) * std::exp(-program.sample_s / program.lag_s);
+    r.p_D.push_back(p);
+  }
+  r.beta.assign(n, 0.0);
+
+  StatorOde ode(s, kind, theta, r);
+  solvers::OdeOptions o;
+  o.rtol = 1e-10;
+  o.atol = {1e-12, 1e-9};
+  o.max_step = program.sample_s;
+  solvers::CvodeIntegrator cv(ode, o);
+  // Static equilibrium for the first sample, by bisection on the moment.
+  double lo = s.beta_min - 0.05, hi = s.beta_max + 0.05;
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    const double M =
+        stator_moment(s, kind, theta.data(), mid, 0.0, r.p_D[0], r.m1_const, nullptr).M;
+    (M > 0 ? lo : hi) = mid;
+  }
+  double y0[2] = {0.5 * (lo + hi), 0.0};
+  r.beta[0] = y0[0];
+  cv.reset(0.0, y0);
+  for (int i = 1; i < n; ++i) {
+    // Restart at every sample: the input has a kink there.
+    ode.k = static_cast<size_t>(i - 1);
+    cv.set_stop_time(r.t[i]);
+    cv.step_to(r.t[i]);
+    r.beta[i] = cv.state()[0];
+    double y[2] = {cv.state()[0], cv.state()[1]};
+    cv.reset(r.t[i], y);
+  }
+  Prng rng(seed);
+  for (auto& b : r.beta) b += program.noise_deg * kDeg * rng.normal();
+  return r;
+}
+
+Dataset step_record_table(const StepRecord& r) {
+  Dataset d;
+  d.source = r.source;
+  d.names = {"t_s", "p_D_bar", "beta_deg", "m1_nm"};
+  d.columns.assign(4, {});
+  for (size_t i = 0; i < r.t.size(); ++i) {
+    d.columns[0].push_back(r.t[i]);
+    d.columns[1].push_back(r.p_D[i] * 1e-5);
+    d.columns[2].push_back(r.beta[i] / kDeg);
+    d.columns[3].push_back(r.m1.empty() ? r.m1_const : r.m1[i]);
+    d.row_where.push_back(r.source + " sample " + std::to_string(i + 1));
+  }
+  return d;
 }
 
 }  // namespace vdvp::fits

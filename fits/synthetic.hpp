@@ -3,6 +3,11 @@
 // Box-Muller normal): the same seed gives the same stream on every platform and library,
 // which std::normal_distribution does not promise.
 #include <cstdint>
+#include <vector>
+
+#include "fits/dataset.hpp"
+#include "fits/spring.hpp"
+#include "fits/stator_step.hpp"
 
 namespace vdvp::fits {
 
@@ -19,5 +24,28 @@ class Prng {
   bool have_spare_ = false;
   double spare_ = 0.0;
 };
+
+// (beta_deg, k_N_per_mm) points of a spring law at n beta values evenly spread over
+// [beta_min, beta_max] (rad), with N(0, noise_N_per_mm) added to k.
+Dataset synthetic_spring_points(SpringKind kind, const std::vector<double>& theta, int n,
+                                double beta_min, double beta_max, double noise_N_per_mm,
+                                uint64_t seed);
+
+struct StepProgram {
+  std::vector<double> levels_bar;  // control pressure plateaus, in order
+  double hold_s = 0.12;            // duration of each plateau
+  double lag_s = 2e-3;             // first-order lag of the pressure between plateaus
+  double sample_s = 5e-4;          // 2 kHz, as on the rig (Sec. 6.1)
+  double m1_Nm = 2.0;              // constant internal moment M_1
+  double noise_deg = 0.0;          // N(0, noise) added to the recorded beta
+};
+
+// A stator step-response record simulated with CVODE (tight tolerances, independent of the
+// BDF2 integrator the fit uses), starting from the static equilibrium.
+StepRecord synthetic_step_record(const StatorParams& s, SpringKind kind,
+                                 const std::vector<double>& theta, const StepProgram& program,
+                                 uint64_t seed);
+// The record as a table (t_s, p_D_bar, beta_deg, m1_nm).
+Dataset step_record_table(const StepRecord& r);
 
 }  // namespace vdvp::fits

@@ -1,0 +1,95 @@
+#pragma once
+// Simulation-based identification of the spring rate from stator step responses (Sec. 6.1):
+// records of t, control pressure p_D and beta, as measured on the rig. The stator equation of
+// motion (6.1) with the end stops (6.2), p_SC = 0 and M_1 given (constant or a column) is
+// integrated for candidate spring parameters and the simulated beta(t) fitted to the record.
+//
+// The stator is stiff (C_S / I_S ~ 7400 1/s against a ~30 ms spring pole), so it is
+// integrated with variable-step BDF2 written for this 2-state system, with Newton on the exact
+// 2x2 Jacobian and forward sensitivities of the discrete scheme (exact derivatives of the
+// simulated samples with respect to the parameters, for Ipopt's Jacobian).
+#include <string>
+#include <vector>
+
+#include "fits/dataset.hpp"
+#include "fits/spring.hpp"
+#include "solvers/ipopt_nls.hpp"
+
+namespace vdvp::engine {
+struct AdjustmentSystem;
+}
+
+namespace vdvp::fits {
+
+// Eq. (6.1)-(6.2) in SI. Defaults: the reference pump.
+struct StatorParams {
+  double I_S = 1.03e-3;     // stator inertia [kg m^2]
+  double C_S = 7.66;        // lumped damping (6.3) [kg m^2/s]
+  double b_L = 0.090;       // spring arm [m]
+  double preload = 0.0128;  // l_f - l_0 [m]: spring compression at beta = 0
+  double tau_RC = -1.0e-4;  // control chamber moment factor [m^3]; < 0: p_D decreases beta
+  double k_stop = 1e5;      // end-stop stiffness [N m/rad]
+  double beta_min = 0.0;    // [rad]
+  double beta_max = 5.6 * 3.14159265358979323846 / 180.0;  // [rad]
+  std::string IsValid() const;
+};
+StatorParams stator_params_from(const engine::AdjustmentSystem& a, double beta_min,
+                                double beta_max);
+
+// Moment on the stator (6.1) with p_SC = 0, positive when it increases beta, and its partial
+// derivatives. theta: the spring parameters of `kind` (SI).
+struct StatorMoment {
+  double M, dM_dbeta, dM_domega, dM_dC_S;
+};
+StatorMoment stator_moment(const StatorParams& s, SpringKind kind, const double* theta, double beta,
+                           double omega, double p_D_Pa, double m1_Nm, double* dM_dtheta);
+
+struct StepRecord {
+  std::string source;
+  std::vector<double> t;     // s, strictly increasing
+  std::vector<double> p_D;   // control pressure, gauge [Pa]
+  std::vector<double> beta;  // measured [rad]
+  std::vector<double> m1;    // internal moment M_1 per sample [N m]; empty = m1_const
+  double m1_const = 0.0;
+};
+// From a table with t_s, p_D_bar, beta_deg and optionally m1_nm (range-checked). Throws
+// InputError naming file and line for non-increasing time or too few samples.
+StepRecord step_record_from(const Dataset& d, double m1_const_Nm);
+
+struct StatorSimOptions {
+  int substeps = 4;                  // BDF2 steps per record sample interval
+  bool start_at_equilibrium = true;  // else beta(0) = first sample, omega(0) = 0
+};
+
+struct StatorSimulation {
+  std::vector<double> beta, omega;  // at the record's times
+  // d beta_i / d theta_j, row-major samples x parameters (spring params, then C_S if fitted).
+  std::vector<double> dbeta_dtheta;
+  long steps = 0;
+  long newton_iterations = 0;
+};
+
+// Throws SolverError when Newton fails even on a strongly reduced step.
+StatorSimulation simulate_stator(const StatorParams& s, SpringKind kind, const double* theta,
+                                 const StepRecord& rec, const StatorSimOptions& o,
+                                 bool sensitivities, bool fit_damping);
+
+struct StepFitOptions {
+  StatorSimOptions sim;
+  bool fit_damping = false;     // also identify C_S
+  std::vector<double> initial;  // SI start for the progressive law; empty = from the records
+  solvers::NlsOptions nls;
+};
+
+// Fits the progressive law and the constant rate to all records together and compares them.
+// Residuals are beta in rad. Starting values come from the quasi-static plateaus of the
+// records (the spring balances M_1 + tau_RC p_D there), fitted as points.
+SpringComparison fit_spring_steps(const std::vector<StepRecord>& records, const StatorParams& s,
+                                  const StepFitOptions& o = {});
+
+// Rate points implied by the quiet ends of constant-p_D plateaus (used for starting values;
+// public for inspection): beta [rad] and k [N/m].
+void quasi_static_points(const std::vector<StepRecord>& records, const StatorParams& s,
+                         std::vector<double>* beta, std::vector<double>* k);
+
+}  // namespace vdvp::fits
