@@ -24,10 +24,11 @@ StepProgram program(double noise_deg) {
 }
 
 TEST(StatorStep, MomentMatchesEngineAndFiniteDifferences) {
-  const StatorParams s;
-  engine::AdjustmentSystem a;  // reference pump: same b_L, preload, C_S, k_stop, tau_RC
-  ASSERT_NEAR(a.l_f - a.l_0, s.preload, 1e-12);
-  ASSERT_EQ(a.spring.kind, engine::SpringModel::Kind::kProgressive);
+  // Same parameters on both sides, taken from the engine's adjustment system.
+  engine::AdjustmentSystem a;
+  a.spring.kind = engine::SpringModel::Kind::kProgressive;
+  const std::vector<double> th = {a.spring.a, a.spring.b, a.spring.c, a.spring.d};
+  const StatorParams s = stator_params_from(a, 0.0, 5.6 * kDeg);
   const double p = 3.1e5, m1 = 2.0;
   for (double beta : {-0.002, 0.0, 0.03, 0.096, 0.0975, 0.099}) {
     for (double omega : {-1.5, 0.0, 0.7}) {
@@ -39,7 +40,7 @@ TEST(StatorStep, MomentMatchesEngineAndFiniteDifferences) {
       EXPECT_NEAR(m.M, engine_M, 1e-9 * (1.0 + std::abs(engine_M))) << beta << " " << omega;
       const double hb = 1e-8, hw = 1e-6;
       auto M = [&](double b, double w) {
-        return stator_moment(s, SpringKind::progressive, kEq67.data(), b, w, p, m1, nullptr).M;
+        return stator_moment(s, SpringKind::progressive, th.data(), b, w, p, m1, nullptr).M;
       };
       if (std::abs(beta - s.beta_max) > 1e-6 && std::abs(beta - 0.97 * s.beta_max) > 1e-6 &&
           std::abs(beta - s.beta_min) > 1e-6) {
