@@ -33,8 +33,7 @@ TEST(StatorStep, MomentMatchesEngineAndFiniteDifferences) {
   for (double beta : {-0.002, 0.0, 0.03, 0.096, 0.0975, 0.099}) {
     for (double omega : {-1.5, 0.0, 0.7}) {
       double dth[4];
-      const auto m =
-          stator_moment(s, SpringKind::progressive, kEq67.data(), beta, omega, p, m1, dth);
+      const auto m = stator_moment(s, SpringKind::progressive, th.data(), beta, omega, p, m1, dth);
       const double engine_M = a.spring_moment(beta) - a.C_S * omega + m1 + a.tau_rc * p +
                               a.stop_moment(beta, omega, s.beta_min, s.beta_max);
       EXPECT_NEAR(m.M, engine_M, 1e-9 * (1.0 + std::abs(engine_M))) << beta << " " << omega;
