@@ -1,0 +1,106 @@
+// vdvp sweep STUDY.json --db FILE: run a DOE study into the results database, resuming by
+// default. Under mpirun/srun the same command runs distributed (studies/mpi_runner.hpp).
+#include <iostream>
+
+#include "cli/commands.hpp"
+#include "solvers/error.hpp"
+#include "studies/mpi_runner.hpp"
+#include "studies/runner.hpp"
+#include "studies/study.hpp"
+#include "studies/synthetic.hpp"
+#if __has_include("studies/evaluate.hpp")
+#include "studies/evaluate.hpp"
+#define VDVP_HAVE_ENGINE_EVALUATOR 1
+#endif
+
+namespace vdvp::cli {
+namespace {
+
+struct SweepArgs {
+  std::string study_file;
+  studies::SweepOptions opt;
+  bool keep_failed = false;
+  bool json = false;
+  std::string progress = "auto";
+};
+
+bool is_mpi_rank_zero() {
+  for (const char* v : {"OMPI_COMM_WORLD_RANK", "PMIX_RANK", "PMI_RANK"})
+    if (const char* r = std::getenv(v)) return std::string(r) == "0";
+  return true;
+}
+
+std::function<int()> setup(CLI::App& sub) {
+  auto a = std::make_shared<SweepArgs>();
+  sub.add_option("STUDY", a->study_file, "study JSON (schema in studies/doe/README.md)")
+      ->required();
+  sub.add_option("--db", a->opt.db_path, "results database (SQLite; created if absent)")
+      ->capture_default_str();
+  sub.add_option("--threads", a->opt.threads, "worker threads per process, 0 = all cores")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub.add_flag("--quiet", a->opt.quiet, "no progress display and no summary line");
+  sub.add_flag("--keep-failed", a->keep_failed,
+               "do not re-evaluate cases that failed in an earlier run (default: retry them)");
+  sub.add_option("--progress", a->progress,
+                 "auto (live bar on a terminal, a line every 5 s otherwise), live or plain")
+      ->check(CLI::IsMember({"auto", "live", "plain"}))
+      ->capture_default_str();
+  sub.add_flag("--json", a->json, "print the run summary as one JSON object on stdout");
+  return [a]() {
+    const studies::Study study = studies::load_study(a->study_file);
+    studies::SweepOptions opt = a->opt;
+    opt.retry_failed = !a->keep_failed;
+    if (a->progress == "live") opt.progress.mode = studies::ProgressMode::live;
+    if (a->progress == "plain") opt.progress.mode = studies::ProgressMode::plain;
+    studies::Evaluator evaluate;
+    if (studies::synthetic_requested()) {
+      // Test hook (results/README.md): a cheap deterministic evaluator instead of the model.
+      evaluate = studies::synthetic_evaluator(studies::synthetic_options_from_env());
+      opt.model_version = studies::kSyntheticModelVersion;
+    } else {
+#ifdef VDVP_HAVE_ENGINE_EVALUATOR
+      evaluate = studies::engine_evaluator();
+      opt.model_version = studies::model_version();
+#else
+      throw std::runtime_error("this build has no engine evaluator (studies/evaluate.hpp)");
+#endif
+    }
+    const bool mpi = studies::launched_by_mpi();
+    studies::SweepSummary s;
+    if (mpi) {
+#ifdef VDVP_HAVE_MPI
+      s = studies::run_sweep_mpi(study, evaluate, opt);
+#else
+      throw InputError("sweep", "started by an MPI launcher but this vdvp was built without MPI");
+#endif
+    } else {
+      s = studies::run_sweep(study, evaluate, opt);
+    }
+    const bool speaker = !mpi || is_mpi_rank_zero();
+    if (speaker && !opt.quiet)
+      std::cerr << studies::summary_line(s, study.name, opt.db_path) << "\n";
+    if (speaker && a->json) {
+      nlohmann::json j = {{"study", study.name},
+                          {"db", opt.db_path},
+                          {"total", s.total},
+                          {"skipped", s.skipped},
+                          {"done", s.done},
+                          {"failed", s.failed},
+                          {"interrupted", s.interrupted},
+                          {"failed_in_study", s.failed_in_study},
+                          {"pending_in_study", s.pending_in_study},
+                          {"wall_time_s", s.wall_s},
+                          {"db_busy_s", s.db_busy_s}};
+      std::cout << j.dump(2) << "\n";
+    }
+    return studies::sweep_exit_code(s);
+  };
+}
+
+const Registrar reg{{"sweep", setup,
+                     "run a DOE study into the results database (resumes; TBB threads; MPI "
+                     "under mpirun)"}};
+
+}  // namespace
+}  // namespace vdvp::cli

@@ -1,0 +1,32 @@
+#pragma once
+// Distributed sweep: `mpirun -np N vdvp sweep STUDY.json --db FILE`. Rank 0 owns the database
+// (the same store, writer and resume logic as run_sweep) and hands out cases one at a time on
+// request; ranks 1..N-1 evaluate them (each on a TBB arena of `threads`, keeping that many
+// cases in flight) and send back the outcomes (CBOR-encoded CaseOutcome). The database
+// content equals a local run's except wall times, timestamps and run bookkeeping.
+//
+// Every rank must load the same study. Setup errors on rank 0 (bad database, conflicting
+// study) are broadcast, so every rank throws the same InputError and exits 2.
+#include <cstdlib>
+#include <string>
+
+#include "studies/runner.hpp"
+
+namespace vdvp::studies {
+
+// True when this process was started by an MPI launcher (Open MPI's mpirun, or srun/PMIx):
+// a plain `vdvp sweep` must never initialise MPI.
+inline bool launched_by_mpi() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"})
+    if (std::getenv(v) != nullptr) return true;
+  return false;
+}
+
+#ifdef VDVP_HAVE_MPI
+// Initialises MPI if needed (and finalises it again before returning in that case). With one
+// rank it is run_sweep. Every rank returns the same summary (the master's).
+SweepSummary run_sweep_mpi(const Study& study, const Evaluator& evaluate,
+                           const SweepOptions& options);
+#endif
+
+}  // namespace vdvp::studies

@@ -1,0 +1,89 @@
+#pragma once
+// The parallel sweep: expands nothing itself (the Study is already expanded), registers the
+// cases in the results database, evaluates what is not done yet on a TBB arena with dynamic
+// load balancing, and streams outcomes to the single writer thread. Resumable: a case is
+// identified by case_key(resolved_case, model_version); done cases are skipped, cases left
+// pending/running by a killed run and (by default) failed cases are evaluated again, in
+// place (no duplicate rows).
+//
+// SIGINT/SIGTERM (when handle_signals): no new case is started, cases in flight finish and
+// are written, the run is recorded as interrupted and the study stays unfinished; a second
+// signal terminates at once (the database is still consistent, the batch in flight is lost
+// and redone on resume).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "results/store.hpp"
+#include "results/writer.hpp"
+#include "studies/outcome.hpp"
+#include "studies/progress.hpp"
+#include "studies/study.hpp"
+
+namespace vdvp::studies {
+
+struct SweepOptions {
+  std::string db_path = "vdvp.db";
+  int threads = 0;  // 0 = all cores
+  bool quiet = false;
+  std::string model_version;  // part of the case key
+  bool retry_failed = true;   // re-evaluate cases that failed in an earlier run
+  bool handle_signals = true;
+  int busy_timeout_ms = 5000;  // wait for another process's lock before giving up (exit 2)
+  ProgressOptions progress;    // quiet overrides its mode
+  results::WriterOptions writer;
+  bool IsValid(std::string* error) const;
+};
+
+struct SweepSummary {
+  int64_t total = 0;    // cases in the study
+  int64_t skipped = 0;  // already done (and failed ones kept when !retry_failed)
+  int64_t done = 0;     // evaluated ok in this run
+  int64_t failed = 0;   // failed in this run
+  double wall_s = 0;
+  bool interrupted = false;
+  int signal = 0;                // SIGINT or SIGTERM when interrupted by a signal
+  int64_t failed_in_study = 0;   // failed cases in the database after the run
+  int64_t pending_in_study = 0;  // not evaluated yet (interrupted, or failed kept)
+  double db_busy_s = 0;          // time in write transactions (writer thread) + setup + finish
+  int64_t transactions = 0;
+};
+
+SweepSummary run_sweep(const Study& study, const Evaluator& evaluate, const SweepOptions& options);
+
+// 0 when every case of the study is done; 130/143 when stopped by SIGINT/SIGTERM (1 when
+// stopped otherwise); 3 when the sweep completed but some cases failed.
+int sweep_exit_code(const SweepSummary& s);
+
+// One line for the end of a sweep: counts, time, database, hints for failed cases.
+std::string summary_line(const SweepSummary& s, const std::string& study,
+                         const std::string& db_path);
+
+// Asks a running sweep to stop as a signal would (tests, the MPI master).
+void request_stop(int signal);
+int stop_requested();  // the signal number, 0 if none
+void clear_stop_request();
+
+// --- building blocks shared with the MPI runner ---------------------------------------
+// Keys and canonical parameters of every point (in parallel). Throws InputError for a point
+// the canonical form refuses (NaN) or indices that are not 0..n-1.
+std::vector<results::CaseSpec> case_specs(const Study& study, const std::string& model_version);
+results::StudySpec study_spec(const Study& study, const std::string& model_version);
+// Calls the evaluator and turns every exception into a failed outcome; checks the outcome's
+// fields (a malformed outcome becomes a failed case of class "other"); sets wall_time_s.
+CaseOutcome evaluate_isolated(const Evaluator& evaluate, const DesignPoint& point);
+results::CaseResult to_result(int64_t case_id, CaseOutcome&& outcome, bool keep_profiles);
+
+// Installs the SIGINT/SIGTERM handlers for its lifetime (restores the previous ones).
+class StopSignals {
+ public:
+  explicit StopSignals(bool install);
+  ~StopSignals();
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  bool installed_;
+};
+
+}  // namespace vdvp::studies
