@@ -311,6 +311,9 @@ NlsResult solve_nls(const NlsProblem& problem, const NlsOptions& options) {
     return out;
   }
 
+  // A zero-residual start is the optimum; Ipopt on a zero objective would only see noise.
+  Eigen::VectorXd r0(m);
+  const bool exact_start = tnlp->residuals(problem.x0.data(), r0.data()) && r0.squaredNorm() == 0.0;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   auto opt = app->Options();
   opt->SetIntegerValue("print_level", options.print_level);
@@ -323,7 +326,12 @@ NlsResult solve_nls(const NlsProblem& problem, const NlsOptions& options) {
     opt->SetStringValue("hessian_approximation", "limited-memory");
   if (app->Initialize() != Ipopt::Solve_Succeeded)
     throw std::runtime_error("solve_nls: Ipopt failed to initialise");
-  app->OptimizeTNLP(Ipopt::GetRawPtr(tnlp));
+  if (exact_start) {
+    tnlp->x_final_ = problem.x0;
+    tnlp->status_ = Ipopt::SUCCESS;
+  } else {
+    app->OptimizeTNLP(Ipopt::GetRawPtr(tnlp));
+  }
   if (tnlp->error_) std::rethrow_exception(tnlp->error_);
 
   switch (tnlp->status_) {
@@ -340,8 +348,8 @@ NlsResult solve_nls(const NlsProblem& problem, const NlsOptions& options) {
     default:
       out.status = NlsStatus::failed;
   }
-  out.message = describe(tnlp->status_);
-  if (auto stats = app->Statistics(); Ipopt::IsValid(stats))
+  out.message = exact_start ? "zero residuals at the starting point" : describe(tnlp->status_);
+  if (auto stats = app->Statistics(); !exact_start && Ipopt::IsValid(stats))
     out.iterations = stats->IterationCount();
 
   out.x = tnlp->x_final_.empty() ? Eigen::Map<const Eigen::VectorXd>(problem.x0.data(), n)

@@ -129,6 +129,23 @@ TEST(IpoptNls, CovarianceOfStraightLineMatchesClosedForm) {
   EXPECT_NEAR(se(0), std::sqrt(s2 * (1.0 / 5.0 + 4.0 / 10.0)), 1e-12);
 }
 
+TEST(IpoptNls, ZeroResidualStartReturnsAtOnce) {
+  NlsProblem p = misra(true);
+  const double b1 = 240.0, b2 = 5.5e-4;
+  double y[14];
+  for (int i = 0; i < 14; ++i) y[i] = b1 * (1.0 - std::exp(-b2 * kMisraX[i]));
+  p.residuals = [y, b1, b2](const double* b, double* r) {
+    for (int i = 0; i < 14; ++i) r[i] = b[0] * (1.0 - std::exp(-b[1] * kMisraX[i])) - y[i];
+    return true;
+  };
+  p.x0 = {b1, b2};
+  const auto r = solve_nls(p);
+  EXPECT_EQ(r.status, NlsStatus::converged);
+  EXPECT_EQ(r.iterations, 0);
+  EXPECT_EQ(r.x(0), b1);
+  EXPECT_EQ(r.rss, 0.0);
+}
+
 TEST(IpoptNls, InvalidProblemAndCallbackErrors) {
   NlsProblem p = misra(true);
   p.x0 = {500.0};
