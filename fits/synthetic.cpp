@@ -163,4 +163,27 @@ Dataset step_record_table(const StepRecord& r) {
   return d;
 }
 
+Dataset synthetic_leakage(const LeakageCoefficients& c, const LeakageDesign& design,
+                          uint64_t seed) {
+  Prng rng(seed);
+  Dataset d;
+  d.source = "synthetic leakage points";
+  d.names = {"dp_bar", "q_lpm", "mu_cP"};
+  d.text_names = {"path"};
+  d.columns.assign(3, {});
+  d.texts.assign(1, {});
+  auto add = [&](const char* path, double dp, double q, double mu) {
+    d.texts[0].push_back(path);
+    d.columns[0].push_back(dp);
+    d.columns[1].push_back(q * (1.0 + design.noise_rel * rng.normal()));
+    d.columns[2].push_back(mu);
+    d.row_where.push_back("synthetic leakage point " + std::to_string(d.row_where.size() + 1));
+  };
+  for (double mu : design.mu_cP)
+    for (double dp : design.dp_pivot_bar) add("pivot", dp, c.pivot_flow_lpm(dp, mu), mu);
+  for (double mu : design.mu_cP)
+    for (double dp : design.dp_case_drain_bar) add("case_drain", dp, c.case_drain_flow_lpm(dp), mu);
+  return d;
+}
+
 }  // namespace vdvp::fits

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "fits/dataset.hpp"
+#include "fits/leakage.hpp"
 #include "fits/spring.hpp"
 #include "fits/stator_step.hpp"
 
@@ -47,5 +48,15 @@ StepRecord synthetic_step_record(const StatorParams& s, SpringKind kind,
                                  uint64_t seed);
 // The record as a table (t_s, p_D_bar, beta_deg, m1_nm).
 Dataset step_record_table(const StepRecord& r);
+
+// Where leakage "CFD" points are placed (viscosities 5-180 cP as Sec. 6.5 states).
+struct LeakageDesign {
+  std::vector<double> mu_cP = {5, 10, 20, 46, 90, 130, 180};
+  std::vector<double> dp_pivot_bar = {0.5, 1, 2, 3, 4, 5, 6, 7, 8, 10};
+  std::vector<double> dp_case_drain_bar = {0.05, 0.1, 0.2, 0.3, 0.5, 0.75, 1.0};
+  double noise_rel = 0.003;  // Q * (1 + noise_rel N(0, 1)): mesh-level scatter of CFD flows
+};
+// Points (path, dp_bar, q_lpm, mu_cP) from Eq. 6.14-6.19 with coefficients `c`.
+Dataset synthetic_leakage(const LeakageCoefficients& c, const LeakageDesign& design, uint64_t seed);
 
 }  // namespace vdvp::fits
