@@ -14,7 +14,7 @@ option(VDVP_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(VDVP_WITH_MPI "Build the MPI runner when MPI is found" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial sunlinsoldense sunmatrixdense)
+find_package(SUNDIALS REQUIRED COMPONENTS cvodes nvecserial sunlinsoldense sunmatrixdense)
 find_package(TBB REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

@@ -48,8 +48,8 @@ struct StatorMode {
 };
 
 struct SolverSettings {
-  double rtol = 1e-4;           // measured: mean Q_A, M_1 within 0.1 % of rtol 1e-6 (benchmark)
-  double atol_pressure = 20.0;  // Pa
+  double rtol = 1e-5;          // measured: mean Q_A, M_1 within 0.1 % of 100x tighter (benchmark)
+  double atol_pressure = 5.0;  // Pa
   double max_step_deg = 2.0;   // shaft degrees
   int max_order = 5;
   bool analytic_jacobian = true;

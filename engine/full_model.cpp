@@ -227,6 +227,30 @@ bool FullPumpModel::rhs(double t, const double* y, double* f) {
   return true;
 }
 
+bool FullPumpModel::quadrature_rhs(double t, const double* y, double* q) {
+  Observables& o = quad_obs_;
+  observe(t, y, o);
+  q[kQuadQa] = o.q_a;
+  q[kQuadQin] = o.q_in;
+  q[kQuadQdelivery] = o.q_delivery;
+  q[kQuadQsuction] = o.q_suction;
+  q[kQuadQfloor] = o.q_floor_sum;
+  q[kQuadQkin] = o.q_kin;
+  q[kQuadM1] = o.m_1;
+  q[kQuadMdc] = o.m_dc;
+  q[kQuadMvo] = o.m_vo;
+  q[kQuadMp] = o.m_p;
+  q[kQuadMpEnergy] = o.m_p_energy;
+  q[kQuadPhp] = o.p_hp;
+  q[kQuadPlp] = o.p_lp;
+  q[kQuadPa] = o.p_a;
+  q[kQuadPd] = o.p_d_gauge;
+  q[kQuadBeta] = o.beta;
+  for (int i = 0; i < kQuadCount; ++i)
+    if (!std::isfinite(q[i])) return false;
+  return true;
+}
+
 bool FullPumpModel::jacobian(double t, const double* y, const double* fy,
                              Eigen::Ref<Eigen::MatrixXd> J) {
   Work& w = *work_;

@@ -34,6 +34,14 @@ struct Observables {
   double q_d = 0, q_se_d = 0, q_case = 0;
 };
 
+// Outputs integrated exactly as CVODES quadratures, so revolution means are not sampled.
+enum Quadrature : int {
+  kQuadQa, kQuadQin, kQuadQdelivery, kQuadQsuction, kQuadQfloor, kQuadQkin,
+  kQuadM1, kQuadMdc, kQuadMvo, kQuadMp, kQuadMpEnergy,
+  kQuadPhp, kQuadPlp, kQuadPa, kQuadPd, kQuadBeta,
+  kQuadCount
+};
+
 class FullPumpModel final : public solvers::OdeSystem {
  public:
   FullPumpModel(const Case& c, std::shared_ptr<const GeometryTables> geo,
@@ -43,6 +51,8 @@ class FullPumpModel final : public solvers::OdeSystem {
   int size() const override { return n_state_; }
   bool rhs(double t, const double* y, double* ydot) override;
   bool has_jacobian() const override { return true; }
+  int quadrature_size() const override { return kQuadCount; }
+  bool quadrature_rhs(double t, const double* y, double* q) override;
   bool jacobian(double t, const double* y, const double* fy, Eigen::Ref<Eigen::MatrixXd> J) override;
 
   void initial_state(double* y) const;
@@ -76,6 +86,7 @@ class FullPumpModel final : public solvers::OdeSystem {
   std::unique_ptr<Work> work_;
   std::unique_ptr<Work> work2_;
   std::vector<double> ytmp_, ftmp_;
+  Observables quad_obs_;
 };
 
 }  // namespace vdvp::engine

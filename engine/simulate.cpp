@@ -14,12 +14,6 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kLpm = 1e-3 / 60.0;
 
-double mean_of(const std::vector<Observables>& s, double Observables::*m) {
-  double sum = 0;
-  for (const auto& o : s) sum += o.*m;
-  return sum / s.size();  // periodic trapezoid rule on a uniform grid
-}
-
 SignalStats stats_of(const std::vector<Observables>& s, double Observables::*m, double period) {
   std::vector<double> x;
   x.reserve(s.size());
@@ -101,6 +95,7 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
   if (free && t_end_free > 0) max_revs = static_cast<int>(std::ceil(t_end_free / period - 1e-9));
 
   std::vector<Observables> rev(n_out);
+  std::vector<double> q_prev(kQuadCount, 0.0), q_now(kQuadCount, 0.0), means(kQuadCount, 0.0);
   double prev_q = 0, prev_m = 0;
   const double m_scale = 0.01;  // N m: M_1 can cross zero, compare against this floor
   const double q_scale = 1e-3 * kLpm;
@@ -115,8 +110,12 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
           throw SolverError("non-finite state at t = " + std::to_string(t) + " s");
       if (opt.keep_timeseries) res.timeseries.push_back(rev[j - 1]);
     }
+    // Exact revolution means from the quadratures.
+    cv.interpolate_quadrature((k + 1) * period, q_now.data());
+    for (int i = 0; i < kQuadCount; ++i) means[i] = (q_now[i] - q_prev[i]) / period;
+    q_prev = q_now;
     res.revolutions = k + 1;
-    const double q = mean_of(rev, &Observables::q_a), m = mean_of(rev, &Observables::m_1);
+    const double q = means[kQuadQa], m = means[kQuadM1];
     if (k > 0) res.last_change = std::max(rel_change(q, prev_q, q_scale), rel_change(m, prev_m, m_scale));
     prev_q = q;
     prev_m = m;
@@ -143,20 +142,22 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
 
   res.q_a = stats_of(rev, &Observables::q_a, period);
   res.m_1 = stats_of(rev, &Observables::m_1, period);
-  res.m_dc_mean = mean_of(rev, &Observables::m_dc);
-  res.m_vo_mean = mean_of(rev, &Observables::m_vo);
-  res.m_p_mean = mean_of(rev, &Observables::m_p);
-  res.m_p_energy_mean = mean_of(rev, &Observables::m_p_energy);
-  res.p_hp_mean = mean_of(rev, &Observables::p_hp);
-  res.p_lp_mean = mean_of(rev, &Observables::p_lp);
-  res.p_a_mean = mean_of(rev, &Observables::p_a);
-  res.q_in_mean = mean_of(rev, &Observables::q_in);
-  res.q_delivery_mean = mean_of(rev, &Observables::q_delivery);
-  res.q_suction_mean = mean_of(rev, &Observables::q_suction);
-  res.q_floor_mean = mean_of(rev, &Observables::q_floor_sum);
-  res.q_kin_mean = mean_of(rev, &Observables::q_kin);
-  res.p_d_mean = mean_of(rev, &Observables::p_d_gauge);
-  res.beta_mean = mean_of(rev, &Observables::beta);
+  res.q_a.mean = means[kQuadQa];
+  res.m_1.mean = means[kQuadM1];
+  res.m_dc_mean = means[kQuadMdc];
+  res.m_vo_mean = means[kQuadMvo];
+  res.m_p_mean = means[kQuadMp];
+  res.m_p_energy_mean = means[kQuadMpEnergy];
+  res.p_hp_mean = means[kQuadPhp];
+  res.p_lp_mean = means[kQuadPlp];
+  res.p_a_mean = means[kQuadPa];
+  res.q_in_mean = means[kQuadQin];
+  res.q_delivery_mean = means[kQuadQdelivery];
+  res.q_suction_mean = means[kQuadQsuction];
+  res.q_floor_mean = means[kQuadQfloor];
+  res.q_kin_mean = means[kQuadQkin];
+  res.p_d_mean = means[kQuadPd];
+  res.beta_mean = means[kQuadBeta];
   res.beta_final = rev.back().beta;
   res.displacement = displacement(c.pump->geometry, res.beta_mean);
   const double n_rev_s = c.op.omega / (2 * kPi);

@@ -1,6 +1,6 @@
 #include "solvers/ode.hpp"
 
-#include <cvode/cvode.h>
+#include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_dense.h>
@@ -31,6 +31,7 @@ struct CvodeIntegrator::Impl {
   void* mem = nullptr;
   N_Vector y = nullptr;
   N_Vector atol = nullptr;
+  N_Vector q = nullptr;
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
   std::string last_error;
@@ -42,6 +43,11 @@ namespace {
 int rhs_cb(realtype t, N_Vector y, N_Vector ydot, void* user) {
   auto* sys = static_cast<OdeSystem*>(user);
   return sys->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot)) ? 0 : 1;
+}
+
+int quad_cb(realtype t, N_Vector y, N_Vector qdot, void* user) {
+  auto* sys = static_cast<OdeSystem*>(user);
+  return sys->quadrature_rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(qdot)) ? 0 : 1;
 }
 
 int jac_cb(realtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* user, N_Vector, N_Vector,
@@ -92,6 +98,11 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& system, const OdeOptions& o)
   check(CVodeSetMaxOrd(impl_->mem, o.max_order), "CVodeSetMaxOrd");
   check(CVodeSetMaxNumSteps(impl_->mem, o.max_steps), "CVodeSetMaxNumSteps");
   check(CVodeSetMaxErrTestFails(impl_->mem, 20), "CVodeSetMaxErrTestFails");
+  if (system.quadrature_size() > 0) {
+    impl_->q = N_VNew_Serial(system.quadrature_size(), impl_->ctx);
+    N_VConst(0.0, impl_->q);
+    check(CVodeQuadInit(impl_->mem, quad_cb, impl_->q), "CVodeQuadInit");
+  }
   check(CVodeSetMaxConvFails(impl_->mem, 50), "CVodeSetMaxConvFails");
 }
 
@@ -100,6 +111,7 @@ CvodeIntegrator::~CvodeIntegrator() {
   if (impl_->LS) SUNLinSolFree(impl_->LS);
   if (impl_->A) SUNMatDestroy(impl_->A);
   if (impl_->atol) N_VDestroy(impl_->atol);
+  if (impl_->q) N_VDestroy(impl_->q);
   if (impl_->y) N_VDestroy(impl_->y);
   if (impl_->ctx) SUNContext_Free(&impl_->ctx);
 }
@@ -109,6 +121,10 @@ void CvodeIntegrator::reset(double t0, const double* y0) {
   double* y = N_VGetArrayPointer(impl_->y);
   for (int i = 0; i < n; ++i) y[i] = y0[i];
   check(CVodeReInit(impl_->mem, t0, impl_->y), "CVodeReInit");
+  if (impl_->q) {
+    N_VConst(0.0, impl_->q);
+    check(CVodeQuadReInit(impl_->mem, impl_->q), "CVodeQuadReInit");
+  }
   t_ = t0;
   impl_->initialised = true;
 }
@@ -142,6 +158,16 @@ void CvodeIntegrator::interpolate(double t, double* y) const {
   const int flag = CVodeGetDky(impl_->mem, t, 0, out);
   N_VDestroy(out);
   if (flag < 0) throw SolverError("dense output requested outside the last step at t = " +
+                                  std::to_string(t));
+}
+
+void CvodeIntegrator::interpolate_quadrature(double t, double* q) const {
+  const int nq = system_.quadrature_size();
+  if (nq == 0) return;
+  N_Vector out = N_VMake_Serial(nq, q, impl_->ctx);
+  const int flag = CVodeGetQuadDky(impl_->mem, t, 0, out);
+  N_VDestroy(out);
+  if (flag < 0) throw SolverError("quadrature output requested outside the last step at t = " +
                                   std::to_string(t));
 }
 

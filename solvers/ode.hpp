@@ -1,5 +1,7 @@
 #pragma once
-// A small wrapper around SUNDIALS CVODE (BDF, Newton, dense direct linear solver) for stiff systems.
+// A small wrapper around SUNDIALS CVODE(S) (BDF, Newton, dense direct linear solver) for stiff
+// systems. CVODES is CVODE plus quadratures: integrals of outputs ride along with the steps but
+// stay out of the Newton system and the error test, so revolution means are exact integrals.
 // The system is const-free state-outside-model: the caller owns y; CVODE only sees callbacks.
 #include <Eigen/Dense>
 #include <memory>
@@ -21,6 +23,9 @@ class OdeSystem {
                         Eigen::Ref<Eigen::MatrixXd> /*J*/) {
     return false;
   }
+  // Optional quadratures q' = g(t, y) (not fed back into f).
+  virtual int quadrature_size() const { return 0; }
+  virtual bool quadrature_rhs(double /*t*/, const double* /*y*/, double* /*qdot*/) { return false; }
 };
 
 struct OdeOptions {
@@ -62,6 +67,8 @@ class CvodeIntegrator {
   double one_step(double tout);
   // Dense output anywhere inside the last step: y(t) from CVODE's interpolating polynomial.
   void interpolate(double t, double* y) const;
+  // Quadratures at t inside the last step (zero at reset).
+  void interpolate_quadrature(double t, double* q) const;
   void set_stop_time(double tstop);
   double time() const { return t_; }
   const double* state() const;

@@ -37,6 +37,7 @@ nlohmann::json summary_json(const engine::Case& c, const engine::SimulationResul
                  {"jac_evals", r.solver.jac_evals},
                  {"failures", r.solver.failures()}};
   j["table_build_s"] = r.table_build_s;
+  j["steady_change"] = r.last_change;
   j["model_version"] = engine::kModelVersion;
   j["m1_sign_convention"] = "positive increases beta (Eq. 6.1)";
   return j;

@@ -117,6 +117,34 @@ TEST(CvodeIntegrator, DenseOutputInsideStep) {
   EXPECT_NEAR(y, exact, 1e-8);
 }
 
+// Quadratures: q' = y for the oscillator y = sin t gives q = 1 - cos t exactly.
+class OscillatorWithIntegral : public Oscillator {
+ public:
+  int quadrature_size() const override { return 1; }
+  bool quadrature_rhs(double, const double* y, double* q) override {
+    q[0] = y[0];
+    return true;
+  }
+};
+
+TEST(CvodeIntegrator, QuadratureIntegratesOutput) {
+  OscillatorWithIntegral sys;
+  OdeOptions o;
+  o.rtol = 1e-10;
+  o.atol = {1e-12};
+  CvodeIntegrator cv(sys, o);
+  const double y0[2] = {0.0, 1.0};
+  cv.reset(0, y0);
+  cv.step_to(2.0);
+  double q = 0;
+  cv.interpolate_quadrature(2.0, &q);
+  EXPECT_NEAR(q, 1 - std::cos(2.0), 1e-7);
+  cv.reset(0, y0);  // restarts the integral at zero
+  cv.step_to(1.0);
+  cv.interpolate_quadrature(1.0, &q);
+  EXPECT_NEAR(q, 1 - std::cos(1.0), 1e-7);
+}
+
 TEST(CvodeIntegrator, RejectsBadOptions) {
   Relax sys;
   OdeOptions o;

@@ -1,0 +1,161 @@
+// End-to-end checks of the full model on the reference pump: conservation, the DESIGN.md targets
+// (Table 2 and Table 3 rows, stator dynamics) and convergence under refinement.
+#include "engine/simulate.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+
+#include "engine/case.hpp"
+
+namespace vdvp::engine {
+namespace {
+
+constexpr double kLpm = 1e-3 / 60.0;
+
+nlohmann::json table2_json() {
+  std::ifstream in(std::string(VDVP_SOURCE_DIR) + "/studies/cases/table2.json");
+  nlohmann::json j = nlohmann::json::parse(in);
+  j["pump"] = std::string(VDVP_SOURCE_DIR) + "/studies/pumps/reference.json";
+  return j;
+}
+
+Case make_case(const nlohmann::json& j) { return parse_case(j, "test case", VDVP_SOURCE_DIR); }
+
+const SimulationResult& table2_result() {
+  static const SimulationResult r = simulate(make_case(table2_json()));
+  return r;
+}
+
+TEST(Simulate, Table2PointReachesPeriodicSteadyState) {
+  const SimulationResult& r = table2_result();
+  EXPECT_TRUE(r.steady);
+  EXPECT_LT(r.revolutions, 20);
+  EXPECT_EQ(r.last_revolution.size(), 720u);
+}
+
+// DESIGN.md reference-pump targets for the Table 2 point.
+TEST(Simulate, Table2Targets) {
+  const SimulationResult& r = table2_result();
+  EXPECT_NEAR(r.displacement * 1e6, 25.0, 0.05);
+  EXPECT_NEAR(r.q_theoretical / kLpm, 37.5, 0.05);
+  EXPECT_NEAR(r.q_a.mean / kLpm, 35.3, 0.5);      // Table 2 simulated flow
+  EXPECT_NEAR(r.m_p_mean, 2.42, 0.05);            // Table 2 simulated torque
+  EXPECT_NEAR(r.eta_v, 0.94, 0.01);
+  EXPECT_GT(r.m_p_mean, 2.06);                    // above the theoretical torque
+  EXPECT_LT(r.m_p_energy_mean, r.m_p_mean);       // (3.28) ignores the vane width
+  EXPECT_NEAR(r.q_floor_mean / kLpm, 0.0, 1e-3);  // the 0.3 bar floor is not needed here
+  // Seven vanes: Q_A and M_1 ripple at 7x the shaft frequency (Eq. 8.16).
+  EXPECT_NEAR(r.q_a.frequency_hz, 7 * 1500 / 60.0, 1e-9);
+  EXPECT_NEAR(r.m_1.frequency_hz, 7 * 1500 / 60.0, 1e-9);
+}
+
+// Volume conservation over a steady revolution: what the DCs push into the delivery port leaves
+// through Q_A, what the suction port gives the DCs enters through Q_in (port storage is periodic).
+TEST(Simulate, MassConservationOverSteadyRevolution) {
+  const SimulationResult& r = table2_result();
+  EXPECT_NEAR(r.q_delivery_mean / r.q_a.mean, 1.0, 0.005);
+  EXPECT_NEAR(r.q_suction_mean / r.q_in_mean, 1.0, 0.005);
+  // With constant-r_air mixing (3.21) the volume drawn in exceeds the volume delivered by the
+  // integral of dp/K_mix from suction to delivery (~ r_air ln(p_d/p_s) + dp/K_oil): 5.5 % at 3 %
+  // air between ~1 and 6.2 bar abs.
+  const double p_s = r.p_lp_mean, p_d = r.p_hp_mean;
+  const double expected = std::exp(0.03 * std::log(p_d / p_s) + (p_d - p_s) / 1.3e9);
+  EXPECT_NEAR(r.q_in_mean / r.q_a.mean, expected, 0.01);
+}
+
+// Without air and with a constant bulk modulus the pump is a near-incompressible volume
+// machine: flow in equals flow out to within dp/K over a steady revolution.
+TEST(Simulate, InflowEqualsOutflowForStiffOil) {
+  nlohmann::json j = table2_json();
+  std::ifstream in(std::string(VDVP_SOURCE_DIR) + "/studies/pumps/reference.json");
+  nlohmann::json pump = nlohmann::json::parse(in);
+  pump["oil"] = {{"model", "constant"}, {"density_kg_m3", 860}, {"bulk_modulus_bar", 15000},
+                 {"viscosity_cP", 20}};
+  j["pump"] = pump;
+  j["operating_point"]["air_fraction"] = 0.0;
+  const SimulationResult r = simulate(make_case(j));
+  EXPECT_TRUE(r.steady);
+  EXPECT_NEAR(r.q_in_mean / r.q_a.mean, 1.0, 1e-3);
+  EXPECT_NEAR(r.q_delivery_mean / r.q_a.mean, 1.0, 1e-3);
+}
+
+TEST(Simulate, FloorSourceKeepsBalanceWhenSuctionStarves) {
+  nlohmann::json j = table2_json();
+  std::ifstream in(std::string(VDVP_SOURCE_DIR) + "/studies/pumps/reference.json");
+  nlohmann::json pump = nlohmann::json::parse(in);
+  pump["lines"]["A_filter_mm2"] = 40.0;  // a clogged filter: the DCs cannot fill
+  j["pump"] = pump;
+  const SimulationResult r = simulate(make_case(j));
+  EXPECT_GT(r.q_floor_mean / kLpm, 0.1);
+  for (const auto& o : r.last_revolution)
+    for (double p : o.p_dc) EXPECT_GT(p, 0.3e5 - 0.05e5);
+  // The make-up source is accounted for: every DC's balance closes with it, so the suction port
+  // still passes exactly what the filter lets in.
+  EXPECT_NEAR(r.q_suction_mean / r.q_in_mean, 1.0, 0.005);
+  EXPECT_NEAR(r.q_delivery_mean / r.q_a.mean, 1.0, 0.005);
+  EXPECT_LT(r.q_a.mean, table2_result().q_a.mean);
+}
+
+Case sensitivity_case(const std::string& which) {
+  nlohmann::json j = table2_json();
+  auto& op = j["operating_point"];
+  if (which == "air") op["air_fraction"] = 0.06;
+  if (which == "temperature") op["temperature_C"] = 80;
+  if (which == "pressure") op["p_out_bar"] = 10.0;
+  if (which == "speed") op["speed_rpm"] = 3000;
+  if (which == "displacement") op["displacement_fraction"] = 0.5;
+  return make_case(j);
+}
+
+// Table 3 flow directions (DESIGN.md).
+TEST(Simulate, Table3FlowDirections) {
+  const double base = table2_result().q_a.mean;
+  const SimulationResult air = simulate(sensitivity_case("air"));
+  const SimulationResult temp = simulate(sensitivity_case("temperature"));
+  const SimulationResult pres = simulate(sensitivity_case("pressure"));
+  const SimulationResult speed = simulate(sensitivity_case("speed"));
+  const SimulationResult disp = simulate(sensitivity_case("displacement"));
+  EXPECT_LT(air.q_a.mean, base);
+  EXPECT_LT(air.eta_v, table2_result().eta_v);
+  EXPECT_LT(pres.q_a.mean, base);
+  EXPECT_GT(pres.q_a.mean, 0.9 * base);  // "slightly"
+  EXPECT_NEAR(temp.q_a.mean / base, 1.0, 0.01);
+  EXPECT_NEAR(speed.q_a.mean / base, 2.0, 0.05);
+  EXPECT_NEAR(disp.q_a.mean / base, 0.5, 0.05);
+  for (const auto* r : {&air, &temp, &pres, &speed, &disp}) {
+    EXPECT_TRUE(r->steady);
+    EXPECT_NEAR(r->q_floor_mean / kLpm, 0.0, 1e-3);
+  }
+}
+
+// Halving the table step must shrink the change of the mean outputs (second-order interpolation).
+TEST(Simulate, TableResolutionConvergence) {
+  std::vector<double> q, m;
+  for (double d : {2.0, 1.0, 0.5}) {
+    nlohmann::json j = table2_json();
+    j["model"]["tables"] = {{"dphi_deg", d}, {"n_beta", 100}};
+    j["model"]["solver"] = {{"rtol", 1e-6}, {"atol_Pa", 1.0}};
+    const SimulationResult r = simulate(make_case(j));
+    q.push_back(r.q_a.mean);
+    m.push_back(r.m_1.mean);
+  }
+  EXPECT_LT(std::abs(q[2] - q[1]), std::abs(q[1] - q[0]));
+  EXPECT_LT(std::abs(q[2] - q[1]) / q[2], 1e-3);
+  EXPECT_LT(std::abs(m[2] - m[1]) / std::abs(m[2]), 5e-3);
+}
+
+// Outlet through a load line (3.25): at steady state the mean line pressure follows R_Line Q_A.
+TEST(Simulate, LoadLineOutlet) {
+  nlohmann::json j = table2_json();
+  j["model"]["outlet"] = {{"type", "load_line"}, {"R_line_bar_per_lpm", 0.15}};
+  const SimulationResult r = simulate(make_case(j));
+  const double pa_g = (r.p_a_mean - kAtmosphere) / 1e5;
+  EXPECT_NEAR(pa_g, 0.15 * r.q_a.mean / kLpm, 0.02 * pa_g);
+  EXPECT_GT(pa_g, 3.0);
+}
+
+}  // namespace
+}  // namespace vdvp::engine
