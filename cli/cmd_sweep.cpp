@@ -7,11 +7,8 @@
 #include "studies/mpi_runner.hpp"
 #include "studies/runner.hpp"
 #include "studies/study.hpp"
-#include "studies/synthetic.hpp"
-#if __has_include("studies/evaluate.hpp")
 #include "studies/evaluate.hpp"
-#define VDVP_HAVE_ENGINE_EVALUATOR 1
-#endif
+#include "studies/synthetic.hpp"
 
 namespace vdvp::cli {
 namespace {
@@ -59,12 +56,8 @@ std::function<int()> setup(CLI::App& sub) {
       evaluate = studies::synthetic_evaluator(studies::synthetic_options_from_env());
       opt.model_version = studies::kSyntheticModelVersion;
     } else {
-#ifdef VDVP_HAVE_ENGINE_EVALUATOR
-      evaluate = studies::engine_evaluator();
+      evaluate = studies::engine_evaluator(study.record_profiles);
       opt.model_version = studies::model_version();
-#else
-      throw std::runtime_error("this build has no engine evaluator (studies/evaluate.hpp)");
-#endif
     }
     const bool mpi = studies::launched_by_mpi();
     studies::SweepSummary s;
