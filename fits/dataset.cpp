@@ -161,16 +161,16 @@ Dataset read_csv(const std::string& path, const std::vector<std::string>& text_c
   return d;
 }
 
-void write_csv(const Dataset& d, const std::string& path, const std::string& comment) {
+void write_csv(const Dataset& d, const std::string& path, const std::string& comment, int digits) {
   std::ofstream out(path);
   if (!out) throw InputError(path, "cannot write file");
   std::istringstream cs(comment);
   for (std::string l; std::getline(cs, l);) out << "# " << l << "\n";
   std::vector<std::string> head = d.text_names;
   head.insert(head.end(), d.names.begin(), d.names.end());
-  out << join(head).c_str();
+  for (size_t c = 0; c < head.size(); ++c) out << (c ? "," : "") << head[c];
   out << "\n";
-  out << std::setprecision(17);
+  out << std::setprecision(digits);
   for (int r = 0; r < d.rows(); ++r) {
     bool first = true;
     for (const auto& t : d.texts) {

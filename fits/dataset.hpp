@@ -36,8 +36,9 @@ struct Dataset {
 Dataset read_csv(const std::string& path, const std::vector<std::string>& text_columns = {});
 
 // Writes `d` as CSV with `comment` (may hold several lines) as '#' lines above the header.
-// Numbers are written with 17 significant digits so a read-back is exact.
-void write_csv(const Dataset& d, const std::string& path, const std::string& comment);
+// Numbers are written with `digits` significant digits (17: a read-back is exact).
+void write_csv(const Dataset& d, const std::string& path, const std::string& comment,
+               int digits = 17);
 
 // Plausibility rule for one column, to catch unit mix-ups at the boundary.
 struct RangeRule {

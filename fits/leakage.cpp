@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <iomanip>
 #include <map>
 #include <sstream>
 
@@ -360,6 +362,22 @@ nlohmann::json to_json(const LeakageFit& f) {
                        {"c3_spread_rel", f.case_drain.c3_spread}};
   }
   return j;
+}
+
+void write_parity_csv(const LeakageFit& f, const Dataset& d, const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw InputError(path, "cannot write parity CSV");
+  out << "# vdvp fit leakage: observed and fitted leakage flows (Eq. 6.14, 6.17)\n";
+  out << "path,mu_cP,dp_bar,q_lpm,q_model_lpm,residual_lpm\n";
+  out << std::setprecision(10);
+  const auto& path_col = d.text("path");
+  for (int r = 0; r < d.rows(); ++r) {
+    const double dp = d.column("dp_bar")[r], q = d.column("q_lpm")[r], mu = d.column("mu_cP")[r];
+    const double m = path_col[r] == "pivot" ? f.coefficients.pivot_flow_lpm(dp, mu)
+                                            : f.coefficients.case_drain_flow_lpm(dp);
+    out << path_col[r] << "," << mu << "," << dp << "," << q << "," << m << "," << q - m << "\n";
+  }
+  if (!out) throw InputError(path, "write failed");
 }
 
 }  // namespace vdvp::fits

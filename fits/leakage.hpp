@@ -86,5 +86,7 @@ LeakageFit fit_leakage(const Dataset& d, const LeakageOptions& o = {});
 // "c2_mu_quadratic": [3]}, "case_drain": {"c3", "c4"}}, only the parts that were fitted.
 nlohmann::json to_engine_json(const LeakageFit& f, const std::string& note = "");
 nlohmann::json to_json(const LeakageFit& f);  // full report
+// Parity / residual CSV: path, mu_cP, dp_bar, q_lpm observed and from the fitted model.
+void write_parity_csv(const LeakageFit& f, const Dataset& d, const std::string& path);
 
 }  // namespace vdvp::fits

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <iomanip>
 #include <limits>
 #include <numbers>
 
@@ -285,6 +287,23 @@ nlohmann::json to_json(const SpringComparison& c) {
           {"reason", c.reason},
           {"delta_aic_linear_minus_progressive", c.linear.aic - c.progressive.aic},
           {"delta_bic_linear_minus_progressive", c.linear.bic - c.progressive.bic}};
+}
+
+void write_points_parity_csv(const SpringComparison& c, const std::vector<double>& beta,
+                             const std::vector<double>& k, const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw InputError(path, "cannot write parity CSV");
+  out << "# vdvp fit spring: observed and fitted spring rates (Eq. 6.7 and constant)\n";
+  out << "beta_deg,k_N_per_mm,k_progressive_N_per_mm,k_linear_N_per_mm,"
+         "residual_progressive_N_per_mm,residual_linear_N_per_mm\n";
+  out << std::setprecision(10);
+  for (size_t i = 0; i < k.size(); ++i) {
+    const double kp = spring_rate(SpringKind::progressive, c.progressive.params.data(), beta[i]);
+    const double kl = c.linear.params[0];
+    out << beta[i] / kDeg << "," << k[i] * 1e-3 << "," << kp * 1e-3 << "," << kl * 1e-3 << ","
+        << (k[i] - kp) * 1e-3 << "," << (k[i] - kl) * 1e-3 << "\n";
+  }
+  if (!out) throw InputError(path, "write failed");
 }
 
 }  // namespace vdvp::fits

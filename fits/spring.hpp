@@ -63,4 +63,9 @@ nlohmann::json to_engine_json(const SpringFit& f, const std::string& note = "");
 nlohmann::json to_json(const SpringFit& f);
 nlohmann::json to_json(const SpringComparison& c);
 
+// Parity / residual CSV of a points fit: beta_deg, k_N_per_mm observed, both models' values
+// and residuals.
+void write_points_parity_csv(const SpringComparison& c, const std::vector<double>& beta_rad,
+                             const std::vector<double>& k_N_per_m, const std::string& path);
+
 }  // namespace vdvp::fits

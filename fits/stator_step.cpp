@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <functional>
+#include <iomanip>
 #include <limits>
 #include <numbers>
 
@@ -454,6 +456,27 @@ SpringComparison fit_spring_steps(const std::vector<StepRecord>& records, const 
   c.progressive = run(SpringKind::progressive, prog0);
   choose_spring_model(&c);
   return c;
+}
+
+void write_steps_parity_csv(const std::vector<StepRecord>& records, const StatorParams& s,
+                            const SpringComparison& c, const StepFitOptions& o,
+                            const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw InputError(path, "cannot write parity CSV");
+  out << "# vdvp fit spring --steps: measured and simulated stator angle (Eq. 6.1)\n";
+  out << "record,t_s,p_D_bar,beta_deg,beta_progressive_deg,beta_linear_deg\n";
+  out << std::setprecision(10);
+  auto sim = [&](const SpringFit& f, const StepRecord& r) {
+    return simulate_stator(s, f.kind, f.params.data(), r, o.sim, false, o.fit_damping).beta;
+  };
+  for (size_t q = 0; q < records.size(); ++q) {
+    const auto& r = records[q];
+    const auto bp = sim(c.progressive, r), bl = sim(c.linear, r);
+    for (size_t i = 0; i < r.t.size(); ++i)
+      out << q + 1 << "," << r.t[i] << "," << r.p_D[i] * 1e-5 << "," << r.beta[i] / kDeg << ","
+          << bp[i] / kDeg << "," << bl[i] / kDeg << "\n";
+  }
+  if (!out) throw InputError(path, "write failed");
 }
 
 }  // namespace vdvp::fits

@@ -87,6 +87,12 @@ struct StepFitOptions {
 SpringComparison fit_spring_steps(const std::vector<StepRecord>& records, const StatorParams& s,
                                   const StepFitOptions& o = {});
 
+// Parity / residual CSV: per record and sample t_s, p_D_bar, measured beta_deg and the
+// simulated beta of both fitted models.
+void write_steps_parity_csv(const std::vector<StepRecord>& records, const StatorParams& s,
+                            const SpringComparison& c, const StepFitOptions& o,
+                            const std::string& path);
+
 // Rate points implied by the quiet ends of constant-p_D plateaus (used for starting values;
 // public for inspection): beta [rad] and k [N/m].
 void quasi_static_points(const std::vector<StepRecord>& records, const StatorParams& s,

@@ -1,0 +1,374 @@
+// vdvp fit surrogate | spring | leakage | synthetic: the regressions of fits/ from the command
+// line. Each writes the file the next stage reads (coefficient file, engine spring or leakage
+// JSON) and prints a readable summary, or a JSON report with --json.
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "cli/commands.hpp"
+#include "engine/pump.hpp"
+#include "fits/leakage.hpp"
+#include "fits/spring.hpp"
+#include "fits/stator_step.hpp"
+#include "fits/surrogate.hpp"
+#include "fits/synthetic.hpp"
+#include "results/store.hpp"
+#include "solvers/error.hpp"
+
+namespace vdvp::cli {
+namespace {
+
+void write_json(const std::string& path, const nlohmann::json& j) {
+  std::ofstream out(path);
+  if (!out) throw InputError(path, "cannot write file");
+  out << j.dump(2) << "\n";
+  if (!out) throw InputError(path, "write failed");
+}
+
+std::string g(double v, int prec = 5) {
+  std::ostringstream os;
+  os << std::setprecision(prec) << v;
+  return os.str();
+}
+
+// --- surrogate ------------------------------------------------------------------------------
+
+struct SurrogateArgs {
+  std::string db, train, validate, out, parity;
+  bool json = false, no_store = false;
+};
+
+fits::Dataset study_dataset(const results::Store& store, const std::string& study,
+                            std::vector<std::string>* warnings) {
+  const auto info = store.study(study);  // InputError when absent
+  const auto names = fits::surrogate_columns();
+  const auto rows = store.select_scalars(study, names);
+  fits::Dataset d;
+  d.source = store.path() + ": study '" + study + "'";
+  d.names = names;
+  d.columns.assign(names.size(), {});
+  for (const auto& r : rows) {
+    for (size_t c = 0; c < names.size(); ++c) d.columns[c].push_back(r.values.at(names[c]));
+    d.case_ids.push_back(r.case_id);
+    d.row_where.push_back("study '" + study + "' case " + std::to_string(r.case_id) + " (key " +
+                          r.key.substr(0, 12) + ")");
+  }
+  const auto done = info.status_counts.count("done") ? info.status_counts.at("done") : 0;
+  if (static_cast<int64_t>(rows.size()) < info.n_cases)
+    warnings->push_back("study '" + study + "': " + std::to_string(rows.size()) + " of " +
+                        std::to_string(info.n_cases) + " cases usable (" + std::to_string(done) +
+                        " done; the others failed, are pending or lack an output)");
+  if (rows.empty())
+    throw InputError(d.source, "no done cases with " + std::string("speed_rpm, p_out_bar, "
+                                                                   "beta_deg, m1_mean_nm, "
+                                                                   "m1_amplitude_nm, "
+                                                                   "q_a_mean_lpm"));
+  return d;
+}
+
+int run_surrogate(const SurrogateArgs& a) {
+  std::vector<std::string> notes;
+  results::Store store(a.db);
+  const fits::Dataset train = study_dataset(store, a.train, &notes);
+  std::unique_ptr<fits::Dataset> val;
+  if (!a.validate.empty())
+    val = std::make_unique<fits::Dataset>(study_dataset(store, a.validate, &notes));
+  else
+    notes.push_back("no --validate study: the exactly determined M1M fit cannot be judged");
+  for (const auto& n : notes) std::cerr << "vdvp fit: warning: " << n << "\n";
+
+  std::vector<fits::SurrogateFit> fits;
+  for (const auto& spec : fits::builtin_surrogate_specs())
+    fits.push_back(fits::fit_surrogate(spec, train, val.get()));
+
+  fits::SurrogateProvenance prov{store.path(), a.train, a.validate, train.case_ids,
+                                 val ? val->case_ids : std::vector<int64_t>{}};
+  const nlohmann::json file = fits::surrogate_file_json(fits, prov);
+  write_json(a.out, file);
+  if (!a.parity.empty()) fits::write_parity_csv(fits, train, val.get(), a.parity);
+  int64_t fit_id = -1;
+  if (!a.no_store) {
+    std::vector<int64_t> ids = train.case_ids;
+    if (val) ids.insert(ids.end(), val->case_ids.begin(), val->case_ids.end());
+    fit_id = store.insert_fit("surrogate", a.train, a.validate, file.dump(), ids);
+  }
+  if (a.json) {
+    std::cout << fits::surrogate_summary_json(fits).dump(2) << "\n";
+  } else {
+    std::cout << "surrogates from study '" << a.train << "' (" << train.rows() << " cases)"
+              << (val ? ", validated on '" + a.validate + "' (" + std::to_string(val->rows()) +
+                            " cases)"
+                      : "")
+              << "\n"
+              << fits::surrogate_summary_text(fits) << "wrote " << a.out
+              << (fit_id >= 0 ? "; stored as fit " + std::to_string(fit_id) + " in " + a.db : "")
+              << "\n";
+  }
+  return 0;
+}
+
+// --- spring ---------------------------------------------------------------------------------
+
+struct SpringArgs {
+  std::string points, out, pump, parity, model = "progressive";
+  std::vector<std::string> steps;
+  double m1_nm = 0.0;
+  int substeps = 4;
+  bool json = false, fit_damping = false;
+};
+
+std::string spring_text(const fits::SpringFit& f) {
+  std::ostringstream os;
+  const bool steps = f.data != "points";
+  os << "  " << std::left << std::setw(12) << fits::to_string(f.kind);
+  for (size_t j = 0; j < f.params.size(); ++j) {
+    const std::string& n = f.names[j];
+    const bool rate = n == "a" || n == "b" || n == "k";
+    const double s = rate ? 1e-3 : 1.0;
+    os << n << " = " << g(f.params[j] * s)
+       << (f.std_errors_valid ? " +- " + g(f.std_errors[j] * s, 2) : "")
+       << (rate         ? " N/mm"
+           : n == "c"   ? " 1/rad"
+           : n == "C_S" ? " kg m^2/s"
+                        : "")
+       << (f.at_bound[j] ? " [at bound]" : "") << "   ";
+  }
+  os << "\n               RMSE "
+     << (steps ? g(f.rmse * 180.0 / 3.14159265358979) + " deg" : g(f.rmse * 1e-3) + " N/mm")
+     << "  AIC " << g(f.aic, 7) << "  BIC " << g(f.bic, 7) << "  (" << f.status << ", n " << f.n
+     << ")\n";
+  return os.str();
+}
+
+int run_spring(const SpringArgs& a) {
+  if (a.points.empty() == a.steps.empty())
+    throw InputError("vdvp fit spring", "give either --points FILE or --steps FILE (repeatable)");
+  fits::SpringComparison c;
+  std::string source;
+  if (!a.points.empty()) {
+    const fits::Dataset d = fits::read_csv(a.points);
+    c = fits::fit_spring_points(d);
+    source = a.points;
+    if (!a.parity.empty()) {
+      std::vector<double> beta, k;
+      for (int r = 0; r < d.rows(); ++r) {
+        beta.push_back(d.column("beta_deg")[r] * 3.14159265358979323846 / 180.0);
+        k.push_back(d.column("k_N_per_mm")[r] * 1e3);
+      }
+      fits::write_points_parity_csv(c, beta, k, a.parity);
+    }
+  } else {
+    fits::StatorParams s;  // the reference pump unless --pump
+    if (!a.pump.empty()) {
+      const engine::Pump p = engine::load_pump(a.pump);
+      s = fits::stator_params_from(p.adjustment, p.geometry.beta_min, p.geometry.beta_max);
+    }
+    std::vector<fits::StepRecord> records;
+    for (const auto& f : a.steps)
+      records.push_back(fits::step_record_from(fits::read_csv(f), a.m1_nm));
+    fits::StepFitOptions o;
+    o.fit_damping = a.fit_damping;
+    o.sim.substeps = a.substeps;
+    c = fits::fit_spring_steps(records, s, o);
+    for (const auto& f : a.steps) source += (source.empty() ? "" : ", ") + f;
+    if (!a.parity.empty()) fits::write_steps_parity_csv(records, s, c, o, a.parity);
+  }
+  const std::string chosen = a.model == "auto" ? c.preferred : a.model;
+  const fits::SpringFit& f = chosen == "linear" ? c.linear : c.progressive;
+  if (!f.ok) throw SolverError("the " + chosen + " spring fit did not converge (" + f.status + ")");
+  const std::string rmse = f.data == "points" ? g(f.rmse * 1e-3) + " N/mm"
+                                              : g(f.rmse * 180.0 / 3.14159265358979) + " deg";
+  write_json(a.out, fits::to_engine_json(f, "vdvp fit spring from " + source + " (" + f.data +
+                                                ", RMSE " + rmse + ")"));
+  if (a.json) {
+    nlohmann::json j = fits::to_json(c);
+    j["written"] = chosen;
+    j["out"] = a.out;
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << "spring rate from " << c.progressive.data << " (" << source << ")\n"
+              << spring_text(c.progressive) << spring_text(c.linear)
+              << "  preferred: " << c.preferred << " (" << c.reason << ")\nwrote the " << chosen
+              << " law to " << a.out << "\n";
+  }
+  return 0;
+}
+
+// --- leakage --------------------------------------------------------------------------------
+
+struct LeakageArgs {
+  std::string points, out, parity;
+  bool json = false, two_stage = false;
+};
+
+int run_leakage(const LeakageArgs& a) {
+  const fits::Dataset d = fits::read_csv(a.points, {"path"});
+  fits::LeakageOptions o;
+  o.joint_refine = !a.two_stage;
+  const auto f = fits::fit_leakage(d, o);
+  write_json(a.out, fits::to_engine_json(f, "vdvp fit leakage from " + a.points +
+                                                " (L/min, bar, cP as Eq. 6.14-6.19)"));
+  if (!a.parity.empty()) fits::write_parity_csv(f, d, a.parity);
+  if (a.json) {
+    std::cout << fits::to_json(f).dump(2) << "\n";
+    return 0;
+  }
+  const auto& c = f.coefficients;
+  std::cout << "leakage from " << a.points << "\n";
+  if (f.has_pivot) {
+    std::cout << "  pivot (6.14): c1 = " << g(c.c1[0], 4) << " L^3 + " << g(c.c1[1], 4) << " L^2 + "
+              << g(c.c1[2], 4) << " L + " << g(c.c1[3], 4)
+              << "  (L = log10 mu_cP)\n                c2 = " << g(c.c2[0], 4) << " mu^2 + "
+              << g(c.c2[1], 4) << " mu + " << g(c.c2[2], 4) << "\n";
+    for (size_t k = 0; k < f.pivot.per_viscosity.size(); ++k) {
+      const auto& v = f.pivot.per_viscosity[k];
+      std::cout << "    mu " << std::setw(6) << g(v.mu_cP, 4) << " cP  n " << v.n << "  R_t "
+                << g(v.R_t, 4) << "  R_l " << g(v.R_l, 4) << "  R2 (6.13) " << g(v.r2_flow, 6)
+                << "  R2 (6.14) " << g(f.pivot.r2_model[k], 6) << "\n";
+    }
+    std::cout << "    mean R2 " << g(f.pivot.r2_model_mean, 6) << ", overall R2 "
+              << g(f.pivot.r2_overall, 6) << ", RMSE " << g(f.pivot.rmse_lpm, 3) << " L/min; "
+              << f.pivot.method << "\n";
+  }
+  if (f.has_case_drain)
+    std::cout << "  case drain (6.17): c3 = " << g(c.c3) << ", c4 = " << g(c.c4) << "  R2 "
+              << g(f.case_drain.r2, 6) << ", c3 spread over viscosities "
+              << g(100 * f.case_drain.c3_spread, 3) << " %\n";
+  for (const auto& w : f.warnings) std::cout << "  warning: " << w << "\n";
+  std::cout << "wrote " << a.out << "\n";
+  return 0;
+}
+
+// --- synthetic ------------------------------------------------------------------------------
+
+struct SyntheticArgs {
+  std::string kind, out;
+  uint64_t seed = 1;
+  double noise = -1.0;  // < 0: the kind's default
+};
+
+int run_synthetic(const SyntheticArgs& a) {
+  const std::string gen =
+      "generated by: vdvp fit synthetic " + a.kind + " --seed " + std::to_string(a.seed);
+  if (a.kind == "leakage") {
+    fits::LeakageDesign des;
+    if (a.noise >= 0) des.noise_rel = a.noise;
+    fits::write_csv(
+        fits::synthetic_leakage(fits::LeakageCoefficients{}, des, a.seed), a.out,
+        "SYNTHETIC / RECONSTRUCTED: not CFD results. The dissertation's pivot and case-drain CFD\n"
+        "points (Figs. 54, 55) exist only as figures; these points are generated from its fitted\n"
+        "model, Eq. 6.14-6.16 (pivot) and 6.17-6.19 (case drain), at 5-180 cP (Sec. 6.5), with\n"
+        "relative scatter " +
+            g(des.noise_rel) + " in q_lpm. Units: dp_bar, q_lpm, mu_cP.\n" + gen,
+        10);
+  } else if (a.kind == "spring-points") {
+    const fits::StatorParams s;
+    fits::write_csv(
+        fits::synthetic_spring_points(fits::SpringKind::progressive, {34.5e3, 3.5e3, 60.0, 4.08},
+                                      25, s.beta_min, s.beta_max, a.noise >= 0 ? a.noise : 0.1,
+                                      a.seed),
+        a.out,
+        "SYNTHETIC / RECONSTRUCTED: the dissertation's spring-rate points (Sec. 6.3, Fig. 50) are\n"
+        "not published; these follow Eq. 6.7, k = 34.5 - 3.5 tanh(60 beta - 4.08) N/mm (beta in\n"
+        "rad), over 0..5.6 deg with N(0, " +
+            g(a.noise >= 0 ? a.noise : 0.1) + " N/mm) scatter.\n" + gen,
+        10);
+  } else if (a.kind == "steps") {
+    const fits::StatorParams s;
+    fits::StepProgram pr;
+    pr.levels_bar = {1.0, 1.8, 2.2, 2.6, 3.0, 3.4, 3.8, 4.2, 4.6, 5.0, 4.0, 3.2, 2.4, 1.6, 1.0};
+    pr.noise_deg = a.noise >= 0 ? a.noise : 0.01;
+    const auto rec = fits::synthetic_step_record(s, fits::SpringKind::progressive,
+                                                 {34.5e3, 3.5e3, 60.0, 4.08}, pr, a.seed);
+    fits::write_csv(
+        fits::step_record_table(rec), a.out,
+        "SYNTHETIC: a stator step-response record like those of Sec. 6.1 (Fig. 49), simulated\n"
+        "with Eq. 6.1-6.2 for the reference pump (b_L 90 mm, l_f - l_0 12.8 mm, I_S 1.03e-3\n"
+        "kg m^2, C_S 7.66 kg m^2/s, tau_RC -1e-4 m^3, beta 0..5.6 deg), spring Eq. 6.7,\n"
+        "M_1 = " +
+            g(pr.m1_Nm) + " N m, p_SC = 0, control pressure plateaus of " + g(pr.hold_s) +
+            " s joined by a " + g(pr.lag_s * 1e3) + " ms lag, sampled at 2 kHz,\nbeta with N(0, " +
+            g(pr.noise_deg) +
+            " deg) LVDT noise. Columns: t_s, p_D_bar (gauge), beta_deg, m1_nm.\n" + gen,
+        9);
+  } else {
+    throw InputError("vdvp fit synthetic",
+                     "unknown kind '" + a.kind + "' (leakage, spring-points, steps)");
+  }
+  std::cout << "wrote " << a.out << "\n";
+  return 0;
+}
+
+std::function<int()> setup(CLI::App& sub) {
+  sub.require_subcommand(1);
+  auto sa = std::make_shared<SurrogateArgs>();
+  CLI::App* s = sub.add_subcommand(
+      "surrogate", "fit M1M (8.17), M1A (8.18) and Q_A* (8.19) to a study's done cases");
+  s->add_option("--db", sa->db, "results database")->required();
+  s->add_option("--train", sa->train, "training study (e.g. the 64-run DOE)")->required();
+  s->add_option("--validate", sa->validate, "validation study (e.g. its 32 random points)");
+  s->add_option("--out", sa->out, "coefficient file to write (format in fits/README.md)")
+      ->required();
+  s->add_option("--parity-csv", sa->parity, "write observed/predicted/residual per case");
+  s->add_flag("--json", sa->json,
+              "print {model: {train: {n, r2, rmse, mean_rel_error, max_rel_error, ...}, "
+              "validate: {...}}}");
+  s->add_flag("--no-store", sa->no_store, "do not record the fit in the database");
+
+  auto sp = std::make_shared<SpringArgs>();
+  CLI::App* p = sub.add_subcommand(
+      "spring", "fit the spring rate (6.7) and a constant rate from points or step responses");
+  p->add_option("--points", sp->points, "CSV with beta_deg, k_N_per_mm");
+  p->add_option("--steps", sp->steps,
+                "stator step-response CSV with t_s, p_D_bar, beta_deg [, m1_nm] (repeatable)");
+  p->add_option("--out", sp->out, "engine spring JSON to write")->required();
+  p->add_option("--model", sp->model, "law to write: progressive, linear or auto (by BIC)")
+      ->check(CLI::IsMember({"progressive", "linear", "auto"}))
+      ->capture_default_str();
+  p->add_option("--pump", sp->pump,
+                "pump JSON for the stator parameters (default: the reference pump's)");
+  p->add_option("--m1-nm", sp->m1_nm, "constant M_1 when a record has no m1_nm column")
+      ->capture_default_str();
+  p->add_option("--substeps", sp->substeps, "BDF2 steps per record sample")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  p->add_flag("--fit-damping", sp->fit_damping, "also identify C_S from the step responses");
+  p->add_option("--parity-csv", sp->parity, "write observed and fitted values per point/sample");
+  p->add_flag("--json", sp->json, "print the full report (both laws, std errors, AIC/BIC)");
+
+  auto la = std::make_shared<LeakageArgs>();
+  CLI::App* l = sub.add_subcommand(
+      "leakage", "fit pivot (6.14-6.16) and case-drain (6.17-6.19) leakage coefficients");
+  l->add_option("--points", la->points, "CSV with path (pivot|case_drain), dp_bar, q_lpm, mu_cP")
+      ->required();
+  l->add_option("--out", la->out, "engine leakage JSON to write")->required();
+  l->add_flag("--two-stage", la->two_stage,
+              "stop after the per-viscosity fits and the c1/c2 regressions (no joint refinement)");
+  l->add_option("--parity-csv", la->parity, "write observed and fitted flows per point");
+  l->add_flag("--json", la->json, "print the full report");
+
+  auto ya = std::make_shared<SyntheticArgs>();
+  CLI::App* y = sub.add_subcommand(
+      "synthetic", "write a synthetic / reconstructed data set (as shipped in fits/data)");
+  y->add_option("KIND", ya->kind, "leakage, spring-points or steps")
+      ->required()
+      ->check(CLI::IsMember({"leakage", "spring-points", "steps"}));
+  y->add_option("--out", ya->out, "CSV to write")->required();
+  y->add_option("--seed", ya->seed, "noise seed")->capture_default_str();
+  y->add_option("--noise", ya->noise, "noise level (kind's unit; default per kind)");
+
+  return [=]() {
+    if (s->parsed()) return run_surrogate(*sa);
+    if (p->parsed()) return run_spring(*sp);
+    if (l->parsed()) return run_leakage(*la);
+    return run_synthetic(*ya);
+  };
+}
+
+const Registrar reg{
+    {"fit", setup, "fit surrogates (8.17-8.19), spring rate (6.7) or leakage (6.14-6.19)"}};
+
+}  // namespace
+}  // namespace vdvp::cli
