@@ -136,7 +136,9 @@ Case parse_case(const nlohmann::json& j, const std::string& where, const std::st
     }
     if (m.has("run")) {
       const JsonReader s = m.object("run");
-      s.only({"min_revolutions", "max_revolutions", "steady_tol", "duration_s", "output_dphi_deg", "note"});
+      s.only({"min_revolutions", "max_revolutions", "steady_tol", "average_revolutions", "duration_s",
+              "output_dphi_deg", "note"});
+      c.run.average_revolutions = s.integer("average_revolutions", 1, 1000, c.run.average_revolutions);
       c.run.min_revolutions = s.integer("min_revolutions", 1, 100000, c.run.min_revolutions);
       c.run.max_revolutions = s.integer("max_revolutions", 1, 100000, c.run.max_revolutions);
       if (c.run.max_revolutions < c.run.min_revolutions)

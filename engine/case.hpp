@@ -58,7 +58,8 @@ struct SolverSettings {
 struct RunSettings {
   int min_revolutions = 3;
   int max_revolutions = 60;
-  double steady_tol = 1e-4;     // relative change of mean Q_A and mean M_1 between revolutions
+  double steady_tol = 1e-3;     // relative change of mean Q_A and mean M_1 between blocks
+  int average_revolutions = 3;  // block length: results are means over the last block
   double duration_s = 0;        // free stator: simulate this long (0: until steady)
   double output_dphi_deg = 0.5; // profile and time-series resolution
   TableOptions tables;

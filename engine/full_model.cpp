@@ -251,6 +251,17 @@ bool FullPumpModel::quadrature_rhs(double t, const double* y, double* q) {
   return true;
 }
 
+std::vector<double> FullPumpModel::quadrature_atol() const {
+  // Scaled to one revolution's integral: flows ~1e-4 m^3/s, moments ~1 N m, pressures ~1e5 Pa.
+  const double T = 2 * std::numbers::pi / c_.op.omega;
+  std::vector<double> a(kQuadCount, 1e-6 * T);
+  for (int i : {kQuadQa, kQuadQin, kQuadQdelivery, kQuadQsuction, kQuadQfloor, kQuadQkin})
+    a[i] = 1e-10 * T;
+  for (int i : {kQuadPhp, kQuadPlp, kQuadPa, kQuadPd}) a[i] = 1.0 * T;
+  a[kQuadBeta] = 1e-9 * T;
+  return a;
+}
+
 bool FullPumpModel::jacobian(double t, const double* y, const double* fy,
                              Eigen::Ref<Eigen::MatrixXd> J) {
   Work& w = *work_;
@@ -311,6 +322,9 @@ void FullPumpModel::initial_state(double* y) const {
 
 std::vector<double> FullPumpModel::abs_tolerances() const {
   std::vector<double> a(n_state_, c_.solver.atol_pressure);
+  // Q_A and Q_in follow from port-to-line differences of only tens of Pa at low flow, so the
+  // port pressures need a much tighter absolute tolerance than the DC pressures.
+  a[n_dc_] = a[n_dc_ + 1] = 0.01 * c_.solver.atol_pressure;
   if (free_stator()) {
     a[i_beta_] = 1e-7;
     a[i_beta_ + 1] = 1e-4;

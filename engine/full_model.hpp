@@ -53,6 +53,7 @@ class FullPumpModel final : public solvers::OdeSystem {
   bool has_jacobian() const override { return true; }
   int quadrature_size() const override { return kQuadCount; }
   bool quadrature_rhs(double t, const double* y, double* q) override;
+  std::vector<double> quadrature_atol() const override;
   bool jacobian(double t, const double* y, const double* fy, Eigen::Ref<Eigen::MatrixXd> J) override;
 
   void initial_state(double* y) const;

@@ -96,7 +96,13 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
 
   std::vector<Observables> rev(n_out);
   std::vector<double> q_prev(kQuadCount, 0.0), q_now(kQuadCount, 0.0), means(kQuadCount, 0.0);
-  double prev_q = 0, prev_m = 0;
+  std::vector<std::vector<double>> history;  // exact per-revolution means
+  const int B = c.run.average_revolutions;
+  auto block_mean = [&](int end, int i) {  // mean over revolutions [end - B, end)
+    double sum = 0;
+    for (int r = end - B; r < end; ++r) sum += history[r][i];
+    return sum / B;
+  };
   const double m_scale = 0.01;  // N m: M_1 can cross zero, compare against this floor
   const double q_scale = 1e-3 * kLpm;
   for (int k = 0; k < max_revs; ++k) {
@@ -112,16 +118,31 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
     }
     // Exact revolution means from the quadratures.
     cv.interpolate_quadrature((k + 1) * period, q_now.data());
-    for (int i = 0; i < kQuadCount; ++i) means[i] = (q_now[i] - q_prev[i]) / period;
+    std::vector<double> m_rev(kQuadCount);
+    for (int i = 0; i < kQuadCount; ++i) m_rev[i] = (q_now[i] - q_prev[i]) / period;
     q_prev = q_now;
+    history.push_back(m_rev);
     res.revolutions = k + 1;
-    const double q = means[kQuadQa], m = means[kQuadM1];
-    if (k > 0) res.last_change = std::max(rel_change(q, prev_q, q_scale), rel_change(m, prev_m, m_scale));
-    prev_q = q;
-    prev_m = m;
-    if (!free && k + 1 >= c.run.min_revolutions && k > 0 && res.last_change < c.run.steady_tol) {
-      res.steady = true;
-      break;
+    // Steady when the mean over the last B revolutions matches the B before it: blocks average
+    // out the revolution-to-revolution scatter the error control leaves at low speed.
+    const int nh = static_cast<int>(history.size());
+    if (nh >= 2 * B) {
+      res.last_change = std::max(
+          rel_change(block_mean(nh, kQuadQa), block_mean(nh - B, kQuadQa), q_scale),
+          rel_change(block_mean(nh, kQuadM1), block_mean(nh - B, kQuadM1), m_scale));
+      if (!free && k + 1 >= c.run.min_revolutions && res.last_change < c.run.steady_tol) {
+        res.steady = true;
+        break;
+      }
+    }
+  }
+  {
+    const int nh = static_cast<int>(history.size());
+    const int b = std::min(B, nh);
+    for (int i = 0; i < kQuadCount; ++i) {
+      double sum = 0;
+      for (int r = nh - b; r < nh; ++r) sum += history[r][i];
+      means[i] = sum / b;
     }
   }
   if (free) res.steady = res.last_change < c.run.steady_tol;

@@ -32,6 +32,7 @@ struct CvodeIntegrator::Impl {
   N_Vector y = nullptr;
   N_Vector atol = nullptr;
   N_Vector q = nullptr;
+  N_Vector qatol = nullptr;
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
   std::string last_error;
@@ -102,6 +103,13 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& system, const OdeOptions& o)
     impl_->q = N_VNew_Serial(system.quadrature_size(), impl_->ctx);
     N_VConst(0.0, impl_->q);
     check(CVodeQuadInit(impl_->mem, quad_cb, impl_->q), "CVodeQuadInit");
+    const std::vector<double> qa = system.quadrature_atol();
+    if (!qa.empty()) {  // integrals of fast outputs need their own error control (else biased)
+      impl_->qatol = N_VNew_Serial(system.quadrature_size(), impl_->ctx);
+      for (int i = 0; i < system.quadrature_size(); ++i) NV_Ith_S(impl_->qatol, i) = qa[i];
+      check(CVodeQuadSVtolerances(impl_->mem, o.rtol, impl_->qatol), "CVodeQuadSVtolerances");
+      check(CVodeSetQuadErrCon(impl_->mem, SUNTRUE), "CVodeSetQuadErrCon");
+    }
   }
   check(CVodeSetMaxConvFails(impl_->mem, 50), "CVodeSetMaxConvFails");
 }
@@ -112,6 +120,7 @@ CvodeIntegrator::~CvodeIntegrator() {
   if (impl_->A) SUNMatDestroy(impl_->A);
   if (impl_->atol) N_VDestroy(impl_->atol);
   if (impl_->q) N_VDestroy(impl_->q);
+  if (impl_->qatol) N_VDestroy(impl_->qatol);
   if (impl_->y) N_VDestroy(impl_->y);
   if (impl_->ctx) SUNContext_Free(&impl_->ctx);
 }

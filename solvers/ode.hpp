@@ -26,6 +26,8 @@ class OdeSystem {
   // Optional quadratures q' = g(t, y) (not fed back into f).
   virtual int quadrature_size() const { return 0; }
   virtual bool quadrature_rhs(double /*t*/, const double* /*y*/, double* /*qdot*/) { return false; }
+  // Absolute tolerances of the quadratures; empty = quadratures stay out of the error test.
+  virtual std::vector<double> quadrature_atol() const { return {}; }
 };
 
 struct OdeOptions {
