@@ -1,0 +1,130 @@
+// The ODE right-hand side of the full model: analytic Jacobian against finite differences, and
+// the adjustment-system targets of DESIGN.md (stator natural frequency and step response).
+#include "engine/full_model.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+
+#include "engine/simulate.hpp"
+
+namespace vdvp::engine {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+nlohmann::json table2_json() {
+  std::ifstream in(std::string(VDVP_SOURCE_DIR) + "/studies/cases/table2.json");
+  nlohmann::json j = nlohmann::json::parse(in);
+  j["pump"] = std::string(VDVP_SOURCE_DIR) + "/studies/pumps/reference.json";
+  return j;
+}
+
+// Runs a little, then compares J with central differences of f at the reached state.
+void check_jacobian(const Case& c) {
+  auto geo = build_geometry_tables(c);
+  auto areas = build_area_table(*c.pump, c.run.tables);
+  FullPumpModel m(c, geo, areas);
+  const int n = m.size();
+  solvers::OdeOptions o;
+  o.atol = m.abs_tolerances();
+  solvers::CvodeIntegrator cv(m, o);
+  std::vector<double> y(n), f(n), fp(n), fm(n);
+  m.initial_state(y.data());
+  cv.reset(0, y.data());
+  const double T = 2 * std::numbers::pi / c.op.omega;
+  for (double frac : {0.37, 0.61, 1.23}) {
+    cv.step_to(frac * T);
+    const double t = cv.time();
+    std::copy(cv.state(), cv.state() + n, y.begin());
+    ASSERT_TRUE(m.rhs(t, y.data(), f.data()));
+    Eigen::MatrixXd J(n, n);
+    ASSERT_TRUE(m.jacobian(t, y.data(), f.data(), J));
+    for (int j = 0; j < n; ++j) {
+      std::vector<double> yp = y, ym = y;
+      const double h = j < m.n_dc() + 2 ? 1.0 : 1e-6 * std::max(1.0, std::abs(y[j]));
+      yp[j] += h;
+      ym[j] -= h;
+      m.rhs(t, yp.data(), fp.data());
+      m.rhs(t, ym.data(), fm.data());
+      for (int i = 0; i < n; ++i) {
+        const double fd = (fp[i] - fm[i]) / (2 * h);
+        const double scale = std::abs(fd) + std::abs(J(i, j)) + 1e-6 * (std::abs(J.col(j).maxCoeff()) + 1);
+        EXPECT_NEAR(J(i, j), fd, 2e-3 * scale) << "d f" << i << " / d y" << j << " at t = " << t;
+      }
+    }
+  }
+}
+
+TEST(FullModel, JacobianMatchesFiniteDifferencesLocked) {
+  check_jacobian(parse_case(table2_json(), "test", VDVP_SOURCE_DIR));
+}
+
+TEST(FullModel, JacobianMatchesFiniteDifferencesFreeStator) {
+  nlohmann::json j = table2_json();
+  j["operating_point"]["displacement_fraction"] = 0.6;
+  j["model"]["stator"] = {{"mode", "free"}, {"Q_D_lpm", {{0.0, 0.5}, {1.0, 0.5}}}, {"p_D0_bar", 3.0}};
+  check_jacobian(parse_case(j, "test", VDVP_SOURCE_DIR));
+}
+
+// Sec. 6.4 / Eq. 8.21: 78.8-87.2 Hz over the beta range.
+TEST(FullModel, StatorNaturalFrequencyRange) {
+  const Pump p = load_pump(std::string(VDVP_SOURCE_DIR) + "/studies/pumps/reference.json");
+  double lo = 1e9, hi = 0;
+  for (double b = 0; b <= p.geometry.beta_max + 1e-12; b += p.geometry.beta_max / 100) {
+    lo = std::min(lo, p.adjustment.natural_frequency_hz(b));
+    hi = std::max(hi, p.adjustment.natural_frequency_hz(b));
+  }
+  EXPECT_GE(lo, 78.8 - 0.05);
+  EXPECT_NEAR(lo, 78.8, 0.1);
+  EXPECT_LE(hi, 87.2);
+  EXPECT_GT(hi, 86.5);
+}
+
+// Sec. 6.4: overdamped, 10-90 % rise time < 74 ms for a step in control pressure, with the full
+// model supplying M_1 (Circuit 2 of Sec. 6.1: p_D imposed by an external valve).
+TEST(FullModel, StatorStepResponseOverdampedAndFast) {
+  nlohmann::json j = table2_json();
+  const double t_step = 0.02;
+  j["model"]["stator"] = {{"mode", "free"},
+                          {"p_D_bar", {{0.0, 0.0}, {t_step, 0.0}, {t_step + 1e-4, 3.5}, {1.0, 3.5}}}};
+  j["model"]["run"] = {{"duration_s", 0.3}};
+  const Case c = parse_case(j, "test", VDVP_SOURCE_DIR);
+  SimulateOptions opt;
+  opt.keep_timeseries = true;
+  const SimulationResult r = simulate(c, opt);
+  ASSERT_FALSE(r.timeseries.empty());
+  const double b0 = r.timeseries.front().beta;
+  // The final value: average over the last 20 ms (M_1 ripple makes beta ripple slightly).
+  double b_end = 0;
+  int n_end = 0;
+  for (const auto& o : r.timeseries)
+    if (o.t > 0.28) b_end += o.beta, ++n_end;
+  b_end /= n_end;
+  EXPECT_NEAR(b0, c.pump->geometry.beta_max, 0.05 * kDeg);  // the spring holds it at the stop
+  ASSERT_LT(b_end, b0 - 1.0 * kDeg);                          // it moved substantially
+  double t10 = -1, t90 = -1, b_min = 1e9;
+  for (const auto& o : r.timeseries) {
+    const double frac = (b0 - o.beta) / (b0 - b_end);
+    if (t10 < 0 && frac >= 0.1) t10 = o.t;
+    if (t90 < 0 && frac >= 0.9) t90 = o.t;
+    b_min = std::min(b_min, o.beta);
+  }
+  ASSERT_GT(t10, t_step);
+  ASSERT_GT(t90, t10);
+  EXPECT_LT(t90 - t10, 0.074);
+  // Overdamped: no overshoot beyond the final value (allowing the M_1 ripple).
+  EXPECT_GT(b_min, b_end - 0.02 * (b0 - b_end));
+}
+
+TEST(FullModel, DominantHarmonic) {
+  std::vector<double> x(720);
+  for (int i = 0; i < 720; ++i)
+    x[i] = 3 + std::sin(2 * std::numbers::pi * 7 * i / 720.0) + 0.3 * std::cos(2 * std::numbers::pi * 14 * i / 720.0);
+  EXPECT_EQ(dominant_harmonic(x), 7);
+}
+
+}  // namespace
+}  // namespace vdvp::engine
