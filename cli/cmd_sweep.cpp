@@ -4,10 +4,10 @@
 
 #include "cli/commands.hpp"
 #include "solvers/error.hpp"
+#include "studies/evaluate.hpp"
 #include "studies/mpi_runner.hpp"
 #include "studies/runner.hpp"
 #include "studies/study.hpp"
-#include "studies/evaluate.hpp"
 #include "studies/synthetic.hpp"
 
 namespace vdvp::cli {
@@ -63,7 +63,15 @@ std::function<int()> setup(CLI::App& sub) {
     studies::SweepSummary s;
     if (mpi) {
 #ifdef VDVP_HAVE_MPI
-      s = studies::run_sweep_mpi(study, evaluate, opt);
+      try {
+        s = studies::run_sweep_mpi(study, evaluate, opt);
+      } catch (const std::exception& e) {
+        if (is_mpi_rank_zero()) throw;
+        // Every rank gets the same error; only rank 0 reports it.
+        if (dynamic_cast<const InputError*>(&e)) return exit_code::bad_input;
+        if (dynamic_cast<const SolverError*>(&e)) return exit_code::solver_failure;
+        return exit_code::other;
+      }
 #else
       throw InputError("sweep", "started by an MPI launcher but this vdvp was built without MPI");
 #endif

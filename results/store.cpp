@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cerrno>
 #include <cstring>
@@ -22,7 +23,10 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr const char* kNow = "strftime('%Y-%m-%dT%H:%M:%fZ','now')";
-const std::set<std::string> kStatuses = {"pending", "running", "done", "failed"};
+constexpr std::array<const char*, 4> kStatuses = {"pending", "running", "done", "failed"};
+bool is_status(const std::string& s) {
+  return std::find(kStatuses.begin(), kStatuses.end(), s) != kStatuses.end();
+}
 
 bool has_write_bits(const std::string& p) {
   struct stat st {};
@@ -539,7 +543,7 @@ int64_t Store::study_id_or_throw(const std::string& name) const { return study(n
 
 std::vector<CaseRow> Store::list_cases(const std::string& study_name,
                                        const std::string& status) const {
-  if (!status.empty() && !kStatuses.count(status))
+  if (!status.empty() && !is_status(status))
     throw InputError("--status", "'" + status + "' is not one of pending, running, done, failed");
   const StudyInfo info = study(study_name);
   const std::string filter = status.empty() ? "" : " AND c.status = ?2";

@@ -6,9 +6,9 @@
 #include "studies/mpi_runner.hpp"
 
 #include <mpi.h>
+#include <tbb/global_control.h>
 #include <tbb/info.h>
 #include <tbb/task_arena.h>
-#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <atomic>
@@ -33,24 +33,28 @@ constexpr int kTagResult = 3;
 
 enum SetupStatus : int64_t { kOk = 0, kInputError = 2, kOtherError = 1 };
 
+// Calls the session functions through the MPI profiling names (PMPI_*): Ipopt's sequential
+// MUMPS (libdmumps_seq) exports dummy MPI_Init/MPI_Comm_rank/MPI_Finalize/MPI_Wtime that can
+// win symbol resolution over libmpi's, and then every rank believes it is rank 0. libmpi
+// always provides PMPI_*, the dummies never do.
 class MpiSession {
  public:
   MpiSession() {
     int init = 0;
-    MPI_Initialized(&init);
+    PMPI_Initialized(&init);
     if (!init) {
       int provided = 0;
       // Only the main thread talks MPI; TBB threads evaluate.
-      MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+      PMPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
       owner_ = true;
     }
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
-    MPI_Comm_size(MPI_COMM_WORLD, &size_);
+    PMPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+    PMPI_Comm_size(MPI_COMM_WORLD, &size_);
   }
   ~MpiSession() {
     int fin = 0;
-    MPI_Finalized(&fin);
-    if (owner_ && !fin) MPI_Finalize();
+    PMPI_Finalized(&fin);
+    if (owner_ && !fin) PMPI_Finalize();
   }
   int rank() const { return rank_; }
   int size() const { return size_; }
@@ -255,8 +259,11 @@ SweepSummary worker(const Study& study, const Evaluator& evaluate, const SweepOp
   const int slots = opt.threads > 0 ? opt.threads : tbb::info::default_concurrency();
   // Signals are the master's to act on; here they must not kill the process mid-send.
   StopSignals signals(opt.handle_signals);
-  tbb::task_arena arena(slots);
-  tbb::task_group group;
+  // The main thread only talks MPI, so every evaluating thread is a TBB worker: reserve no
+  // arena slot for the caller, and allow `slots` workers beyond the main thread.
+  tbb::global_control workers(tbb::global_control::max_allowed_parallelism,
+                              static_cast<size_t>(slots) + 1);
+  tbb::task_arena arena(slots, 0);
   std::mutex mu;
   std::condition_variable cv;
   std::deque<std::pair<int64_t, CaseOutcome>> finished;
@@ -274,13 +281,11 @@ SweepSummary worker(const Study& study, const Evaluator& evaluate, const SweepOp
         break;
       }
       ++in_flight;
-      arena.execute([&, index] {
-        group.run([&, index] {
-          CaseOutcome o = evaluate_isolated(evaluate, study.points.at(static_cast<size_t>(index)));
-          std::lock_guard lk(mu);
-          finished.emplace_back(index, std::move(o));
-          cv.notify_one();
-        });
+      arena.enqueue([&, index] {
+        CaseOutcome o = evaluate_isolated(evaluate, study.points.at(static_cast<size_t>(index)));
+        std::lock_guard lk(mu);
+        finished.emplace_back(index, std::move(o));
+        cv.notify_one();
       });
     }
     if (stopped && in_flight == 0) break;
@@ -299,7 +304,7 @@ SweepSummary worker(const Study& study, const Evaluator& evaluate, const SweepOp
       --in_flight;
     }
   }
-  arena.execute([&] { group.wait(); });
+  // Every enqueued case has reported back (in_flight == 0), so nothing still runs here.
   SweepSummary sum;
   bcast_status(code, msg);
   bcast_summary(sum);
