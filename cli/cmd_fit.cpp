@@ -266,9 +266,8 @@ int run_synthetic(const SyntheticArgs& a) {
   } else if (a.kind == "spring-points") {
     const fits::StatorParams s;
     fits::write_csv(
-        fits::synthetic_spring_points(fits::SpringKind::progressive, {34.5e3, 3.5e3, 60.0, 4.08},
-                                      25, s.beta_min, s.beta_max, a.noise >= 0 ? a.noise : 0.1,
-                                      a.seed),
+        fits::synthetic_spring_points(fits::SpringKind::progressive, fits::eq67_theta(), 25,
+                                      s.beta_min, s.beta_max, a.noise >= 0 ? a.noise : 0.1, a.seed),
         a.out,
         "SYNTHETIC / RECONSTRUCTED: the dissertation's spring-rate points (Sec. 6.3, Fig. 50) are\n"
         "not published; these follow Eq. 6.7, k = 34.5 - 3.5 tanh(60 beta - 4.08) N/mm (beta in\n"
@@ -277,11 +276,10 @@ int run_synthetic(const SyntheticArgs& a) {
         10);
   } else if (a.kind == "steps") {
     const fits::StatorParams s;
-    fits::StepProgram pr;
-    pr.levels_bar = {1.0, 1.8, 2.2, 2.6, 3.0, 3.4, 3.8, 4.2, 4.6, 5.0, 4.0, 3.2, 2.4, 1.6, 1.0};
-    pr.noise_deg = a.noise >= 0 ? a.noise : 0.01;
+    fits::StepProgram pr = fits::shipped_step_program();
+    if (a.noise >= 0) pr.noise_deg = a.noise;
     const auto rec = fits::synthetic_step_record(s, fits::SpringKind::progressive,
-                                                 {34.5e3, 3.5e3, 60.0, 4.08}, pr, a.seed);
+                                                 fits::eq67_theta(), pr, a.seed);
     fits::write_csv(
         fits::step_record_table(rec), a.out,
         "SYNTHETIC: a stator step-response record like those of Sec. 6.1 (Fig. 49), simulated\n"

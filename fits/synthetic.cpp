@@ -96,6 +96,13 @@ Dataset synthetic_spring_points(SpringKind kind, const std::vector<double>& thet
   return d;
 }
 
+StepProgram shipped_step_program() {
+  StepProgram p;
+  p.levels_bar = {1.0, 1.8, 2.2, 2.6, 3.0, 3.4, 3.8, 4.2, 4.6, 5.0, 4.0, 3.2, 2.4, 1.6, 1.0};
+  p.noise_deg = 0.01;
+  return p;
+}
+
 StepRecord synthetic_step_record(const StatorParams& s, SpringKind kind,
                                  const std::vector<double>& theta, const StepProgram& program,
                                  uint64_t seed) {

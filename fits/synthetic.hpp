@@ -41,6 +41,12 @@ struct StepProgram {
   double noise_deg = 0.0;          // N(0, noise) added to the recorded beta
 };
 
+// The plateau program of the shipped record (fits/data/stator_steps_synthetic.csv): 1 -> 5 -> 1
+// bar, so that the equilibria cover the travel from stop to stop.
+StepProgram shipped_step_program();
+// The spring law of Eq. 6.7 in SI: a, b [N/m], c [1/rad], d.
+inline std::vector<double> eq67_theta() { return {34.5e3, 3.5e3, 60.0, 4.08}; }
+
 // A stator step-response record simulated with CVODE (tight tolerances, independent of the
 // BDF2 integrator the fit uses), starting from the static equilibrium.
 StepRecord synthetic_step_record(const StatorParams& s, SpringKind kind,
