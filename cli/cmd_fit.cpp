@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <numbers>
 #include <sstream>
 
 #include "cli/commands.hpp"
@@ -136,7 +137,7 @@ std::string spring_text(const fits::SpringFit& f) {
        << (f.at_bound[j] ? " [at bound]" : "") << "   ";
   }
   os << "\n               RMSE "
-     << (steps ? g(f.rmse * 180.0 / 3.14159265358979) + " deg" : g(f.rmse * 1e-3) + " N/mm")
+     << (steps ? g(f.rmse * 180.0 / std::numbers::pi) + " deg" : g(f.rmse * 1e-3) + " N/mm")
      << "  AIC " << g(f.aic, 7) << "  BIC " << g(f.bic, 7) << "  (" << f.status << ", n " << f.n
      << ")\n";
   return os.str();
@@ -154,7 +155,7 @@ int run_spring(const SpringArgs& a) {
     if (!a.parity.empty()) {
       std::vector<double> beta, k;
       for (int r = 0; r < d.rows(); ++r) {
-        beta.push_back(d.column("beta_deg")[r] * 3.14159265358979323846 / 180.0);
+        beta.push_back(d.column("beta_deg")[r] * std::numbers::pi / 180.0);
         k.push_back(d.column("k_N_per_mm")[r] * 1e3);
       }
       fits::write_points_parity_csv(c, beta, k, a.parity);
@@ -179,7 +180,7 @@ int run_spring(const SpringArgs& a) {
   const fits::SpringFit& f = chosen == "linear" ? c.linear : c.progressive;
   if (!f.ok) throw SolverError("the " + chosen + " spring fit did not converge (" + f.status + ")");
   const std::string rmse = f.data == "points" ? g(f.rmse * 1e-3) + " N/mm"
-                                              : g(f.rmse * 180.0 / 3.14159265358979) + " deg";
+                                              : g(f.rmse * 180.0 / std::numbers::pi) + " deg";
   write_json(a.out, fits::to_engine_json(f, "vdvp fit spring from " + source + " (" + f.data +
                                                 ", RMSE " + rmse + ")"));
   if (a.json) {

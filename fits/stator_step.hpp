@@ -8,6 +8,7 @@
 // integrated with variable-step BDF2 written for this 2-state system, with Newton on the exact
 // 2x2 Jacobian and forward sensitivities of the discrete scheme (exact derivatives of the
 // simulated samples with respect to the parameters, for Ipopt's Jacobian).
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -30,7 +31,7 @@ struct StatorParams {
   double tau_RC = -1.0e-4;  // control chamber moment factor [m^3]; < 0: p_D decreases beta
   double k_stop = 1e5;      // end-stop stiffness [N m/rad]
   double beta_min = 0.0;    // [rad]
-  double beta_max = 5.6 * 3.14159265358979323846 / 180.0;  // [rad]
+  double beta_max = 5.6 * std::numbers::pi / 180.0;  // [rad]
   std::string IsValid() const;
 };
 StatorParams stator_params_from(const engine::AdjustmentSystem& a, double beta_min,
