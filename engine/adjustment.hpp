@@ -47,7 +47,7 @@ struct AdjustmentSystem {
   SpringModel spring;
   double tau_rc = -1.0e-4;   // control chamber moment factor [m^3]; negative: p_D decreases beta
   double tau_sc = 0.5e-4;    // spring chamber moment factor [m^3]
-  double V_D0 = 8e-6;        // control chamber volume at beta = 0, incl. line (6.9) [m^3]
+  double V_D0 = 15e-6;       // control chamber volume at beta = 0, incl. line (6.9) [m^3]
   double dVD_dbeta = -1.0e-4;  // [m^3/rad]; equals tau_rc by virtual work
   double V_SC0 = 20e-6;      // spring chamber volume at beta = 0 (6.11) [m^3]
   double dVSC_dbeta = 0.5e-4;  // [m^3/rad]

@@ -76,7 +76,8 @@ Case parse_case(const nlohmann::json& j, const std::string& where, const std::st
   if (!(air >= 0.0 && air < 0.5))
     throw InputError(op.path("air_fraction"), "expected a volume fraction in [0, 0.5), got " + std::to_string(air));
   c.op.air_fraction = air;
-  c.pump->oil->check_range(c.op.p_out + kAtmosphere, c.op.temperature_C, op.path("temperature_C"));
+  c.pump->oil->check_range(kAtmosphere, c.op.temperature_C, op.path("temperature_C"));
+  c.pump->oil->check_range(c.op.p_out + kAtmosphere, c.op.temperature_C, op.path("p_out_bar"));
 
   if (r.has("model")) {
     const JsonReader m = r.object("model");
@@ -113,10 +114,15 @@ Case parse_case(const nlohmann::json& j, const std::string& where, const std::st
         if (s.has("p_D_bar")) {
           c.stator.kind = StatorMode::Kind::kFreePressure;
           c.stator.drive = parse_table(j.at("model").at("stator").at("p_D_bar"), s.path("p_D_bar"), kBar);
+          for (double v : c.stator.drive.v)
+            c.pump->oil->check_range(v + kAtmosphere, c.op.temperature_C, s.path("p_D_bar"));
         } else {
           c.stator.kind = StatorMode::Kind::kFreeFlow;
           c.stator.drive = parse_table(j.at("model").at("stator").at("Q_D_lpm"), s.path("Q_D_lpm"), kLpm);
           c.stator.p_D0 = s.number_in("p_D0_bar", -0.9, 500, 0.0) * kBar;
+          for (double v : c.stator.drive.v)
+            if (std::abs(v) > 1e4 * kLpm)
+              throw InputError(s.path("Q_D_lpm"), "control flow beyond +/-10000 L/min is not physical");
         }
       } else {
         throw InputError(s.path("mode"), "expected locked or free, got \"" + mode + "\"");

@@ -186,12 +186,18 @@ bool FullPumpModel::evaluate(double t, const double* y, Work& w) const {
     w.m_vo = mvo0 + c_add * w.beta_ddot;
     w.q_se = adj.leakage.pivot_flow(w.p_d - w.p_sc, mu_);
     w.q_case = adj.leakage.case_drain_flow(w.p_sc - pump.lines.p_tank);
-    const double v_sc = adj.V_SC0 + adj.dVSC_dbeta * w.beta;
-    w.dp_sc = k_mix(w.p_sc) / v_sc * (w.q_se - w.q_case - adj.dVSC_dbeta * w.beta_dot);  // (6.10)
+    // Chamber volumes stay positive beyond the stops too (the stator can press into them).
+    const double v_sc = std::max(adj.V_SC0 + adj.dVSC_dbeta * w.beta, 0.05 * adj.V_SC0);
+    // (6.10), with the same make-up floor as the DCs should the chamber be drained.
+    double net_sc = w.q_se - w.q_case - adj.dVSC_dbeta * w.beta_dot;
+    if (w.p_sc < pf && net_sc < 0) net_sc = 0;
+    w.dp_sc = k_mix(w.p_sc) / v_sc * net_sc;
     if (i_pd_ >= 0) {
       w.q_d = c_.stator.drive.at(t);
-      const double v_d = adj.V_D0 + adj.dVD_dbeta * w.beta;
-      w.dp_d = k_mix(w.p_d) / v_d * (w.q_d - w.q_se - adj.dVD_dbeta * w.beta_dot);  // (6.8)
+      const double v_d = std::max(adj.V_D0 + adj.dVD_dbeta * w.beta, 0.05 * adj.V_D0);
+      double net_d = w.q_d - w.q_se - adj.dVD_dbeta * w.beta_dot;  // (6.8)
+      if (w.p_d < pf && net_d < 0) net_d = 0;
+      w.dp_d = k_mix(w.p_d) / v_d * net_d;
     }
     w.hold_p_d = pdg;
   } else {

@@ -1,5 +1,6 @@
 #include "engine/geometry.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cassert>
 #include <cmath>
@@ -138,7 +139,12 @@ std::string PumpGeometry::IsValid() const {
         m << "the vanes would leave their slots at beta = " << b * 180 / kPi
           << " deg (max extension " << (R - r + e) * 1e3 << " mm >= vane length); ";
     }
-    if (w / r >= 2 * alpha[0]) m << "vane_width_mm is wider than a chamber; ";
+    double a_min = alpha[0];
+    for (double a : alpha) a_min = std::min(a_min, a);
+    // A vane may take at most half of the smallest chamber's arc at the rotor.
+    if (w >= r * a_min)
+      m << "vane_width_mm " << w * 1e3 << " is too wide for the smallest chamber (must be < "
+        << r * a_min * 1e3 << " mm); ";
   }
   std::string s = m.str();
   if (s.size() >= 2) s.resize(s.size() - 2);

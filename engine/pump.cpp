@@ -105,6 +105,20 @@ Pump parse_pump(const nlohmann::json& j, const std::string& where, const std::st
   p.lines.A_filter = l.number_in("A_filter_mm2", 1e-3, 1e6) * kMm2;
   p.lines.p_tank = l.number_in("p_tank_bar_abs", 0.1, 100, kAtmosphere / kBar) * kBar;
   parse_adjustment(r.object("adjustment"), p.adjustment);
+  // (6.9), (6.11): both chamber volumes must stay positive over the whole stroke.
+  const AdjustmentSystem& a = p.adjustment;
+  for (double b : {p.geometry.beta_min, p.geometry.beta_max}) {
+    if (a.V_D0 + a.dVD_dbeta * b <= 0)
+      throw InputError(r.path("adjustment.control_chamber"),
+                       "V0_cc + dV_dbeta_cc_per_rad * beta must stay > 0 over the stroke; it is " +
+                           std::to_string((a.V_D0 + a.dVD_dbeta * b) / kCc) + " cc at beta = " +
+                           std::to_string(b / kDeg) + " deg");
+    if (a.V_SC0 + a.dVSC_dbeta * b <= 0)
+      throw InputError(r.path("adjustment.spring_chamber"),
+                       "V0_cc + dV_dbeta_cc_per_rad * beta must stay > 0 over the stroke; it is " +
+                           std::to_string((a.V_SC0 + a.dVSC_dbeta * b) / kCc) + " cc at beta = " +
+                           std::to_string(b / kDeg) + " deg");
+  }
   return p;
 }
 

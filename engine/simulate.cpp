@@ -191,6 +191,10 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
   res.eta_t_energy = res.m_p_energy_mean > 0 ? hyd_power / (c.op.omega * res.m_p_energy_mean) : 0;
   res.eta_m = res.eta_v > 0 ? res.eta_t / res.eta_v : 0;
   res.solver = cv.stats();
+  for (const auto& [k, v] : res.scalars(c))
+    if (!std::isfinite(v))
+      throw SolverError("the run produced a non-finite " + k + " (t = " + std::to_string(cv.time()) +
+                        " s, beta = " + std::to_string(res.beta_final * 180 / kPi) + " deg)");
   res.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return res;
