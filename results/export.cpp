@@ -20,6 +20,13 @@ std::string csv_field(const std::string& s) {
   return out;
 }
 
+// A multi-line error message would break the table: show it on one line.
+std::string one_line(std::string s) {
+  for (char& c : s)
+    if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+  return s;
+}
+
 std::string opt_number(const std::optional<double>& v) { return v ? format_number(*v) : ""; }
 
 nlohmann::json opt_json(const std::optional<double>& v) {
@@ -108,7 +115,7 @@ void print_table(const std::vector<CaseRow>& rows, std::ostream& out) {
     out << std::left << std::setw(7) << r.index << std::setw(9) << r.status << std::setw(16)
         << (r.exit_class.empty() ? "-" : r.exit_class) << std::right << std::setw(10)
         << (wall.str().empty() ? "-" : wall.str()) << "  " << std::left << std::setw(14)
-        << r.key.substr(0, 12) << r.error << '\n';
+        << r.key.substr(0, 12) << one_line(r.error) << '\n';
   }
 }
 

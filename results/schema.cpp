@@ -89,7 +89,6 @@ CREATE TABLE scalars(
   value   REAL,
   PRIMARY KEY(case_id, name)
 ) WITHOUT ROWID;
-CREATE INDEX scalars_by_name ON scalars(name, case_id);
 
 CREATE TABLE profiles(
   profile_id INTEGER PRIMARY KEY,

@@ -1,10 +1,21 @@
 #include "results/writer.hpp"
 
+#include <time.h>
+
 #include <stdexcept>
 
 #include "solvers/error.hpp"
 
 namespace vdvp::results {
+namespace {
+
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+}  // namespace
 
 bool WriterOptions::IsValid(std::string* error) const {
   auto fail = [&](const char* msg) {
@@ -78,6 +89,7 @@ void Writer::loop() {
     drained_.notify_all();
     lk.unlock();
     const auto t0 = clock::now();
+    const double c0 = thread_cpu_s();
     std::exception_ptr err;
     try {
       store_.write_batch(run_id_, started, batch);
@@ -85,6 +97,7 @@ void Writer::loop() {
       err = std::current_exception();
     }
     const double dt = std::chrono::duration<double>(clock::now() - t0).count();
+    const double dc = thread_cpu_s() - c0;
     lk.lock();
     if (err) {
       error_ = err;
@@ -97,6 +110,7 @@ void Writer::loop() {
     stats_.results += static_cast<int64_t>(batch.size());
     stats_.started += static_cast<int64_t>(started.size());
     stats_.busy_s += dt;
+    stats_.cpu_s += dc;
   }
 }
 

@@ -27,7 +27,8 @@ struct WriterStats {
   int64_t transactions = 0;
   int64_t results = 0;
   int64_t started = 0;
-  double busy_s = 0;  // time spent inside write transactions
+  double busy_s = 0;  // wall time spent inside write transactions
+  double cpu_s = 0;   // CPU time of the writer thread in them (robust on a loaded machine)
 };
 
 class Writer {

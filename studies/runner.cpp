@@ -5,6 +5,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
 #include <tbb/task_arena.h>
+#include <time.h>
 
 #include <atomic>
 #include <chrono>
@@ -32,6 +33,12 @@ extern "C" void on_stop_signal(int sig) {
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 bool valid_exit_class(const std::string& c) {
@@ -175,6 +182,7 @@ SweepSummary run_sweep(const Study& study, const Evaluator& evaluate, const Swee
 
   const int threads = opt.threads > 0 ? opt.threads : tbb::info::default_concurrency();
   const auto specs = case_specs(study, opt.model_version);
+  const double cpu0 = thread_cpu_s();
   results::StoreOptions so;
   so.busy_timeout_ms = opt.busy_timeout_ms;
   results::Store store(opt.db_path, so);
@@ -183,6 +191,7 @@ SweepSummary run_sweep(const Study& study, const Evaluator& evaluate, const Swee
   rs.retry_failed = opt.retry_failed;
   const results::RunPlan plan = store.begin_run(study_spec(study, opt.model_version), specs, rs);
   double db_s = seconds_since(t0);
+  double db_cpu = thread_cpu_s() - cpu0;
   sum.total = plan.total;
   sum.skipped = plan.total - static_cast<int64_t>(plan.todo.size());
 
@@ -234,12 +243,15 @@ SweepSummary run_sweep(const Study& study, const Evaluator& evaluate, const Swee
   sum.done = n_done.load();
   sum.failed = n_failed.load();
   const auto t1 = std::chrono::steady_clock::now();
+  const double cpu1 = thread_cpu_s();
   store.finish_run(plan.run_id, sum.interrupted, sum.done, sum.failed);
   db_s += seconds_since(t1);
+  db_cpu += thread_cpu_s() - cpu1;
   const auto counts = store.study(study.name).status_counts;
   sum.failed_in_study = counts.at("failed");
   sum.pending_in_study = counts.at("pending") + counts.at("running");
   sum.db_busy_s = db_s + ws.busy_s;
+  sum.db_cpu_s = db_cpu + ws.cpu_s;
   sum.transactions = ws.transactions;
   sum.wall_s = seconds_since(t0);
   return sum;

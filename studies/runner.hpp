@@ -45,7 +45,8 @@ struct SweepSummary {
   int signal = 0;                // SIGINT or SIGTERM when interrupted by a signal
   int64_t failed_in_study = 0;   // failed cases in the database after the run
   int64_t pending_in_study = 0;  // not evaluated yet (interrupted, or failed kept)
-  double db_busy_s = 0;          // time in write transactions (writer thread) + setup + finish
+  double db_busy_s = 0;          // wall time in write transactions (writer thread) + setup + finish
+  double db_cpu_s = 0;           // CPU time of the same (what the database costs the machine)
   int64_t transactions = 0;
 };
 
