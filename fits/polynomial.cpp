@@ -349,7 +349,20 @@ PolynomialFit fit_polynomial(const PolynomialSpec& spec, const Dataset& train) {
 
   solvers::LinearLsqOptions lo_opt;
   lo_opt.rank_tolerance = 1e-10;  // on the [-1, 1]-scaled design: near-collinear counts as such
-  const auto sol = solvers::solve_linear_lsq(A, y, lo_opt);
+  Eigen::VectorXd w = Eigen::VectorXd::Ones(n);
+  if (spec.relative_weights) {
+    const double floor = 1e-9 * y.cwiseAbs().maxCoeff();
+    for (int r = 0; r < n; ++r) {
+      if (!(std::abs(y(r)) > floor))
+        throw InputError(
+            train.where(r, spec.response),
+            spec.name + ": relative weighting needs a nonzero response, got " + fmt(y(r)));
+      w(r) = 1.0 / std::abs(y(r));
+    }
+  }
+  // Weighted rows: the leverages of the weighted design still give the leave-one-out
+  // residuals e_i / (1 - h_ii) in the original units.
+  const auto sol = solvers::solve_linear_lsq(w.asDiagonal() * A, w.asDiagonal() * y, lo_opt);
   if (!sol.full_rank()) {
     // Name the culprits: the smallest set of variables whose own terms already lose rank
     // (a pair lying on a curve, e.g. beta tied to pressure), else all variables of the

@@ -37,6 +37,10 @@ struct PolynomialSpec {
   std::vector<PolyVariable> variables;
   std::vector<std::string> nesting;  // variable names, outermost sum first; empty = variables
   std::optional<TotalOrderRule> total_order;
+  // Least squares on relative residuals (weights 1/|y_i|): for a response spanning a decade
+  // or more (Q_A* from 600 to 5500 rpm and 20 to 100 % displacement) whose acceptance is a
+  // mean relative error. Needs |y_i| > 0 for every training point.
+  bool relative_weights = false;
 
   static constexpr int kMaxVariables = 8;
   static constexpr int kMaxOrder = 12;

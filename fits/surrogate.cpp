@@ -63,6 +63,9 @@ std::vector<PolynomialSpec> builtin_surrogate_specs() {
   qa.variables = {speed(2), pressure(3), beta(2)};
   qa.nesting = {"speed_rpm", "beta_deg", "p_out_bar"};  // d_ijk: i in n, j in beta, k in p
   qa.total_order = TotalOrderRule{{"speed_rpm", "beta_deg"}, 2};  // i + j < 3
+  // Q_A spans ~2 to ~140 L/min over the DOE and is judged by its mean relative error: fit
+  // relative residuals, else the low-flow corner (600 rpm, 20 % displacement) ends up 20 % off.
+  qa.relative_weights = true;
   return {m1m, m1a, qa};
 }
 

@@ -14,7 +14,8 @@
 namespace vdvp::fits {
 
 // m1_mean (8.17: speed 3, pressure 3, beta 3 -> 64 terms), m1_amplitude (8.18: 2, 2, 2 -> 27),
-// q_a (8.19: speed 2, beta 2 with i + j < 3, pressure 3 -> 24). Variables speed_rpm, p_out_bar,
+// q_a (8.19: speed 2, beta 2 with i + j < 3, pressure 3 -> 24; fitted on relative residuals,
+// weights 1/Q). Variables speed_rpm, p_out_bar,
 // beta_deg in that argument order for all three; responses m1_mean_nm, m1_amplitude_nm,
 // q_a_mean_lpm.
 std::vector<PolynomialSpec> builtin_surrogate_specs();

@@ -97,6 +97,7 @@ nlohmann::json to_json(const PolynomialModel& m) {
           {"variables", vars},
           {"nesting", nesting},
           {"total_order", total},
+          {"weighting", s.relative_weights ? "relative" : "none"},
           {"terms", terms}};
 }
 
@@ -135,6 +136,7 @@ PolynomialModel polynomial_from_json(const nlohmann::json& j, const std::string&
     r.max_total = static_cast<int>(number(t, "max_total", where + ".total_order"));
     s.total_order = r;
   }
+  if (j.contains("weighting")) s.relative_weights = text(j, "weighting", where) == "relative";
   std::vector<std::vector<int>> terms;
   std::vector<double> coef;
   const auto& jt = array(j, "terms", where);

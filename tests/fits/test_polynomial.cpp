@@ -117,8 +117,10 @@ TEST(Polynomial, ExactlyDeterminedIsFlagged) {
 }
 
 TEST(Polynomial, TotalOrderRuleRecoversQaPolynomial) {
-  // Q = sum over i + j <= 2 (speed, beta), k <= 3 (pressure) of d_ijk n^i b^j p^k.
-  const auto spec = builtin_surrogate_spec("q_a");
+  // Q = sum over i + j <= 2 (speed, beta), k <= 3 (pressure) of d_ijk n^i b^j p^k. This one
+  // passes through zero: fit it unweighted.
+  auto spec = builtin_surrogate_spec("q_a");
+  spec.relative_weights = false;
   auto f = [](double n, double p, double b) {
     const double u = n / 1000.0, v = b / 5.6, w = p / 20.0;
     return 10.0 * u * v - 0.4 * u * u + 3.0 * v * v * (1.0 - 0.2 * w * w * w) + 2.0 - w +
@@ -154,6 +156,38 @@ TEST(Polynomial, NoisyFitWithinStatedTolerance) {
     worst = std::max(worst, std::abs(fit.model.evaluate(x) - truth(x[0], x[1], x[2])));
   }
   EXPECT_LT(worst, 3.0 * sigma);
+}
+
+// A response spanning two decades that the polynomial cannot represent exactly: relative
+// weights trade absolute error at the large values for relative error at the small ones.
+TEST(Polynomial, RelativeWeightsLowerRelativeErrors) {
+  auto f = [](double n, double p, double b) {
+    return n * b * 4.4e-3 * (1.0 - 0.004 * p) + 0.02 * std::exp(p / 10.0);
+  };
+  auto spec = builtin_surrogate_spec("q_a");
+  spec.relative_weights = false;
+  const Dataset d = grid(5, f, "q_a_mean_lpm");
+  const auto plain = fit_polynomial(spec, d);
+  spec.relative_weights = true;
+  const auto weighted = fit_polynomial(spec, d);
+  EXPECT_LT(*weighted.train.max_rel_error, *plain.train.max_rel_error);
+  EXPECT_LT(*weighted.train.mean_rel_error, *plain.train.mean_rel_error);
+  EXPECT_GT(*weighted.train.rmse, *plain.train.rmse);  // what it costs
+  ASSERT_TRUE(weighted.train.press.has_value());
+  // An exactly representable response is still recovered exactly.
+  auto g = [](double n, double p, double b) { return 1.0 + n * b * 1e-3 * (1.0 + 0.01 * p); };
+  const auto exact = fit_polynomial(spec, grid(4, g, "q_a_mean_lpm"));
+  EXPECT_LT(*exact.train.max_rel_error, 1e-12);
+  // A zero response cannot be weighted by 1/|y|.
+  Dataset z = grid(4, g, "q_a_mean_lpm");
+  z.columns[3][9] = 0.0;
+  try {
+    fit_polynomial(spec, z);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("grid row 10, 'q_a_mean_lpm'"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Polynomial, GradientAndSiEvaluation) {

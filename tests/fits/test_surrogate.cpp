@@ -111,6 +111,8 @@ TEST(Surrogate, CoefficientFileRoundTripAndParityCsv) {
     EXPECT_DOUBLE_EQ(loaded.evaluate(name, x), f.fit.model.evaluate(x)) << name;
   }
   EXPECT_EQ(loaded.model("q_a").num_terms(), 24);
+  EXPECT_TRUE(loaded.model("q_a").spec().relative_weights);
+  EXPECT_FALSE(loaded.model("m1_mean").spec().relative_weights);
   EXPECT_EQ(loaded.model("q_a").box_max[2], 5.6);
   EXPECT_EQ(loaded.file()["train_case_ids"].size(), 64u);
   EXPECT_EQ(loaded.file()["models"]["m1_mean"]["terms"][6]["label"], "c_012");
