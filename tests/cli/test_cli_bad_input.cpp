@@ -369,6 +369,19 @@ TEST_F(BadInput, ControlChamberFilledAgainstTheStopStaysPhysicalOrFails) {
   expect_physical_or_solver_failure(run_vdvp({"simulate", f, "--json"}, 5));
 }
 
+// Stops of 1 N m/rad (the smallest k_stop_Nm_per_rad accepted) against 900 bar of control
+// pressure (inside the oil range). Observed at ebaefba: exit 0 in 0.4 s with beta = -84 deg.
+TEST_F(BadInput, SoftStopsStayPhysicalOrFail) {
+  const std::string p =
+      pump_with("pump.json", [](nlohmann::json& j) { j["adjustment"]["k_stop_Nm_per_rad"] = 1.0; });
+  const std::string f = case_with("case.json", [&](nlohmann::json& c) {
+    c["pump"] = p;
+    c["model"] = {{"stator", {{"mode", "free"}, {"p_D_bar", {{0, 900}}}}},
+                  {"run", {{"duration_s", 0.02}}}};
+  });
+  expect_physical_or_solver_failure(run_vdvp({"simulate", f, "--json"}, 5));
+}
+
 // --- Runs that should end promptly (exit 3 or a finite result) but take far too long: the run
 // has no step or wall-time budget. Disabled so the suite stays fast; run them with
 // --gtest_also_run_disabled_tests. No legitimate input was found that makes CVODE fail quickly;
