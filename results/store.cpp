@@ -8,6 +8,7 @@
 #include <array>
 #include <cctype>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -49,6 +50,28 @@ void check_writable(const std::string& path, bool exists) {
     throw InputError(path, "directory " + d +
                                " is read-only; SQLite must create the -wal and -shm files "
                                "beside the database");
+}
+
+bool writable(const std::string& path) {
+  fs::path dir = fs::path(path).parent_path();
+  if (dir.empty()) dir = ".";
+  return access(path.c_str(), W_OK) == 0 && has_write_bits(path) &&
+         access(dir.c_str(), W_OK | X_OK) == 0 && has_write_bits(dir.string());
+}
+
+// file: URI with ?immutable=1 (no locking, no -shm): only for files nobody can write.
+std::string immutable_uri(const std::string& path) {
+  std::string uri = "file:";
+  for (unsigned char c : fs::absolute(path).string()) {
+    if (c == '%' || c == '?' || c == '#' || c < 0x21 || c > 0x7e) {
+      char buf[4];
+      std::snprintf(buf, sizeof buf, "%%%02X", c);
+      uri += buf;
+    } else {
+      uri += static_cast<char>(c);
+    }
+  }
+  return uri + "?immutable=1";
 }
 
 void check_sqlite_header(const std::string& path) {
@@ -137,15 +160,31 @@ Store::Store(const std::string& path, const StoreOptions& options)
   if (!options.read_only) check_writable(path, exists);
   if (exists && !empty_file) check_sqlite_header(path);
 
-  const int flags =
-      options.read_only ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+  // A reader opens read-write when it may (then closing the last connection removes the
+  // -wal/-shm files as usual; query_only keeps it from writing), else read-only, and on
+  // read-only media, where SQLite cannot create the -shm file, as an immutable file.
+  int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
+  if (options.read_only) flags = writable(path) ? SQLITE_OPEN_READWRITE : SQLITE_OPEN_READONLY;
   int64_t app = 0, version = 0, objects = 0;
-  try {
-    db_ = Db(path, flags);
+  auto read_header = [&](const std::string& name, int f) {
+    db_ = Db(name, f);
     sqlite3_busy_timeout(db_.get(), options.busy_timeout_ms);
     app = db_.scalar_int("PRAGMA application_id");
     version = db_.scalar_int("PRAGMA user_version");
     objects = db_.scalar_int("SELECT count(*) FROM sqlite_master");
+  };
+  try {
+    try {
+      read_header(path, flags);
+    } catch (const StoreError& e) {
+      const int code = e.code() & 0xFF;
+      const bool no_shm = code == SQLITE_READONLY || code == SQLITE_CANTOPEN;
+      if (!(options.read_only && flags == SQLITE_OPEN_READONLY && no_shm &&
+            !fs::exists(path + "-wal", ec)))
+        throw;
+      db_ = Db();
+      read_header(immutable_uri(path), SQLITE_OPEN_READONLY | SQLITE_OPEN_URI);
+    }
   } catch (const StoreError& e) {
     rethrow_as_input_error(path, e, options.busy_timeout_ms);
   }

@@ -353,3 +353,24 @@ TEST_F(BadDatabase, LockedByAnotherWriter) {
 
 }  // namespace
 }  // namespace vdvp::results
+
+namespace vdvp::results {
+namespace {
+
+TEST(Store, AReaderLeavesNoWalOrShmFilesBehind) {
+  testing::TempDir dir;
+  const std::string p = dir.file("r.db");
+  { Store s(p); }
+  ASSERT_EQ(testing::dir_listing(dir.path()), std::vector<std::string>{"r.db"});
+  {
+    StoreOptions ro;
+    ro.read_only = true;
+    Store reader(p, ro);
+    EXPECT_TRUE(reader.study_names().empty());
+    EXPECT_THROW(reader.db().exec("CREATE TABLE x(y)"), StoreError);  // query_only
+  }
+  EXPECT_EQ(testing::dir_listing(dir.path()), std::vector<std::string>{"r.db"});
+}
+
+}  // namespace
+}  // namespace vdvp::results
