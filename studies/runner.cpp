@@ -1,6 +1,7 @@
 #include "studies/runner.hpp"
 
 #include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
@@ -11,6 +12,7 @@
 #include <chrono>
 #include <csignal>
 #include <exception>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 
@@ -205,6 +207,11 @@ SweepSummary run_sweep(const Study& study, const Evaluator& evaluate, const Swee
   {
     StopSignals signals(opt.handle_signals);
     results::Writer writer(store, plan.run_id, opt.writer);
+    // Honour --threads above the core count too (TBB caps its workers at the cores otherwise).
+    std::optional<tbb::global_control> more_threads;
+    if (threads > tbb::info::default_concurrency())
+      more_threads.emplace(tbb::global_control::max_allowed_parallelism,
+                           static_cast<size_t>(threads));
     tbb::task_arena arena(threads);
     try {
       arena.execute([&] {
