@@ -61,7 +61,7 @@ Case parse_case(const nlohmann::json& j, const std::string& where, const std::st
   const JsonReader op = r.object("operating_point");
   op.only({"speed_rpm", "p_out_bar", "displacement_fraction", "beta_deg", "temperature_C",
            "air_fraction", "note"});
-  c.op.speed_rpm = op.number_in("speed_rpm", 1.0, 20000.0);
+  c.op.speed_rpm = op.number_in("speed_rpm", 100.0, 20000.0);
   c.op.omega = c.op.speed_rpm * 2 * std::numbers::pi / 60.0;
   c.op.p_out = op.number_in("p_out_bar", -0.9, 500.0) * kBar;
   if (op.has("displacement_fraction") == op.has("beta_deg"))
@@ -143,7 +143,9 @@ Case parse_case(const nlohmann::json& j, const std::string& where, const std::st
     if (m.has("run")) {
       const JsonReader s = m.object("run");
       s.only({"min_revolutions", "max_revolutions", "steady_tol", "average_revolutions", "duration_s",
-              "output_dphi_deg", "note"});
+              "output_dphi_deg", "max_steps", "max_wall_s", "note"});
+      c.run.max_steps = s.integer("max_steps", 1000, 2000000000, static_cast<int>(c.run.max_steps));
+      c.run.max_wall_s = s.number_in("max_wall_s", 0.01, 1e6, c.run.max_wall_s);
       c.run.average_revolutions = s.integer("average_revolutions", 1, 1000, c.run.average_revolutions);
       c.run.min_revolutions = s.integer("min_revolutions", 1, 100000, c.run.min_revolutions);
       c.run.max_revolutions = s.integer("max_revolutions", 1, 100000, c.run.max_revolutions);

@@ -62,6 +62,8 @@ struct RunSettings {
   int average_revolutions = 3;  // block length: results are means over the last block
   double duration_s = 0;        // free stator: simulate this long (0: until steady)
   double output_dphi_deg = 0.5; // profile and time-series resolution
+  long max_steps = 3000000;     // integrator step budget for the whole run
+  double max_wall_s = 600;      // wall-time budget; a run past it is a run failure (exit 3)
   TableOptions tables;
 };
 

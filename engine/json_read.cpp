@@ -32,7 +32,9 @@ JsonReader::JsonReader(const nlohmann::json& j, std::string where)
 }
 
 std::string JsonReader::path(const char* key) const {
-  return where_ + (where_.empty() || where_.back() == ' ' ? "" : ".") + key;
+  // "file: key.path": the first level after a file name is separated by ": ".
+  if (where_.empty()) return key;
+  return where_ + (where_.find(": ") == std::string::npos ? ": " : ".") + key;
 }
 
 bool JsonReader::has(const char* key) const { return j_.contains(key); }

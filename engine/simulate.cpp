@@ -5,6 +5,7 @@
 #include <cmath>
 #include <complex>
 #include <numbers>
+#include <sstream>
 
 #include "solvers/error.hpp"
 
@@ -25,6 +26,41 @@ SignalStats stats_of(const std::vector<Observables>& s, double Observables::*m, 
   st.amplitude = 0.5 * (hi - lo);
   st.frequency_hz = dominant_harmonic(x) / period;
   return st;
+}
+
+std::string where_in_run(const Case& c, double t) {
+  double phi = std::fmod(c.op.omega * t * 180 / kPi, 360.0);
+  std::ostringstream m;
+  m.precision(6);
+  m << "t = " << t << " s, shaft angle " << phi << " deg";
+  return m.str();
+}
+
+// A run that leaves the physical range (stator through its stops, pressures beyond any oil
+// model) is a run failure with the offending state, never a result.
+void check_physical(const Case& c, const Observables& o, const std::vector<double>& y) {
+  const PumpGeometry& g = c.pump->geometry;
+  const double margin = 0.5 * kPi / 180;
+  std::ostringstream m;
+  m.precision(6);
+  for (double v : y)
+    if (!std::isfinite(v)) m << "non-finite state; ";
+  if (o.beta < g.beta_min - margin || o.beta > g.beta_max + margin)
+    m << "the stator overran its end stops: beta = " << o.beta * 180 / kPi << " deg (stops "
+      << g.beta_min * 180 / kPi << ".." << g.beta_max * 180 / kPi << " deg); ";
+  double p_max = std::max(o.p_hp, o.p_lp);
+  for (double p : o.p_dc) p_max = std::max(p_max, p);
+  p_max = std::max(p_max, o.p_d_gauge + kAtmosphere);
+  if (c.stator.kind == StatorMode::Kind::kLocked) p_max = std::max(o.p_hp, p_max);
+  if (p_max > 2000e5) m << "a pressure reached " << p_max / 1e5 << " bar; ";
+  const std::string s = m.str();
+  if (s.empty()) return;
+  std::ostringstream full;
+  full.precision(6);
+  full << s << "offending state: p_HP = " << o.p_hp / 1e5 << " bar, p_LP = " << o.p_lp / 1e5
+       << " bar, p_D = " << o.p_d_gauge / 1e5 << " bar gauge, beta = " << o.beta * 180 / kPi
+       << " deg [" << where_in_run(c, o.t) << "]";
+  throw SolverError(full.str());
 }
 
 double rel_change(double now, double before, double scale) {
@@ -108,14 +144,27 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
   for (int k = 0; k < max_revs; ++k) {
     for (int j = 1; j <= n_out; ++j) {
       const double t = (static_cast<double>(k) * n_out + j) * dt_out;
-      while (cv.time() < t) cv.one_step(t + period);
+      try {
+        while (cv.time() < t) {
+          cv.one_step(t + period);
+          if (cv.stats().steps > c.run.max_steps)
+            throw SolverError("step budget of " + std::to_string(c.run.max_steps) +
+                              " steps exhausted (run.max_steps)");
+        }
+      } catch (const SolverError& e) {
+        throw SolverError(std::string(e.what()) + " [" + where_in_run(c, cv.time()) + "]");
+      }
       cv.interpolate(t, y.data());
       model.observe(t, y.data(), rev[j - 1]);
-      for (int i = 0; i < n; ++i)
-        if (!std::isfinite(y[i]))
-          throw SolverError("non-finite state at t = " + std::to_string(t) + " s");
+      check_physical(c, rev[j - 1], y);
       if (opt.keep_timeseries) res.timeseries.push_back(rev[j - 1]);
     }
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    if (wall > c.run.max_wall_s)
+      throw SolverError("wall-time budget of " + std::to_string(c.run.max_wall_s) +
+                        " s exhausted after " + std::to_string(k + 1) + " revolutions (run.max_wall_s) [" +
+                        where_in_run(c, cv.time()) + "]");
     // Exact revolution means from the quadratures.
     cv.interpolate_quadrature((k + 1) * period, q_now.data());
     std::vector<double> m_rev(kQuadCount);
