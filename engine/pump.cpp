@@ -39,7 +39,22 @@ PumpGeometry parse_geometry(const JsonReader& r) {
   return g;
 }
 
-void parse_adjustment(const JsonReader& r, AdjustmentSystem& a) {
+// A sub-model given as a file path (e.g. the output of `vdvp fit spring`) is read from base_dir.
+nlohmann::json inline_or_file(const nlohmann::json& v, const std::string& where,
+                              const std::string& base_dir) {
+  if (!v.is_string()) return v;
+  std::filesystem::path f = v.get<std::string>();
+  if (f.is_relative()) f = std::filesystem::path(base_dir) / f;
+  std::ifstream in(f);
+  if (!in) throw InputError(where, "cannot open " + f.string());
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(f.string(), std::string("malformed JSON: ") + e.what());
+  }
+}
+
+void parse_adjustment(const JsonReader& r, AdjustmentSystem& a, const std::string& base_dir) {
   r.only({"stator_inertia_kg_m2", "damping_kg_m2_per_s", "spring_arm_mm", "spring_free_length_mm",
           "spring_length_at_zero_mm", "spring", "k_stop_Nm_per_rad", "tau_rc_m3", "tau_sc_m3",
           "control_chamber", "spring_chamber", "leakage", "note"});
@@ -48,7 +63,9 @@ void parse_adjustment(const JsonReader& r, AdjustmentSystem& a) {
   a.b_L = r.number_in("spring_arm_mm", 1, 1000) * kMm;
   a.l_f = r.number_in("spring_free_length_mm", 1, 1000) * kMm;
   a.l_0 = r.number_in("spring_length_at_zero_mm", 1, 1000) * kMm;
-  a.spring = parse_spring(r.raw().at("spring"), r.path("spring"));
+  if (!r.has("spring")) throw InputError(r.path("spring"), "missing required key");
+  a.spring = parse_spring(inline_or_file(r.raw().at("spring"), r.path("spring"), base_dir),
+                          r.path("spring"));
   a.k_stop = r.number_in("k_stop_Nm_per_rad", 1, 1e12, a.k_stop);
   a.tau_rc = r.number_in("tau_rc_m3", -1, 1);
   a.tau_sc = r.number_in("tau_sc_m3", -1, 1, a.tau_sc);
@@ -60,7 +77,9 @@ void parse_adjustment(const JsonReader& r, AdjustmentSystem& a) {
   sc.only({"V0_cc", "dV_dbeta_cc_per_rad", "note"});
   a.V_SC0 = sc.number_in("V0_cc", 1e-3, 1e4) * kCc;
   a.dVSC_dbeta = sc.number_in("dV_dbeta_cc_per_rad", -1e6, 1e6) * kCc;
-  if (r.has("leakage")) a.leakage = parse_leakage(r.raw().at("leakage"), r.path("leakage"));
+  if (r.has("leakage"))
+    a.leakage = parse_leakage(inline_or_file(r.raw().at("leakage"), r.path("leakage"), base_dir),
+                              r.path("leakage"));
   if (const std::string e = a.IsValid(); !e.empty()) throw InputError(r.where(), e);
 }
 
@@ -104,7 +123,7 @@ Pump parse_pump(const nlohmann::json& j, const std::string& where, const std::st
   p.lines.A_load = l.number_in("A_load_mm2", 1e-3, 1e6) * kMm2;
   p.lines.A_filter = l.number_in("A_filter_mm2", 1e-3, 1e6) * kMm2;
   p.lines.p_tank = l.number_in("p_tank_bar_abs", 0.1, 100, kAtmosphere / kBar) * kBar;
-  parse_adjustment(r.object("adjustment"), p.adjustment);
+  parse_adjustment(r.object("adjustment"), p.adjustment, base_dir);
   // (6.9), (6.11): both chamber volumes must stay positive over the whole stroke.
   const AdjustmentSystem& a = p.adjustment;
   for (double b : {p.geometry.beta_min, p.geometry.beta_max}) {

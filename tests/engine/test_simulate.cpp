@@ -5,10 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 
 #include "engine/case.hpp"
+#include "solvers/error.hpp"
 
 namespace vdvp::engine {
 namespace {
@@ -155,6 +157,35 @@ TEST(Simulate, LoadLineOutlet) {
   const double pa_g = (r.p_a_mean - kAtmosphere) / 1e5;
   EXPECT_NEAR(pa_g, 0.15 * r.q_a.mean / kLpm, 0.02 * pa_g);
   EXPECT_GT(pa_g, 3.0);
+}
+
+}  // namespace
+}  // namespace vdvp::engine
+
+namespace vdvp::engine {
+namespace {
+
+// Fitted spring and leakage models (vdvp fit spring / leakage) load in place of the defaults,
+// inline or as a file next to the pump.
+TEST(PumpFile, FittedSpringAndLeakageLoadFromFiles) {
+  const std::string dir = ::testing::TempDir() + "vdvp_pump_models";
+  std::filesystem::create_directories(dir);
+  std::ifstream in(std::string(VDVP_SOURCE_DIR) + "/studies/pumps/reference.json");
+  nlohmann::json pump = nlohmann::json::parse(in);
+  std::ofstream(dir + "/spring.json") << R"({"model":"linear","k_N_per_mm":30.0})";
+  std::ofstream(dir + "/leakage.json")
+      << R"({"pivot":{"c1_log10mu_cubic":[0,0,0,1.0],"c2_mu_quadratic":[0,0,0.5]},"case_drain":{"c3":50,"c4":0.2}})";
+  pump["adjustment"]["spring"] = "spring.json";
+  pump["adjustment"]["leakage"] = "leakage.json";
+  std::ofstream(dir + "/pump.json") << pump.dump();
+  const Pump p = load_pump(dir + "/pump.json");
+  EXPECT_EQ(p.adjustment.spring.kind, SpringModel::Kind::kLinear);
+  EXPECT_DOUBLE_EQ(p.adjustment.spring.rate(0.05), 30e3);
+  EXPECT_DOUBLE_EQ(p.adjustment.leakage.c1_of(20.0), 1.0);
+  EXPECT_DOUBLE_EQ(p.adjustment.leakage.c3, 50.0);
+  pump["adjustment"]["spring"] = "missing.json";
+  std::ofstream(dir + "/pump2.json") << pump.dump();
+  EXPECT_THROW(load_pump(dir + "/pump2.json"), InputError);
 }
 
 }  // namespace
