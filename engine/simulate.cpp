@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <complex>
 #include <numbers>
 #include <sstream>
 
@@ -71,12 +70,22 @@ double rel_change(double now, double before, double scale) {
 
 int dominant_harmonic(const std::vector<double>& x) {
   const int n = static_cast<int>(x.size());
+  // DFT with a twiddle table: (k j) mod n indexes cos/sin(2 pi m / n), no trigonometry per term.
+  std::vector<double> c(n), s(n);
+  for (int m = 0; m < n; ++m) c[m] = std::cos(2 * kPi * m / n), s[m] = std::sin(2 * kPi * m / n);
   int best = 0;
   double best_mag = -1;
   for (int k = 1; k <= n / 2; ++k) {
-    std::complex<double> acc = 0;
-    for (int j = 0; j < n; ++j) acc += x[j] * std::polar(1.0, -2 * kPi * k * j / n);
-    if (std::abs(acc) > best_mag) best_mag = std::abs(acc), best = k;
+    double re = 0, im = 0;
+    int idx = 0;
+    for (int j = 0; j < n; ++j) {
+      re += x[j] * c[idx];
+      im -= x[j] * s[idx];
+      idx += k;
+      if (idx >= n) idx -= n;
+    }
+    const double mag = re * re + im * im;
+    if (mag > best_mag) best_mag = mag, best = k;
   }
   return best;
 }
