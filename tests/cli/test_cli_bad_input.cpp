@@ -382,10 +382,8 @@ TEST_F(BadInput, SoftStopsStayPhysicalOrFail) {
   expect_physical_or_solver_failure(run_vdvp({"simulate", f, "--json"}, 5));
 }
 
-// --- Runs that should end promptly (exit 3 or a finite result) but take far too long: the run
-// has no step or wall-time budget. Disabled so the suite stays fast; run them with
-// --gtest_also_run_disabled_tests. No legitimate input was found that makes CVODE fail quickly;
-// the only exit 3 seen came from a vane wider than its chamber, which should be exit 2 (above).
+// --- Runs that must end promptly (exit 3 or a finite result). They used to run for minutes; the
+// physical-range check and the step/wall-time budgets now end them.
 
 void expect_prompt_end(const RunResult& r) {
   ASSERT_FALSE(r.timed_out) << "no answer within 10 s (the run has no step or time budget)";
@@ -399,9 +397,8 @@ void expect_prompt_end(const RunResult& r) {
   EXPECT_EQ(r.err.find("nan"), std::string::npos) << describe(r);
 }
 
-// A closed outlet valve. Observed at 2098c86: one revolution takes 14 s (24 s at 463af3a, 2.4
-// million steps), then exit 0 with p_hp_mean_bar = 45340 (the oil model holds to 1000 bar).
-TEST_F(BadInput, DISABLED_DeadheadedOutletEndsPromptly) {
+// A closed outlet valve: the delivery pressure runs away and the run fails with its state.
+TEST_F(BadInput, DeadheadedOutletEndsPromptly) {
   const std::string f = case_with("case.json", [](nlohmann::json& c) {
     c["model"] = {{"outlet", {{"type", "load_line"}, {"R_line_bar_per_lpm", 1e6}}},
                   {"run", {{"min_revolutions", 1}, {"max_revolutions", 3}}}};
@@ -409,12 +406,11 @@ TEST_F(BadInput, DISABLED_DeadheadedOutletEndsPromptly) {
   expect_prompt_end(run_vdvp({"simulate", f, "--json"}, 10));
 }
 
-// 30 rpm is inside the accepted speed range [1, 20000]. Observed at 2098c86: 100 rpm 3.5 s and
-// 60 revolutions without reaching steady state, 30 rpm no answer within 40 s.
-TEST_F(BadInput, DISABLED_LowSpeedEndsPromptly) {
+// Below 100 rpm the model is outside what it was built for (and a run took minutes): refused.
+TEST_F(BadInput, VeryLowSpeedIsOutOfRange) {
   const std::string f =
       case_with("case.json", [](nlohmann::json& c) { c["operating_point"]["speed_rpm"] = 30; });
-  expect_prompt_end(run_vdvp({"simulate", f, "--json"}, 10));
+  expect_bad_input(run_vdvp({"simulate", f, "--json"}, 10), {f, "speed_rpm", "100"});
 }
 
 }  // namespace
