@@ -26,7 +26,7 @@ bool interactive_terminal() {
 int main(int argc, char** argv) {
   using namespace vdvp;
   CLI::App app{
-      "vdvp - simulate, sweep, fit and size pressure-compensated variable displacement vane pumps.\n"
+      "vdvp - simulate, sweep and fit pressure-compensated variable displacement vane pumps.\n"
       "SI inside; inputs and outputs carry their unit in the key (speed_rpm, p_out_bar, ...).\n"
       "Exit codes: 0 ok, 2 bad input, 3 solver or run failure, 1 anything else."};
   app.require_subcommand(1);
