@@ -49,9 +49,33 @@ GeometryTables::GeometryTables(const PumpGeometry& g, const TableOptions& o, dou
         double* dst = const_cast<double*>(entry(dc, ib, ip));
         for (int q = 0; q < kGeoCount; ++q) dst[q] = row[q];
       }
+  // A single beta (locked stator): blend its two rows once, with the same weights lookup uses.
+  if (beta_lo == beta_hi) {
+    fixed_row_.resize(static_cast<size_t>(n_dc_) * n_phi_ * kGeoCount);
+    std::vector<double> tmp(kGeoCount);
+    for (int dc = 0; dc < n_dc_; ++dc)
+      for (int ip = 0; ip < n_phi_; ++ip) {
+        lookup(dc, ip * dphi_, beta_lo, tmp.data());
+        std::copy(tmp.begin(), tmp.end(), &fixed_row_[(static_cast<size_t>(dc) * n_phi_ + ip) * kGeoCount]);
+      }
+    fixed_ = true;
+    fixed_beta_ = beta_lo;
+  }
 }
 
 void GeometryTables::lookup(int dc, double phi, double beta, double* out) const {
+  if (fixed_) {  // one blended row: interpolate in phi only
+    double x = phi * inv_dphi_;
+    x -= n_phi_ * std::floor(x / n_phi_);
+    int i0 = static_cast<int>(x);
+    if (i0 >= n_phi_) i0 = 0;
+    const double fx = x - i0;
+    const int i1 = (i0 + 1 == n_phi_) ? 0 : i0 + 1;
+    const double* a = &fixed_row_[(static_cast<size_t>(dc) * n_phi_ + i0) * kGeoCount];
+    const double* b = &fixed_row_[(static_cast<size_t>(dc) * n_phi_ + i1) * kGeoCount];
+    for (int q = 0; q < kGeoCount; ++q) out[q] = a[q] + fx * (b[q] - a[q]);
+    return;
+  }
   double x = phi * inv_dphi_;
   x -= n_phi_ * std::floor(x / n_phi_);
   int i0 = static_cast<int>(x);

@@ -58,6 +58,9 @@ class GeometryTables {
   int n_dc_, n_phi_, n_beta_, j_lo_, j_hi_, n_rows_;
   double dphi_, inv_dphi_, beta0_, dbeta_, inv_dbeta_;
   std::vector<double> data_;
+  bool fixed_ = false;  // built for one beta: lookups ignore beta (a locked stator)
+  double fixed_beta_ = 0;
+  std::vector<double> fixed_row_;
 };
 
 }  // namespace vdvp::engine
