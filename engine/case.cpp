@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <numbers>
 
 #include "engine/json_read.hpp"
@@ -169,15 +168,7 @@ Case parse_case(const nlohmann::json& j, const std::string& where, const std::st
 }
 
 Case load_case(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open case file");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path, std::string("malformed JSON: ") + e.what());
-  }
-  return parse_case(j, path, std::filesystem::path(path).parent_path().string());
+  return parse_case(read_json_file(path, "case file"), path, std::filesystem::path(path).parent_path().string());
 }
 
 }  // namespace vdvp::engine

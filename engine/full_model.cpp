@@ -9,10 +9,10 @@ namespace vdvp::engine {
 struct FullPumpModel::Work {
   explicit Work(int n)
       : geo(n), a_hp(n), a_lp(n), q_hp(n), q_lp(n), g_hp(n), g_lp(n), net(n), q_fl(n),
-        dqfl_dp(n), dqfl_dhp(n), dqfl_dlp(n), K(n), Kp(n), V(n), p(n) {}
+        dqfl_dp(n), dqfl_dhp(n), dqfl_dlp(n), K(n), V(n), p(n) {}
   std::vector<GeoRow> geo;
   std::vector<double> a_hp, a_lp, q_hp, q_lp, g_hp, g_lp, net, q_fl, dqfl_dp, dqfl_dhp, dqfl_dlp,
-      K, Kp, V, p;
+      K, V, p;
   double phi = 0, beta = 0, beta_dot = 0, beta_ddot = 0;
   double p_hp = 0, p_lp = 0, p_a = 0, q_a = 0, dqa = 0, q_in = 0, dqin = 0;
   double m_dc = 0, m_vo = 0, m_p = 0, m_p_energy = 0, q_kin = 0, i_eff = 0;

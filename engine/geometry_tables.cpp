@@ -59,7 +59,6 @@ GeometryTables::GeometryTables(const PumpGeometry& g, const TableOptions& o, dou
         std::copy(tmp.begin(), tmp.end(), &fixed_row_[(static_cast<size_t>(dc) * n_phi_ + ip) * kGeoCount]);
       }
     fixed_ = true;
-    fixed_beta_ = beta_lo;
   }
 }
 

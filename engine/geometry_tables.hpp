@@ -59,7 +59,6 @@ class GeometryTables {
   double dphi_, inv_dphi_, beta0_, dbeta_, inv_dbeta_;
   std::vector<double> data_;
   bool fixed_ = false;  // built for one beta: lookups ignore beta (a locked stator)
-  double fixed_beta_ = 0;
   std::vector<double> fixed_row_;
 };
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <sstream>
 
 #include "solvers/error.hpp"
@@ -25,6 +26,16 @@ size_t edit_distance(const std::string& a, const std::string& b) {
 std::string type_name(const nlohmann::json& v) { return v.type_name(); }
 
 }  // namespace
+
+nlohmann::json read_json_file(const std::string& path, const std::string& what) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "cannot open " + what);
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(path, std::string("malformed JSON: ") + e.what());
+  }
+}
 
 JsonReader::JsonReader(const nlohmann::json& j, std::string where)
     : j_(j), where_(std::move(where)) {

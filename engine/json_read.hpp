@@ -8,6 +8,10 @@
 
 namespace vdvp::engine {
 
+// Reads a JSON file; InputError names the file (and `what` it was wanted for) if it cannot be
+// opened or parsed.
+nlohmann::json read_json_file(const std::string& path, const std::string& what);
+
 class JsonReader {
  public:
   // `where` is "file: key.path" style context, `j` the object at that path.

@@ -1,7 +1,6 @@
 #include "engine/pump.hpp"
 
 #include <filesystem>
-#include <fstream>
 #include <numbers>
 
 #include "engine/json_read.hpp"
@@ -45,13 +44,7 @@ nlohmann::json inline_or_file(const nlohmann::json& v, const std::string& where,
   if (!v.is_string()) return v;
   std::filesystem::path f = v.get<std::string>();
   if (f.is_relative()) f = std::filesystem::path(base_dir) / f;
-  std::ifstream in(f);
-  if (!in) throw InputError(where, "cannot open " + f.string());
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(f.string(), std::string("malformed JSON: ") + e.what());
-  }
+  return read_json_file(f.string(), "the file named by " + where);
 }
 
 void parse_adjustment(const JsonReader& r, AdjustmentSystem& a, const std::string& base_dir) {
@@ -142,15 +135,7 @@ Pump parse_pump(const nlohmann::json& j, const std::string& where, const std::st
 }
 
 Pump load_pump(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open pump file");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path, std::string("malformed JSON: ") + e.what());
-  }
-  return parse_pump(j, path, std::filesystem::path(path).parent_path().string());
+  return parse_pump(read_json_file(path, "pump file"), path, std::filesystem::path(path).parent_path().string());
 }
 
 }  // namespace vdvp::engine

@@ -50,7 +50,6 @@ void check_physical(const Case& c, const Observables& o, const std::vector<doubl
   double p_max = std::max(o.p_hp, o.p_lp);
   for (double p : o.p_dc) p_max = std::max(p_max, p);
   p_max = std::max(p_max, o.p_d_gauge + kAtmosphere);
-  if (c.stator.kind == StatorMode::Kind::kLocked) p_max = std::max(o.p_hp, p_max);
   if (p_max > 2000e5) m << "a pressure reached " << p_max / 1e5 << " bar; ";
   const std::string s = m.str();
   if (s.empty()) return;

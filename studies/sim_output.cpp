@@ -46,8 +46,9 @@ nlohmann::json summary_json(const engine::Case& c, const engine::SimulationResul
 std::string summary_text(const engine::Case& c, const engine::SimulationResult& r) {
   std::ostringstream s;
   s << std::fixed;
+  const auto scalars = r.scalars(c);
   auto get = [&](const char* key) {
-    for (const auto& [k, v] : r.scalars(c))
+    for (const auto& [k, v] : scalars)
       if (k == key) return v;
     return 0.0;
   };
