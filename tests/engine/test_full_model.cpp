@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/engine/fixtures.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -15,12 +17,7 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-nlohmann::json table2_json() {
-  std::ifstream in(std::string(VDVP_SOURCE_DIR) + "/studies/cases/table2.json");
-  nlohmann::json j = nlohmann::json::parse(in);
-  j["pump"] = std::string(VDVP_SOURCE_DIR) + "/studies/pumps/reference.json";
-  return j;
-}
+using testing::table2_json;
 
 // Runs a little, then compares J with central differences of f at the reached state.
 void check_jacobian(const Case& c) {

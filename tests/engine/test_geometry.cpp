@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/engine/fixtures.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -10,14 +12,7 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-PumpGeometry reference_geometry() {
-  PumpGeometry g;  // DESIGN.md starting values
-  for (double span : {53.3, 49.3, 52.3, 50.1, 53.0, 49.8, 52.2}) g.alpha.push_back(0.5 * span * kDeg);
-  g.offset = centroid_offsets(g.alpha);
-  g.beta_max = 5.6 * kDeg;
-  g.vane_mass = 7850 * g.w * g.H * g.l_v;
-  return g;
-}
+using testing::reference_geometry;
 
 PumpGeometry offset_pivot_geometry() {  // l != L exercises the general e(beta), theta(beta)
   PumpGeometry g = reference_geometry();

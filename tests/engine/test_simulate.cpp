@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/engine/fixtures.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -17,12 +19,7 @@ namespace {
 
 constexpr double kLpm = 1e-3 / 60.0;
 
-nlohmann::json table2_json() {
-  std::ifstream in(std::string(VDVP_SOURCE_DIR) + "/studies/cases/table2.json");
-  nlohmann::json j = nlohmann::json::parse(in);
-  j["pump"] = std::string(VDVP_SOURCE_DIR) + "/studies/pumps/reference.json";
-  return j;
-}
+using testing::table2_json;
 
 Case make_case(const nlohmann::json& j) { return parse_case(j, "test case", VDVP_SOURCE_DIR); }
 
