@@ -3,13 +3,13 @@
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <cmath>
 #include <sstream>
 
 #include "solvers/error.hpp"
+#include "solvers/sundials_kernels.hpp"
 
 namespace vdvp::solvers {
 
@@ -33,6 +33,7 @@ struct CvodeIntegrator::Impl {
   N_Vector atol = nullptr;
   N_Vector q = nullptr;
   N_Vector qatol = nullptr;
+  N_Vector dky = nullptr, dky_q = nullptr;  // dense-output views onto caller arrays
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
   std::string last_error;
@@ -76,6 +77,9 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& system, const OdeOptions& o)
   if (const std::string e = o.IsValid(n); !e.empty()) throw InputError("solver options", e);
   check(SUNContext_Create(nullptr, &impl_->ctx), "SUNContext_Create");
   impl_->y = N_VNew_Serial(n, impl_->ctx);
+  install_fast_vector_ops(impl_->y);  // before CVodeInit: its work vectors are clones of y
+  impl_->dky = N_VNewEmpty_Serial(n, impl_->ctx);
+  install_fast_vector_ops(impl_->dky);
   N_VConst(0.0, impl_->y);
   impl_->mem = CVodeCreate(CV_BDF, impl_->ctx);
   if (impl_->mem == nullptr) throw SolverError("CVodeCreate failed");
@@ -90,7 +94,9 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& system, const OdeOptions& o)
     check(CVodeSVtolerances(impl_->mem, o.rtol, impl_->atol), "CVodeSVtolerances");
   }
   impl_->A = SUNDenseMatrix(n, n, impl_->ctx);
-  impl_->LS = SUNLinSol_Dense(impl_->y, impl_->A, impl_->ctx);
+  install_fast_matrix_ops(impl_->A);
+  impl_->LS = make_dense_lu_solver(impl_->y, impl_->A, impl_->ctx);
+  if (impl_->LS == nullptr) throw SolverError("could not create the dense LU solver");
   check(CVodeSetLinearSolver(impl_->mem, impl_->LS, impl_->A), "CVodeSetLinearSolver");
   if (o.use_analytic_jacobian && system.has_jacobian())
     check(CVodeSetJacFn(impl_->mem, jac_cb), "CVodeSetJacFn");
@@ -101,6 +107,9 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& system, const OdeOptions& o)
   check(CVodeSetMaxErrTestFails(impl_->mem, 20), "CVodeSetMaxErrTestFails");
   if (system.quadrature_size() > 0) {
     impl_->q = N_VNew_Serial(system.quadrature_size(), impl_->ctx);
+    install_fast_vector_ops(impl_->q);
+    impl_->dky_q = N_VNewEmpty_Serial(system.quadrature_size(), impl_->ctx);
+    install_fast_vector_ops(impl_->dky_q);
     N_VConst(0.0, impl_->q);
     check(CVodeQuadInit(impl_->mem, quad_cb, impl_->q), "CVodeQuadInit");
     const std::vector<double> qa = system.quadrature_atol();
@@ -122,6 +131,8 @@ CvodeIntegrator::~CvodeIntegrator() {
   if (impl_->q) N_VDestroy(impl_->q);
   if (impl_->qatol) N_VDestroy(impl_->qatol);
   if (impl_->y) N_VDestroy(impl_->y);
+  if (impl_->dky) N_VDestroy(impl_->dky);
+  if (impl_->dky_q) N_VDestroy(impl_->dky_q);
   if (impl_->ctx) SUNContext_Free(&impl_->ctx);
 }
 
@@ -163,9 +174,8 @@ double CvodeIntegrator::step_to(double tout) {
 }
 
 void CvodeIntegrator::interpolate(double t, double* y) const {
-  N_Vector out = N_VMake_Serial(system_.size(), y, impl_->ctx);
-  const int flag = CVodeGetDky(impl_->mem, t, 0, out);
-  N_VDestroy(out);
+  N_VSetArrayPointer(y, impl_->dky);
+  const int flag = CVodeGetDky(impl_->mem, t, 0, impl_->dky);
   if (flag < 0) throw SolverError("dense output requested outside the last step at t = " +
                                   std::to_string(t));
 }
@@ -173,9 +183,8 @@ void CvodeIntegrator::interpolate(double t, double* y) const {
 void CvodeIntegrator::interpolate_quadrature(double t, double* q) const {
   const int nq = system_.quadrature_size();
   if (nq == 0) return;
-  N_Vector out = N_VMake_Serial(nq, q, impl_->ctx);
-  const int flag = CVodeGetQuadDky(impl_->mem, t, 0, out);
-  N_VDestroy(out);
+  N_VSetArrayPointer(q, impl_->dky_q);
+  const int flag = CVodeGetQuadDky(impl_->mem, t, 0, impl_->dky_q);
   if (flag < 0) throw SolverError("quadrature output requested outside the last step at t = " +
                                   std::to_string(t));
 }
