@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace vdvp::engine {
@@ -18,6 +19,9 @@ struct FullPumpModel::Work {
   double m_dc = 0, m_vo = 0, m_p = 0, m_p_energy = 0, q_kin = 0, i_eff = 0;
   double p_d = 0, p_sc = 0, q_d = 0, q_se = 0, q_case = 0;
   double dp_d = 0, dp_sc = 0, hold_p_d = 0;
+  // The lookups depend on (phi, beta) only. CVODE evaluates the right-hand side, the Jacobian
+  // and the quadratures of one step at the same t, so most calls reuse them.
+  double looked_up_phi = std::numeric_limits<double>::quiet_NaN(), looked_up_beta = 0;
 };
 
 namespace {
@@ -97,7 +101,7 @@ void FullPumpModel::outlet_flow(double p_hp, double& q, double& dq, double& p_a)
   p_a = kAtmosphere + s * (a * Q * Q + b * Q);
 }
 
-bool FullPumpModel::evaluate(double t, const double* y, Work& w) const {
+bool FullPumpModel::evaluate(double t, const double* y, Work& w, bool bulk) const {
   const Pump& pump = *c_.pump;
   const PumpGeometry& g = pump.geometry;
   const AdjustmentSystem& adj = pump.adjustment;
@@ -109,11 +113,17 @@ bool FullPumpModel::evaluate(double t, const double* y, Work& w) const {
   w.p_lp = y[n_dc_ + 1];
   const double pf = pump.flow.p_floor, band = pump.flow.floor_band;
   double m_dc = 0, mvo0 = 0, c_add = 0, m_psi = 0, m_en = 0, m_inert = 0, q_kin = 0;
+  if (!(w.phi == w.looked_up_phi && w.beta == w.looked_up_beta)) {
+    for (int i = 0; i < n_dc_; ++i) {
+      const double phi_i = w.phi + g.offset[i];
+      geo_->lookup(i, phi_i, w.beta, w.geo[i].data());
+      areas_->evaluate(i, phi_i, w.beta, w.a_hp[i], w.a_lp[i]);
+    }
+    w.looked_up_phi = w.phi;
+    w.looked_up_beta = w.beta;
+  }
   for (int i = 0; i < n_dc_; ++i) {
-    GeoRow& q = w.geo[i];
-    const double phi_i = w.phi + g.offset[i];
-    geo_->lookup(i, phi_i, w.beta, q.data());
-    areas_->evaluate(i, phi_i, w.beta, w.a_hp[i], w.a_lp[i]);
+    const GeoRow& q = w.geo[i];
     const double p = y[i];
     w.p[i] = p;
     const double vdot = q[kVphi] * omega + q[kVbeta] * w.beta_dot;  // (3.10)
@@ -140,7 +150,7 @@ bool FullPumpModel::evaluate(double t, const double* y, Work& w) const {
     } else {
       w.q_fl[i] = w.dqfl_dp[i] = w.dqfl_dhp[i] = w.dqfl_dlp[i] = 0;
     }
-    w.K[i] = k_mix(p);
+    if (bulk) w.K[i] = k_mix(p);
     w.V[i] = q[kV];
     if (!(w.V[i] > 0)) return false;
     if (vdot < 0) q_kin -= vdot;
@@ -191,13 +201,13 @@ bool FullPumpModel::evaluate(double t, const double* y, Work& w) const {
     // (6.10), with the same make-up floor as the DCs should the chamber be drained.
     double net_sc = w.q_se - w.q_case - adj.dVSC_dbeta * w.beta_dot;
     if (w.p_sc < pf && net_sc < 0) net_sc = 0;
-    w.dp_sc = k_mix(w.p_sc) / v_sc * net_sc;
+    w.dp_sc = bulk ? k_mix(w.p_sc) / v_sc * net_sc : 0.0;
     if (i_pd_ >= 0) {
       w.q_d = c_.stator.drive.at(t);
       const double v_d = std::max(adj.V_D0 + adj.dVD_dbeta * w.beta, 0.05 * adj.V_D0);
       double net_d = w.q_d - w.q_se - adj.dVD_dbeta * w.beta_dot;  // (6.8)
       if (w.p_d < pf && net_d < 0) net_d = 0;
-      w.dp_d = k_mix(w.p_d) / v_d * net_d;
+      w.dp_d = bulk ? k_mix(w.p_d) / v_d * net_d : 0.0;
     }
     w.hold_p_d = pdg;
   } else {
@@ -211,7 +221,7 @@ bool FullPumpModel::evaluate(double t, const double* y, Work& w) const {
 
 bool FullPumpModel::rhs(double t, const double* y, double* f) {
   Work& w = *work_;
-  if (!evaluate(t, y, w)) return false;
+  if (!evaluate(t, y, w, true)) return false;
   double q_del = 0, q_suc = 0;
   for (int i = 0; i < n_dc_; ++i) {
     f[i] = w.K[i] / w.V[i] * (w.net[i] + w.q_fl[i]);  // (3.1)
@@ -234,24 +244,30 @@ bool FullPumpModel::rhs(double t, const double* y, double* f) {
 }
 
 bool FullPumpModel::quadrature_rhs(double t, const double* y, double* q) {
-  Observables& o = quad_obs_;
-  observe(t, y, o);
-  q[kQuadQa] = o.q_a;
-  q[kQuadQin] = o.q_in;
-  q[kQuadQdelivery] = o.q_delivery;
-  q[kQuadQsuction] = o.q_suction;
-  q[kQuadQfloor] = o.q_floor_sum;
-  q[kQuadQkin] = o.q_kin;
-  q[kQuadM1] = o.m_1;
-  q[kQuadMdc] = o.m_dc;
-  q[kQuadMvo] = o.m_vo;
-  q[kQuadMp] = o.m_p;
-  q[kQuadMpEnergy] = o.m_p_energy;
-  q[kQuadPhp] = o.p_hp;
-  q[kQuadPlp] = o.p_lp;
-  q[kQuadPa] = o.p_a;
-  q[kQuadPd] = o.p_d_gauge;
-  q[kQuadBeta] = o.beta;
+  Work& w = *work_;  // CVODE calls this at the t of the step's last right-hand side
+  if (!evaluate(t, y, w, false)) return false;
+  double q_del = 0, q_suc = 0, q_fl = 0;
+  for (int i = 0; i < n_dc_; ++i) {
+    q_del -= w.q_hp[i];
+    q_suc += w.q_lp[i];
+    q_fl += w.q_fl[i];
+  }
+  q[kQuadQa] = w.q_a;
+  q[kQuadQin] = w.q_in;
+  q[kQuadQdelivery] = q_del;
+  q[kQuadQsuction] = q_suc;
+  q[kQuadQfloor] = q_fl;
+  q[kQuadQkin] = w.q_kin;
+  q[kQuadM1] = w.m_dc + w.m_vo;  // (3.82)
+  q[kQuadMdc] = w.m_dc;
+  q[kQuadMvo] = w.m_vo;
+  q[kQuadMp] = w.m_p;
+  q[kQuadMpEnergy] = w.m_p_energy;
+  q[kQuadPhp] = w.p_hp;
+  q[kQuadPlp] = w.p_lp;
+  q[kQuadPa] = w.p_a;
+  q[kQuadPd] = w.hold_p_d;
+  q[kQuadBeta] = w.beta;
   for (int i = 0; i < kQuadCount; ++i)
     if (!std::isfinite(q[i])) return false;
   return true;
@@ -271,7 +287,7 @@ std::vector<double> FullPumpModel::quadrature_atol() const {
 bool FullPumpModel::jacobian(double t, const double* y, const double* fy,
                              Eigen::Ref<Eigen::MatrixXd> J) {
   Work& w = *work_;
-  if (!evaluate(t, y, w)) return false;
+  if (!evaluate(t, y, w, true)) return false;
   J.setZero();
   const int hp = n_dc_, lp = n_dc_ + 1;
   const PortsAndLines& l = c_.pump->lines;
@@ -340,7 +356,7 @@ std::vector<double> FullPumpModel::abs_tolerances() const {
 
 void FullPumpModel::observe(double t, const double* y, Observables& o) const {
   Work& w = *work2_;
-  evaluate(t, y, w);
+  evaluate(t, y, w, false);
   o.t = t;
   o.phi = w.phi;
   o.p_dc.assign(w.p.begin(), w.p.end());

@@ -72,8 +72,9 @@ class FullPumpModel final : public solvers::OdeSystem {
 
  private:
   struct Work;
-  // Evaluates everything at (t, y) into w; returns false on a non-finite value.
-  bool evaluate(double t, const double* y, Work& w) const;
+  // Evaluates everything at (t, y) into w; returns false on a non-finite value. The bulk moduli
+  // and pressure derivatives are only needed by the right-hand side and Jacobian (bulk = true).
+  bool evaluate(double t, const double* y, Work& w, bool bulk) const;
   double k_mix(double p_abs) const;
   double k_mix_dp(double p_abs) const;
   void orifice(double area, double dp, double& q, double& dq) const;
@@ -87,7 +88,6 @@ class FullPumpModel final : public solvers::OdeSystem {
   std::unique_ptr<Work> work_;
   std::unique_ptr<Work> work2_;
   std::vector<double> ytmp_, ftmp_;
-  Observables quad_obs_;
 };
 
 }  // namespace vdvp::engine

@@ -36,29 +36,42 @@ std::string where_in_run(const Case& c, double t) {
 }
 
 // A run that leaves the physical range (stator through its stops, pressures beyond any oil
-// model) is a run failure with the offending state, never a result.
-void check_physical(const Case& c, const Observables& o, const std::vector<double>& y) {
+// model) is a run failure with the offending state, never a result. Checked on the sampled state
+// every output step; p_d_gauge is the control pressure (a state, or for a locked stator the
+// holding pressure, which is checked once the last revolution is observed).
+void check_physical(const Case& c, const FullPumpModel& model, double t, const double* y,
+                    double p_d_gauge) {
   const PumpGeometry& g = c.pump->geometry;
   const double margin = 0.5 * kPi / 180;
+  const int n_dc = model.n_dc();
+  const double beta = model.free_stator() ? y[model.i_beta()] : c.op.beta;
+  bool finite = true;
+  for (int i = 0; i < model.size(); ++i) finite = finite && std::isfinite(y[i]);
+  const bool overran = beta < g.beta_min - margin || beta > g.beta_max + margin;
+  double p_max = std::max(y[model.i_hp()], y[model.i_lp()]);
+  for (int i = 0; i < n_dc; ++i) p_max = std::max(p_max, y[i]);
+  p_max = std::max(p_max, p_d_gauge + kAtmosphere);
+  const bool too_high = p_max > 2000e5;
+  if (finite && !overran && !too_high) return;  // the hot path builds no strings
   std::ostringstream m;
   m.precision(6);
-  for (double v : y)
-    if (!std::isfinite(v)) m << "non-finite state; ";
-  if (o.beta < g.beta_min - margin || o.beta > g.beta_max + margin)
-    m << "the stator overran its end stops: beta = " << o.beta * 180 / kPi << " deg (stops "
+  if (!finite) m << "non-finite state; ";
+  if (overran)
+    m << "the stator overran its end stops: beta = " << beta * 180 / kPi << " deg (stops "
       << g.beta_min * 180 / kPi << ".." << g.beta_max * 180 / kPi << " deg); ";
-  double p_max = std::max(o.p_hp, o.p_lp);
-  for (double p : o.p_dc) p_max = std::max(p_max, p);
-  p_max = std::max(p_max, o.p_d_gauge + kAtmosphere);
-  if (p_max > 2000e5) m << "a pressure reached " << p_max / 1e5 << " bar; ";
-  const std::string s = m.str();
-  if (s.empty()) return;
-  std::ostringstream full;
-  full.precision(6);
-  full << s << "offending state: p_HP = " << o.p_hp / 1e5 << " bar, p_LP = " << o.p_lp / 1e5
-       << " bar, p_D = " << o.p_d_gauge / 1e5 << " bar gauge, beta = " << o.beta * 180 / kPi
-       << " deg [" << where_in_run(c, o.t) << "]";
-  throw SolverError(full.str());
+  if (too_high) m << "a pressure reached " << p_max / 1e5 << " bar; ";
+  m << "offending state: p_HP = " << y[model.i_hp()] / 1e5 << " bar, p_LP = "
+    << y[model.i_lp()] / 1e5 << " bar, p_D = " << p_d_gauge / 1e5
+    << " bar gauge, beta = " << beta * 180 / kPi << " deg [" << where_in_run(c, t) << "]";
+  throw SolverError(m.str());
+}
+
+// The control pressure in a sampled state without evaluating the model (0 for a locked stator;
+// its holding pressure is checked on the observed last revolution).
+double sampled_p_d_gauge(const Case& c, const FullPumpModel& model, double t, const double* y) {
+  if (model.i_pd() >= 0) return y[model.i_pd()] - kAtmosphere;
+  if (c.stator.kind == StatorMode::Kind::kFreePressure) return c.stator.drive.at(t);
+  return 0.0;
 }
 
 double rel_change(double now, double before, double scale) {
@@ -138,6 +151,8 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
   int max_revs = c.run.max_revolutions;
   if (free && t_end_free > 0) max_revs = static_cast<int>(std::ceil(t_end_free / period - 1e-9));
 
+  // Sampled states of the current revolution; only the last one is turned into observables.
+  std::vector<double> samples(static_cast<size_t>(n_out) * n);
   std::vector<Observables> rev(n_out);
   std::vector<double> q_prev(kQuadCount, 0.0), q_now(kQuadCount, 0.0), means(kQuadCount, 0.0);
   std::vector<std::vector<double>> history;  // exact per-revolution means
@@ -162,10 +177,13 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
       } catch (const SolverError& e) {
         throw SolverError(std::string(e.what()) + " [" + where_in_run(c, cv.time()) + "]");
       }
-      cv.interpolate(t, y.data());
-      model.observe(t, y.data(), rev[j - 1]);
-      check_physical(c, rev[j - 1], y);
-      if (opt.keep_timeseries) res.timeseries.push_back(rev[j - 1]);
+      double* yj = &samples[static_cast<size_t>(j - 1) * n];
+      cv.interpolate(t, yj);
+      check_physical(c, model, t, yj, sampled_p_d_gauge(c, model, t, yj));
+      if (opt.keep_timeseries) {
+        model.observe(t, yj, rev[j - 1]);
+        res.timeseries.push_back(rev[j - 1]);
+      }
     }
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -203,6 +221,13 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
     }
   }
   if (free) res.steady = res.last_change < c.run.steady_tol;
+  const int last_rev = res.revolutions - 1;
+  for (int j = 0; j < n_out; ++j) {
+    const double t = (static_cast<double>(last_rev) * n_out + j + 1) * dt_out;
+    const double* yj = &samples[static_cast<size_t>(j) * n];
+    if (!opt.keep_timeseries) model.observe(t, yj, rev[j]);
+    check_physical(c, model, t, yj, rev[j].p_d_gauge);
+  }
 
   // Order the last revolution by the profile angle: DC 1 measured CW from its ODC at beta_max.
   const double theta_max = eccentricity(c.pump->geometry, c.pump->geometry.beta_max).theta;
