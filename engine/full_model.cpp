@@ -10,18 +10,20 @@ namespace vdvp::engine {
 struct FullPumpModel::Work {
   explicit Work(int n)
       : geo(n), a_hp(n), a_lp(n), q_hp(n), q_lp(n), g_hp(n), g_lp(n), net(n), q_fl(n),
-        dqfl_dp(n), dqfl_dhp(n), dqfl_dlp(n), K(n), V(n), p(n) {}
+        dqfl_dp(n), dqfl_dhp(n), dqfl_dlp(n), K(n), V(n), p(n), vdot(n) {}
   std::vector<GeoRow> geo;
   std::vector<double> a_hp, a_lp, q_hp, q_lp, g_hp, g_lp, net, q_fl, dqfl_dp, dqfl_dhp, dqfl_dlp,
-      K, V, p;
+      K, V, p, vdot;
   double phi = 0, beta = 0, beta_dot = 0, beta_ddot = 0;
   double p_hp = 0, p_lp = 0, p_a = 0, q_a = 0, dqa = 0, q_in = 0, dqin = 0;
   double m_dc = 0, m_vo = 0, m_p = 0, m_p_energy = 0, q_kin = 0, i_eff = 0;
   double p_d = 0, p_sc = 0, q_d = 0, q_se = 0, q_case = 0;
   double dp_d = 0, dp_sc = 0, hold_p_d = 0;
-  // The lookups depend on (phi, beta) only. CVODE evaluates the right-hand side, the Jacobian
-  // and the quadratures of one step at the same t, so most calls reuse them.
-  double looked_up_phi = std::numeric_limits<double>::quiet_NaN(), looked_up_beta = 0;
+  // The lookups and the purely kinematic terms depend on (phi, beta, dbeta/dt) only. CVODE
+  // evaluates the right-hand side, the Jacobian and the quadratures of one step at the same t,
+  // so most calls reuse them.
+  double kin_phi = std::numeric_limits<double>::quiet_NaN(), kin_beta = 0, kin_beta_dot = 0;
+  double mvo0 = 0, c_add = 0, m_inert = 0;
 };
 
 namespace {
@@ -48,6 +50,7 @@ FullPumpModel::FullPumpModel(const Case& c, std::shared_ptr<const GeometryTables
   mu_ = p.oil->viscosity(p.lines.p_tank, T);
   orifice_c_ = p.flow.discharge_coefficient * std::sqrt(2.0 / rho_);
   inv_ps_ = 1.0 / p.flow.tanh_scale;
+  locked_spring_moment_ = p.adjustment.spring_moment(c_.op.beta);
   work_ = std::make_unique<Work>(n_dc_);
   work2_ = std::make_unique<Work>(n_dc_);
   ytmp_.resize(n_state_);
@@ -76,7 +79,10 @@ void FullPumpModel::orifice(double area, double dp, double& q, double& dq) const
     q = dq = 0;
     return;
   }
-  const double th = std::tanh(dp * inv_ps_), ad = std::abs(dp), sq = std::sqrt(ad);
+  // tanh(x) is exactly +-1 in double precision for |x| > 22; skip the call there.
+  const double x = dp * inv_ps_;
+  const double th = x > 22 ? 1.0 : (x < -22 ? -1.0 : std::tanh(x));
+  const double ad = std::abs(dp), sq = std::sqrt(ad);
   q = orifice_c_ * area * th * sq;
   dq = orifice_c_ * area * ((1 - th * th) * inv_ps_ * sq + (sq > 0 ? 0.5 * std::abs(th) / sq : 0));
 }
@@ -101,6 +107,39 @@ void FullPumpModel::outlet_flow(double p_hp, double& q, double& dq, double& p_a)
   p_a = kAtmosphere + s * (a * Q * Q + b * Q);
 }
 
+void FullPumpModel::kinematics(Work& w) const {
+  const PumpGeometry& g = c_.pump->geometry;
+  const double omega = c_.op.omega;
+  double mvo0 = 0, c_add = 0, m_inert = 0;
+  for (int i = 0; i < n_dc_; ++i) {
+    const double phi_i = w.phi + g.offset[i];
+    GeoRow& q = w.geo[i];
+    geo_->lookup(i, phi_i, w.beta, q.data());
+    areas_->evaluate(i, phi_i, w.beta, w.a_hp[i], w.a_lp[i]);
+    w.vdot[i] = q[kVphi] * omega + q[kVbeta] * w.beta_dot;  // (3.10)
+    // Inertial loads. Radial accelerations r'' - r phi'^2 with r(phi, beta) from (3.29-3.30)
+    // (re-derived; see errata of 3.57-3.76); the beta'' term is carried separately (c_add).
+    const double mo = rho_ * q[kV], mv = g.vane_mass, bd = w.beta_dot, o2 = omega * omega;
+    const double aro = (q[kRoPhiPhi] - q[kRo]) * o2 + 2 * q[kRoPhiBeta] * omega * bd +
+                       q[kRoBetaBeta] * bd * bd;
+    const double arv = (q[kRvPhiPhi] - q[kRv]) * o2 + 2 * q[kRvPhiBeta] * omega * bd +
+                       q[kRvBetaBeta] * bd * bd;
+    // The stator carries the reaction of the centripetal force: -m a_r along the radial line.
+    mvo0 -= mo * aro * q[kGammaO] + mv * arv * q[kGammaV];
+    c_add -= mo * q[kRoBeta] * q[kGammaO] + mv * q[kRvBeta] * q[kGammaV];
+    // Circumferential acceleration 2 r' phi' (constant speed); the shaft supplies m r a_c.
+    const double aco = 2 * (q[kRoPhi] * omega + q[kRoBeta] * bd) * omega;
+    const double acv = 2 * (q[kRvPhi] * omega + q[kRvBeta] * bd) * omega;
+    m_inert += mo * q[kRo] * aco + mv * q[kRv] * acv;
+  }
+  w.mvo0 = mvo0;
+  w.c_add = c_add;
+  w.m_inert = m_inert;
+  w.kin_phi = w.phi;
+  w.kin_beta = w.beta;
+  w.kin_beta_dot = w.beta_dot;
+}
+
 bool FullPumpModel::evaluate(double t, const double* y, Work& w, bool bulk) const {
   const Pump& pump = *c_.pump;
   const PumpGeometry& g = pump.geometry;
@@ -112,21 +151,14 @@ bool FullPumpModel::evaluate(double t, const double* y, Work& w, bool bulk) cons
   w.p_hp = y[n_dc_];
   w.p_lp = y[n_dc_ + 1];
   const double pf = pump.flow.p_floor, band = pump.flow.floor_band;
-  double m_dc = 0, mvo0 = 0, c_add = 0, m_psi = 0, m_en = 0, m_inert = 0, q_kin = 0;
-  if (!(w.phi == w.looked_up_phi && w.beta == w.looked_up_beta)) {
-    for (int i = 0; i < n_dc_; ++i) {
-      const double phi_i = w.phi + g.offset[i];
-      geo_->lookup(i, phi_i, w.beta, w.geo[i].data());
-      areas_->evaluate(i, phi_i, w.beta, w.a_hp[i], w.a_lp[i]);
-    }
-    w.looked_up_phi = w.phi;
-    w.looked_up_beta = w.beta;
-  }
+  if (!(w.phi == w.kin_phi && w.beta == w.kin_beta && w.beta_dot == w.kin_beta_dot))
+    kinematics(w);
+  double m_dc = 0, m_psi = 0, m_en = 0, q_kin = 0;
   for (int i = 0; i < n_dc_; ++i) {
     const GeoRow& q = w.geo[i];
     const double p = y[i];
     w.p[i] = p;
-    const double vdot = q[kVphi] * omega + q[kVbeta] * w.beta_dot;  // (3.10)
+    const double vdot = w.vdot[i];
     orifice(w.a_hp[i], w.p_hp - p, w.q_hp[i], w.g_hp[i]);
     orifice(w.a_lp[i], w.p_lp - p, w.q_lp[i], w.g_lp[i]);
     const double net = w.q_hp[i] + w.q_lp[i] - vdot;
@@ -158,21 +190,8 @@ bool FullPumpModel::evaluate(double t, const double* y, Work& w, bool bulk) cons
     m_dc += q[kTau] * pg;    // (3.54)
     m_psi += q[kPsi] * pg;   // first sum of (3.41)
     m_en -= q[kVphi] * pg;   // energy-consistent pressure torque
-    // Inertial loads. Radial accelerations r'' - r phi'^2 with r(phi, beta) from (3.29-3.30)
-    // (re-derived; see errata of 3.57-3.76); the beta'' term is carried separately (c_add).
-    const double mo = rho_ * q[kV], mv = g.vane_mass, bd = w.beta_dot, o2 = omega * omega;
-    const double aro = (q[kRoPhiPhi] - q[kRo]) * o2 + 2 * q[kRoPhiBeta] * omega * bd +
-                       q[kRoBetaBeta] * bd * bd;
-    const double arv = (q[kRvPhiPhi] - q[kRv]) * o2 + 2 * q[kRvPhiBeta] * omega * bd +
-                       q[kRvBetaBeta] * bd * bd;
-    // The stator carries the reaction of the centripetal force: -m a_r along the radial line.
-    mvo0 -= mo * aro * q[kGammaO] + mv * arv * q[kGammaV];
-    c_add -= mo * q[kRoBeta] * q[kGammaO] + mv * q[kRvBeta] * q[kGammaV];
-    // Circumferential acceleration 2 r' phi' (constant speed); the shaft supplies m r a_c.
-    const double aco = 2 * (q[kRoPhi] * omega + q[kRoBeta] * bd) * omega;
-    const double acv = 2 * (q[kRvPhi] * omega + q[kRvBeta] * bd) * omega;
-    m_inert += mo * q[kRo] * aco + mv * q[kRv] * acv;
   }
+  const double mvo0 = w.mvo0, c_add = w.c_add, m_inert = w.m_inert;
   w.q_kin = q_kin;
   w.m_dc = m_dc;
   w.m_p = m_psi + m_inert;
@@ -181,7 +200,7 @@ bool FullPumpModel::evaluate(double t, const double* y, Work& w, bool bulk) cons
   orifice(pump.lines.A_filter, pump.lines.p_tank - w.p_lp, w.q_in, w.dqin);
 
   // Adjustment system (6.1), (6.8)-(6.11).
-  const double m_spring = adj.spring_moment(w.beta);
+  const double m_spring = free_stator() ? adj.spring_moment(w.beta) : locked_spring_moment_;
   w.i_eff = adj.I_S - c_add;
   if (free_stator()) {
     w.p_sc = y[i_psc_];

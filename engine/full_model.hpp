@@ -75,6 +75,8 @@ class FullPumpModel final : public solvers::OdeSystem {
   // Evaluates everything at (t, y) into w; returns false on a non-finite value. The bulk moduli
   // and pressure derivatives are only needed by the right-hand side and Jacobian (bulk = true).
   bool evaluate(double t, const double* y, Work& w, bool bulk) const;
+  // Table lookups and the pressure-independent (kinematic and inertial) terms into w.
+  void kinematics(Work& w) const;
   double k_mix(double p_abs) const;
   double k_mix_dp(double p_abs) const;
   void orifice(double area, double dp, double& q, double& dq) const;
@@ -85,6 +87,7 @@ class FullPumpModel final : public solvers::OdeSystem {
   std::shared_ptr<const AreaTable> areas_;
   int n_dc_, n_state_, i_beta_ = -1, i_pd_ = -1, i_psc_ = -1;
   double rho_, mu_, orifice_c_, inv_ps_;
+  double locked_spring_moment_ = 0;
   std::unique_ptr<Work> work_;
   std::unique_ptr<Work> work2_;
   std::vector<double> ytmp_, ftmp_;

@@ -170,7 +170,7 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
       try {
         while (cv.time() < t) {
           cv.one_step(t + period);
-          if (cv.stats().steps > c.run.max_steps)
+          if (cv.steps() > c.run.max_steps)
             throw SolverError("step budget of " + std::to_string(c.run.max_steps) +
                               " steps exhausted (run.max_steps)");
         }

@@ -191,6 +191,12 @@ void CvodeIntegrator::interpolate_quadrature(double t, double* q) const {
 
 const double* CvodeIntegrator::state() const { return N_VGetArrayPointer(impl_->y); }
 
+long CvodeIntegrator::steps() const {
+  long v = 0;
+  CVodeGetNumSteps(impl_->mem, &v);
+  return v;
+}
+
 OdeStats CvodeIntegrator::stats() const {
   OdeStats s;
   long v = 0;

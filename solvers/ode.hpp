@@ -75,6 +75,7 @@ class CvodeIntegrator {
   double time() const { return t_; }
   const double* state() const;
   OdeStats stats() const;
+  long steps() const;  // internal steps so far (cheap; stats() queries every counter)
 
  private:
   struct Impl;
