@@ -205,6 +205,7 @@ SUNMatrix mat_clone(SUNMatrix A) {
 
 struct LuContent {
   std::vector<Index> pivots;
+  std::vector<Real> inv_diag;  // 1/U(k,k): the solve multiplies instead of dividing
   sunindextype last_flag = 0;
 };
 
@@ -223,6 +224,7 @@ int lu_setup(SUNLinearSolver S, SUNMatrix A) {
   const Index n = SM_ROWS_D(A);
   Real* a = SM_DATA_D(A);
   c.pivots.resize(n);
+  c.inv_diag.resize(n);
   for (Index k = 0; k < n; ++k) {
     Real* col_k = a + k * n;
     Index p = k;
@@ -237,6 +239,7 @@ int lu_setup(SUNLinearSolver S, SUNMatrix A) {
     if (p != k)
       for (Index j = 0; j < n; ++j) std::swap(a[j * n + k], a[j * n + p]);
     const Real inv_pivot = 1.0 / col_k[k];
+    c.inv_diag[k] = inv_pivot;
     for (Index i = k + 1; i < n; ++i) col_k[i] *= inv_pivot;
     for (Index j = k + 1; j < n; ++j) {
       Real* col_j = a + j * n;
@@ -259,14 +262,14 @@ int lu_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, Real) {
     const Index p = c.pivots[k];
     if (p != k) std::swap(xd[k], xd[p]);
     const Real xk = xd[k];
-    if (xk != 0.0)
-      for (Index i = k + 1; i < n; ++i) xd[i] -= a[k * n + i] * xk;
+    const Real* l = a + k * n;
+    for (Index i = k + 1; i < n; ++i) xd[i] -= l[i] * xk;
   }
   for (Index k = n - 1; k >= 0; --k) {
-    xd[k] /= a[k * n + k];
-    const Real xk = xd[k];
-    if (xk != 0.0)
-      for (Index i = 0; i < k; ++i) xd[i] -= a[k * n + i] * xk;
+    const Real xk = xd[k] * c.inv_diag[k];
+    xd[k] = xk;
+    const Real* u = a + k * n;
+    for (Index i = 0; i < k; ++i) xd[i] -= u[i] * xk;
   }
   return SUNLS_SUCCESS;
 }
