@@ -9,11 +9,25 @@ namespace vdvp::engine {
 
 struct FullPumpModel::Work {
   explicit Work(int n)
-      : geo(n), a_hp(n), a_lp(n), q_hp(n), q_lp(n), g_hp(n), g_lp(n), net(n), q_fl(n),
-        dqfl_dp(n), dqfl_dhp(n), dqfl_dlp(n), K(n), V(n), p(n), vdot(n) {}
+      : geo(n),
+        a_hp(n),
+        a_lp(n),
+        q_hp(n),
+        q_lp(n),
+        g_hp(n),
+        g_lp(n),
+        net(n),
+        q_fl(n),
+        dqfl_dp(n),
+        dqfl_dhp(n),
+        dqfl_dlp(n),
+        K(n),
+        V(n),
+        p(n),
+        vdot(n) {}
   std::vector<GeoRow> geo;
-  std::vector<double> a_hp, a_lp, q_hp, q_lp, g_hp, g_lp, net, q_fl, dqfl_dp, dqfl_dhp, dqfl_dlp,
-      K, V, p, vdot;
+  std::vector<double> a_hp, a_lp, q_hp, q_lp, g_hp, g_lp, net, q_fl, dqfl_dp, dqfl_dhp, dqfl_dlp, K,
+      V, p, vdot;
   double phi = 0, beta = 0, beta_dot = 0, beta_ddot = 0;
   double p_hp = 0, p_lp = 0, p_a = 0, q_a = 0, dqa = 0, q_in = 0, dqin = 0;
   double m_dc = 0, m_vo = 0, m_p = 0, m_p_energy = 0, q_kin = 0, i_eff = 0;
@@ -120,10 +134,10 @@ void FullPumpModel::kinematics(Work& w) const {
     // Inertial loads. Radial accelerations r'' - r phi'^2 with r(phi, beta) from (3.29-3.30)
     // (re-derived; see errata of 3.57-3.76); the beta'' term is carried separately (c_add).
     const double mo = rho_ * q[kV], mv = g.vane_mass, bd = w.beta_dot, o2 = omega * omega;
-    const double aro = (q[kRoPhiPhi] - q[kRo]) * o2 + 2 * q[kRoPhiBeta] * omega * bd +
-                       q[kRoBetaBeta] * bd * bd;
-    const double arv = (q[kRvPhiPhi] - q[kRv]) * o2 + 2 * q[kRvPhiBeta] * omega * bd +
-                       q[kRvBetaBeta] * bd * bd;
+    const double aro =
+        (q[kRoPhiPhi] - q[kRo]) * o2 + 2 * q[kRoPhiBeta] * omega * bd + q[kRoBetaBeta] * bd * bd;
+    const double arv =
+        (q[kRvPhiPhi] - q[kRv]) * o2 + 2 * q[kRvPhiBeta] * omega * bd + q[kRvBetaBeta] * bd * bd;
     // The stator carries the reaction of the centripetal force: -m a_r along the radial line.
     mvo0 -= mo * aro * q[kGammaO] + mv * arv * q[kGammaV];
     c_add -= mo * q[kRoBeta] * q[kGammaO] + mv * q[kRvBeta] * q[kGammaV];
@@ -151,8 +165,7 @@ bool FullPumpModel::evaluate(double t, const double* y, Work& w, bool bulk) cons
   w.p_hp = y[n_dc_];
   w.p_lp = y[n_dc_ + 1];
   const double pf = pump.flow.p_floor, band = pump.flow.floor_band;
-  if (!(w.phi == w.kin_phi && w.beta == w.kin_beta && w.beta_dot == w.kin_beta_dot))
-    kinematics(w);
+  if (!(w.phi == w.kin_phi && w.beta == w.kin_beta && w.beta_dot == w.kin_beta_dot)) kinematics(w);
   double m_dc = 0, m_psi = 0, m_en = 0, q_kin = 0;
   for (int i = 0; i < n_dc_; ++i) {
     const GeoRow& q = w.geo[i];
@@ -187,9 +200,9 @@ bool FullPumpModel::evaluate(double t, const double* y, Work& w, bool bulk) cons
     if (!(w.V[i] > 0)) return false;
     if (vdot < 0) q_kin -= vdot;
     const double pg = p - kAtmosphere;
-    m_dc += q[kTau] * pg;    // (3.54)
-    m_psi += q[kPsi] * pg;   // first sum of (3.41)
-    m_en -= q[kVphi] * pg;   // energy-consistent pressure torque
+    m_dc += q[kTau] * pg;   // (3.54)
+    m_psi += q[kPsi] * pg;  // first sum of (3.41)
+    m_en -= q[kVphi] * pg;  // energy-consistent pressure torque
   }
   const double mvo0 = w.mvo0, c_add = w.c_add, m_inert = w.m_inert;
   w.q_kin = q_kin;
@@ -314,7 +327,8 @@ bool FullPumpModel::jacobian(double t, const double* y, const double* fy,
   double q_del = 0, q_suc = 0;
   for (int i = 0; i < n_dc_; ++i) {
     const double kv = w.K[i] / w.V[i];
-    J(i, i) = k_mix_dp(w.p[i]) / w.V[i] * (w.net[i] + w.q_fl[i]) + kv * (-w.g_hp[i] - w.g_lp[i] + w.dqfl_dp[i]);
+    J(i, i) = k_mix_dp(w.p[i]) / w.V[i] * (w.net[i] + w.q_fl[i]) +
+              kv * (-w.g_hp[i] - w.g_lp[i] + w.dqfl_dp[i]);
     J(i, hp) = kv * (w.g_hp[i] + w.dqfl_dhp[i]);
     J(i, lp) = kv * (w.g_lp[i] + w.dqfl_dlp[i]);
     J(hp, i) = Khp / l.V_HP * w.g_hp[i];
@@ -332,7 +346,8 @@ bool FullPumpModel::jacobian(double t, const double* y, const double* fy,
     // Columns of the stator states by forward differences of the right-hand side.
     std::copy(y, y + n_state_, ytmp_.begin());
     for (int j = i_beta_; j < n_state_; ++j) {
-      const double h = 1e-7 * std::max(std::abs(y[j]), j == i_beta_ ? 1e-2 : (j == i_beta_ + 1 ? 1.0 : 1e5));
+      const double h =
+          1e-7 * std::max(std::abs(y[j]), j == i_beta_ ? 1e-2 : (j == i_beta_ + 1 ? 1.0 : 1e5));
       ytmp_[j] = y[j] + h;
       if (!rhs(t, ytmp_.data(), ftmp_.data())) return false;
       for (int i = 0; i < n_state_; ++i) J(i, j) = (ftmp_[i] - fy[i]) / h;

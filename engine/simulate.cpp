@@ -60,8 +60,8 @@ void check_physical(const Case& c, const FullPumpModel& model, double t, const d
     m << "the stator overran its end stops: beta = " << beta * 180 / kPi << " deg (stops "
       << g.beta_min * 180 / kPi << ".." << g.beta_max * 180 / kPi << " deg); ";
   if (too_high) m << "a pressure reached " << p_max / 1e5 << " bar; ";
-  m << "offending state: p_HP = " << y[model.i_hp()] / 1e5 << " bar, p_LP = "
-    << y[model.i_lp()] / 1e5 << " bar, p_D = " << p_d_gauge / 1e5
+  m << "offending state: p_HP = " << y[model.i_hp()] / 1e5
+    << " bar, p_LP = " << y[model.i_lp()] / 1e5 << " bar, p_D = " << p_d_gauge / 1e5
     << " bar gauge, beta = " << beta * 180 / kPi << " deg [" << where_in_run(c, t) << "]";
   throw SolverError(m.str());
 }
@@ -189,8 +189,8 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     if (wall > c.run.max_wall_s)
       throw SolverError("wall-time budget of " + std::to_string(c.run.max_wall_s) +
-                        " s exhausted after " + std::to_string(k + 1) + " revolutions (run.max_wall_s) [" +
-                        where_in_run(c, cv.time()) + "]");
+                        " s exhausted after " + std::to_string(k + 1) +
+                        " revolutions (run.max_wall_s) [" + where_in_run(c, cv.time()) + "]");
     // Exact revolution means from the quadratures.
     cv.interpolate_quadrature((k + 1) * period, q_now.data());
     std::vector<double> m_rev(kQuadCount);
@@ -202,9 +202,9 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
     // out the revolution-to-revolution scatter the error control leaves at low speed.
     const int nh = static_cast<int>(history.size());
     if (nh >= 2 * B) {
-      res.last_change = std::max(
-          rel_change(block_mean(nh, kQuadQa), block_mean(nh - B, kQuadQa), q_scale),
-          rel_change(block_mean(nh, kQuadM1), block_mean(nh - B, kQuadM1), m_scale));
+      res.last_change =
+          std::max(rel_change(block_mean(nh, kQuadQa), block_mean(nh - B, kQuadQa), q_scale),
+                   rel_change(block_mean(nh, kQuadM1), block_mean(nh - B, kQuadM1), m_scale));
       if (!free && k + 1 >= c.run.min_revolutions && res.last_change < c.run.steady_tol) {
         res.steady = true;
         break;
@@ -275,7 +275,8 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
   res.solver = cv.stats();
   for (const auto& [k, v] : res.scalars(c))
     if (!std::isfinite(v))
-      throw SolverError("the run produced a non-finite " + k + " (t = " + std::to_string(cv.time()) +
+      throw SolverError("the run produced a non-finite " + k +
+                        " (t = " + std::to_string(cv.time()) +
                         " s, beta = " + std::to_string(res.beta_final * 180 / kPi) + " deg)");
   res.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();

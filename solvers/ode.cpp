@@ -176,8 +176,8 @@ double CvodeIntegrator::step_to(double tout) {
 void CvodeIntegrator::interpolate(double t, double* y) const {
   N_VSetArrayPointer(y, impl_->dky);
   const int flag = CVodeGetDky(impl_->mem, t, 0, impl_->dky);
-  if (flag < 0) throw SolverError("dense output requested outside the last step at t = " +
-                                  std::to_string(t));
+  if (flag < 0)
+    throw SolverError("dense output requested outside the last step at t = " + std::to_string(t));
 }
 
 void CvodeIntegrator::interpolate_quadrature(double t, double* q) const {
@@ -185,8 +185,9 @@ void CvodeIntegrator::interpolate_quadrature(double t, double* q) const {
   if (nq == 0) return;
   N_VSetArrayPointer(q, impl_->dky_q);
   const int flag = CVodeGetQuadDky(impl_->mem, t, 0, impl_->dky_q);
-  if (flag < 0) throw SolverError("quadrature output requested outside the last step at t = " +
-                                  std::to_string(t));
+  if (flag < 0)
+    throw SolverError("quadrature output requested outside the last step at t = " +
+                      std::to_string(t));
 }
 
 const double* CvodeIntegrator::state() const { return N_VGetArrayPointer(impl_->y); }
