@@ -48,15 +48,21 @@ void BM_Revolution(benchmark::State& state) {
 BENCHMARK(BM_Revolution)->Arg(1500)->Arg(5500)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void report_accuracy() {
+  auto rel = [](double a, double b) { return std::abs(a / b - 1); };
   for (double rpm : {1500.0, 5500.0}) {
     const SimulationResult a = simulate(reference_case(rpm, 1.0));
     const SimulationResult b = simulate(reference_case(rpm, 0.01));
     std::printf(
         "accuracy %5.0f rpm: mean Q_A %.6f vs %.6f L/min (rel %.2e), mean M_1 %.6f vs %.6f N m "
         "(rel %.2e, abs %.2e, %.2e of the M_1 amplitude)\n",
-        rpm, a.q_a.mean * 6e4, b.q_a.mean * 6e4, std::abs(a.q_a.mean / b.q_a.mean - 1),
-        a.m_1.mean, b.m_1.mean, std::abs(a.m_1.mean / b.m_1.mean - 1),
-        std::abs(a.m_1.mean - b.m_1.mean), std::abs(a.m_1.mean - b.m_1.mean) / b.m_1.amplitude);
+        rpm, a.q_a.mean * 6e4, b.q_a.mean * 6e4, rel(a.q_a.mean, b.q_a.mean), a.m_1.mean,
+        b.m_1.mean, rel(a.m_1.mean, b.m_1.mean), std::abs(a.m_1.mean - b.m_1.mean),
+        std::abs(a.m_1.mean - b.m_1.mean) / b.m_1.amplitude);
+    // M_1 = M_DC + M_vo (3.82): where the two nearly cancel, the parts show the real accuracy.
+    std::printf("               parts: mean M_DC %.6f vs %.6f (rel %.2e), mean M_vo %.6f vs %.6f "
+                "(rel %.2e); %d and %d revolutions\n",
+                a.m_dc_mean, b.m_dc_mean, rel(a.m_dc_mean, b.m_dc_mean), a.m_vo_mean, b.m_vo_mean,
+                rel(a.m_vo_mean, b.m_vo_mean), a.revolutions, b.revolutions);
   }
 }
 
