@@ -258,9 +258,13 @@ int lu_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, Real) {
   const Real* a = SM_DATA_D(A);
   Real* xd = data(x);
   if (x != b) std::copy_n(data(b), n, xd);
+  // The factorisation swapped whole rows (L included), so the right-hand side takes every
+  // interchange before the forward substitution, as LAPACK's getrs does.
   for (Index k = 0; k < n; ++k) {
     const Index p = c.pivots[k];
     if (p != k) std::swap(xd[k], xd[p]);
+  }
+  for (Index k = 0; k < n; ++k) {
     const Real xk = xd[k];
     const Real* l = a + k * n;
     for (Index i = k + 1; i < n; ++i) xd[i] -= l[i] * xk;

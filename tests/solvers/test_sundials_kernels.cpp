@@ -121,9 +121,12 @@ TEST_F(Kernels, DenseLuSolvesLikeSundials) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) SM_ELEMENT_D(A, i, j) = SM_ELEMENT_D(Ar, i, j) = u(rng_);
-  SUNMatScaleAddI(-0.3, A);  // I - 0.3 A, the Newton matrix shape
-  SUNMatScaleAddI_Dense(-0.3, Ar);
+  SUNMatScaleAddI(-3.0, A);  // I - 3 A, the Newton matrix shape
+  SUNMatScaleAddI_Dense(-3.0, Ar);
   for (int k = 0; k < n * n; ++k) EXPECT_DOUBLE_EQ(SM_DATA_D(A)[k], SM_DATA_D(Ar)[k]);
+  // Small diagonal entries (one exactly zero) force row interchanges at most steps.
+  for (int k = 0; k < n; ++k)
+    SM_ELEMENT_D(A, k, k) = SM_ELEMENT_D(Ar, k, k) = k == 0 ? 0.0 : 1e-3 * u(rng_);
   SUNMatrix B = SUNMatClone(A);
   EXPECT_EQ(B->ops->copy, A->ops->copy);
   SUNMatCopy(A, B);
