@@ -17,6 +17,8 @@
 #include <thread>
 #include <vector>
 
+#include "tests/support.hpp"
+
 namespace vdvp::cli::testing {
 
 inline std::string source_path(const std::string& rel) {
@@ -26,36 +28,9 @@ inline std::string vdvp_binary() {
   return (std::filesystem::path(VDVP_BINARY_DIR) / "cli" / "vdvp").string();
 }
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (std::filesystem::temp_directory_path() / "vdvp-cli-XXXXXX").string();
-    if (mkdtemp(tmpl.data()) == nullptr) std::abort();
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
-
-inline std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-inline void write_text(const std::string& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
+using test_support::read_text;
+using test_support::TempDir;
+using test_support::write_text;
 
 inline nlohmann::json read_json(const std::string& path) {
   return nlohmann::json::parse(read_text(path));

@@ -7,6 +7,7 @@
 
 #include "fits/dataset.hpp"
 #include "solvers/error.hpp"
+#include "tests/support.hpp"
 
 namespace vdvp::fits {
 namespace {
@@ -19,14 +20,7 @@ std::string write(const std::string& name, const std::string& text) {
   return path;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using test_support::error_of;
 
 TEST(Dataset, ReadsCommentsTextColumnsAndNumbers) {
   const auto path = write("ok.csv",

@@ -7,18 +7,12 @@
 #include "fits/leakage.hpp"
 #include "fits/synthetic.hpp"
 #include "solvers/error.hpp"
+#include "tests/support.hpp"
 
 namespace vdvp::fits {
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using test_support::error_of;
 
 // Largest relative deviation of c1(mu), c2(mu) from the truth over 5..180 cP.
 void deviation(const LeakageCoefficients& c, const LeakageCoefficients& t, double* d1, double* d2) {

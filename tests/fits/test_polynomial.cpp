@@ -7,6 +7,7 @@
 #include "fits/surrogate.hpp"
 #include "fits/synthetic.hpp"
 #include "solvers/error.hpp"
+#include "tests/support.hpp"
 
 namespace vdvp::fits {
 namespace {
@@ -225,14 +226,7 @@ PolynomialSpec quadratic_spec() {
   return s;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using test_support::error_of;
 
 TEST(PolynomialBadInput, TooFewPoints) {
   const Dataset d = small_grid().subset({0, 1, 2, 3, 4, 5, 6, 7, 8, 9});

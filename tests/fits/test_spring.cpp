@@ -7,6 +7,7 @@
 #include "fits/spring.hpp"
 #include "fits/synthetic.hpp"
 #include "solvers/error.hpp"
+#include "tests/support.hpp"
 
 namespace vdvp::fits {
 namespace {
@@ -15,14 +16,7 @@ constexpr double kDeg = M_PI / 180.0;
 const std::vector<double> kEq67 = {34.5e3, 3.5e3, 60.0, 4.08};  // (6.7) in N/m
 const double kBetaMax = 5.6 * kDeg;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using test_support::error_of;
 
 TEST(SpringLaw, DerivativesMatchFiniteDifferences) {
   for (double b : {0.0, 0.03, 0.068, 0.09}) {

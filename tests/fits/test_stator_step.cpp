@@ -7,6 +7,7 @@
 #include "fits/stator_step.hpp"
 #include "fits/synthetic.hpp"
 #include "solvers/error.hpp"
+#include "tests/support.hpp"
 
 namespace vdvp::fits {
 namespace {
@@ -130,14 +131,7 @@ TEST(StatorStep, RecordTableAndBadInput) {
   EXPECT_NEAR(back.beta[5], rec.beta[5], 1e-15);
   EXPECT_EQ(back.m1.size(), rec.t.size());  // the m1_nm column is used
 
-  auto error_of = [](const std::function<void()>& f) -> std::string {
-    try {
-      f();
-    } catch (const InputError& e) {
-      return e.what();
-    }
-    return "";
-  };
+  using test_support::error_of;
   Dataset bad = d;
   bad.columns[0][7] = bad.columns[0][6];
   EXPECT_NE(error_of([&] { step_record_from(bad, 0.0); }).find("time must increase strictly"),

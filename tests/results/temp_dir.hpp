@@ -1,6 +1,6 @@
 #pragma once
-// Test helpers for the results store: a temporary directory removed at scope exit, file
-// snapshots to prove "untouched", and a small synthetic study.
+// Test helpers for the results store: the shared temporary directory and file I/O, directory
+// listings to prove "untouched", and a small synthetic study.
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -13,40 +13,13 @@
 #include <vector>
 
 #include "results/store.hpp"
+#include "tests/support.hpp"
 
 namespace vdvp::results::testing {
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (std::filesystem::temp_directory_path() / "vdvp-test-XXXXXX").string();
-    char* p = mkdtemp(tmpl.data());
-    if (!p) std::abort();
-    path_ = p;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    // Restore write permission in case a test made things read-only.
-    std::filesystem::permissions(path_, std::filesystem::perms::owner_all, ec);
-    std::filesystem::remove_all(path_, ec);
-  }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
-
-inline std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-inline void write_bytes(const std::string& path, const std::string& bytes) {
-  std::ofstream(path, std::ios::binary) << bytes;
-}
+using test_support::read_text;
+using test_support::TempDir;
+using test_support::write_text;
 
 // Names of the files in a directory, sorted: shows that no -wal/-shm/-journal appeared.
 inline std::vector<std::string> dir_listing(const std::filesystem::path& dir) {

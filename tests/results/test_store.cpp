@@ -255,7 +255,7 @@ class BadDatabase : public ::testing::Test {
  protected:
   void expect_refused(const std::string& path, const std::string& fragment, StoreOptions opt = {}) {
     const bool existed = std::filesystem::exists(path);
-    const std::string before = existed ? read_bytes(path) : "";
+    const std::string before = existed ? read_text(path) : "";
     const auto listing = dir_listing(std::filesystem::path(path).parent_path());
     try {
       Store s(path, opt);
@@ -265,7 +265,7 @@ class BadDatabase : public ::testing::Test {
       EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
     }
     if (existed) {
-      EXPECT_EQ(read_bytes(path), before);
+      EXPECT_EQ(read_text(path), before);
     }
     EXPECT_EQ(dir_listing(std::filesystem::path(path).parent_path()), listing);
   }
@@ -274,7 +274,7 @@ class BadDatabase : public ::testing::Test {
 
 TEST_F(BadDatabase, TextFile) {
   const std::string p = dir.file("notes.db");
-  write_bytes(p, "this is not a database\n");
+  write_text(p, "this is not a database\n");
   expect_refused(p, "not a SQLite database");
 }
 

@@ -7,12 +7,14 @@
 
 #include "solvers/error.hpp"
 #include "studies/json_io.hpp"
+#include "tests/support.hpp"
 
 namespace vdvp::studies {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using test_support::error_of;
 
 // A fresh directory per test, removed afterwards.
 class JsonIo : public ::testing::Test {
@@ -30,15 +32,6 @@ class JsonIo : public ::testing::Test {
     fs::create_directories(p.parent_path());
     std::ofstream(p) << text;
     return p.string();
-  }
-  std::string error_of(const std::function<void()>& f) {
-    try {
-      f();
-    } catch (const InputError& e) {
-      return e.what();
-    }
-    ADD_FAILURE() << "no InputError thrown";
-    return "";
   }
   fs::path dir_;
 };

@@ -116,9 +116,9 @@ TEST(Mpi, BadDatabaseIsReportedByEveryRank) {
   GTEST_SKIP() << "built without MPI";
 #else
   TempDir dir;
-  results::testing::write_bytes(dir.file("notes.db"), "not a database\n");
+  results::testing::write_text(dir.file("notes.db"), "not a database\n");
   EXPECT_EQ(mpirun(3, dir.file("notes.db")), exit_code::bad_input);
-  EXPECT_EQ(results::testing::read_bytes(dir.file("notes.db")), "not a database\n");
+  EXPECT_EQ(results::testing::read_text(dir.file("notes.db")), "not a database\n");
 #endif
 }
 

@@ -233,9 +233,9 @@ TEST(Runner, BadInputLeavesTheDatabaseUntouched) {
                InputError);
 
   // Not vdvp's: a text file.
-  results::testing::write_bytes(dir.file("t.db"), "hello\n");
+  results::testing::write_text(dir.file("t.db"), "hello\n");
   EXPECT_THROW(run_sweep(st, synthetic_evaluator(), quiet_options(dir.file("t.db"))), InputError);
-  EXPECT_EQ(results::testing::read_bytes(dir.file("t.db")), "hello\n");
+  EXPECT_EQ(results::testing::read_text(dir.file("t.db")), "hello\n");
 
   // Locked: another connection holds the write lock for longer than the busy timeout.
   run_sweep(synthetic_study(2, "other"), synthetic_evaluator(), quiet_options(dir.file("l.db")));

@@ -11,12 +11,14 @@
 #include "studies/design.hpp"
 #include "studies/json_io.hpp"
 #include "studies/study.hpp"
+#include "tests/support.hpp"
 
 namespace vdvp::studies {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using test_support::error_of;
 
 // A temporary study tree: pumps/p.json, cases/c.json and the study under doe/.
 class StudyTest : public ::testing::Test {
@@ -47,15 +49,6 @@ class StudyTest : public ::testing::Test {
   json study_json(const std::string& factors, const std::string& design) {
     return json::parse(R"({"name": "t", "base_case": "../cases/c.json", "factors": )" + factors +
                        R"(, "design": )" + design + "}");
-  }
-  std::string error_of(const std::function<void()>& f) {
-    try {
-      f();
-    } catch (const InputError& e) {
-      return e.what();
-    }
-    ADD_FAILURE() << "no InputError thrown";
-    return "";
   }
   // Expects parse(factors, design) to fail with a message holding the study path and `part`.
   void expect_error(const std::string& factors, const std::string& design,
