@@ -30,6 +30,7 @@ struct FullPumpModel::Work {
       V, p, vdot;
   double phi = 0, beta = 0, beta_dot = 0, beta_ddot = 0;
   double p_hp = 0, p_lp = 0, p_a = 0, q_a = 0, dqa = 0, q_in = 0, dqin = 0;
+  double q_delivery = 0, q_suction = 0, q_floor_sum = 0;  // -sum Q_rHPi, sum Q_rLPi, sum floor
   double m_dc = 0, m_vo = 0, m_p = 0, m_p_energy = 0, q_kin = 0, i_eff = 0;
   double p_d = 0, p_sc = 0, q_d = 0, q_se = 0, q_case = 0;
   double dp_d = 0, dp_sc = 0, hold_p_d = 0;
@@ -166,7 +167,7 @@ bool FullPumpModel::evaluate(double t, const double* y, Work& w, bool bulk) cons
   w.p_lp = y[n_dc_ + 1];
   const double pf = pump.flow.p_floor, band = pump.flow.floor_band;
   if (!(w.phi == w.kin_phi && w.beta == w.kin_beta && w.beta_dot == w.kin_beta_dot)) kinematics(w);
-  double m_dc = 0, m_psi = 0, m_en = 0, q_kin = 0;
+  double m_dc = 0, m_psi = 0, m_en = 0, q_kin = 0, q_del = 0, q_suc = 0, q_fl = 0;
   for (int i = 0; i < n_dc_; ++i) {
     const GeoRow& q = w.geo[i];
     const double p = y[i];
@@ -195,6 +196,9 @@ bool FullPumpModel::evaluate(double t, const double* y, Work& w, bool bulk) cons
     } else {
       w.q_fl[i] = w.dqfl_dp[i] = w.dqfl_dhp[i] = w.dqfl_dlp[i] = 0;
     }
+    q_del -= w.q_hp[i];
+    q_suc += w.q_lp[i];
+    q_fl += w.q_fl[i];
     if (bulk) w.K[i] = k_mix(p);
     w.V[i] = q[kV];
     if (!(w.V[i] > 0)) return false;
@@ -206,6 +210,9 @@ bool FullPumpModel::evaluate(double t, const double* y, Work& w, bool bulk) cons
   }
   const double mvo0 = w.mvo0, c_add = w.c_add, m_inert = w.m_inert;
   w.q_kin = q_kin;
+  w.q_delivery = q_del;
+  w.q_suction = q_suc;
+  w.q_floor_sum = q_fl;
   w.m_dc = m_dc;
   w.m_p = m_psi + m_inert;
   w.m_p_energy = m_en + m_inert;
@@ -254,16 +261,11 @@ bool FullPumpModel::evaluate(double t, const double* y, Work& w, bool bulk) cons
 bool FullPumpModel::rhs(double t, const double* y, double* f) {
   Work& w = *work_;
   if (!evaluate(t, y, w, true)) return false;
-  double q_del = 0, q_suc = 0;
-  for (int i = 0; i < n_dc_; ++i) {
-    f[i] = w.K[i] / w.V[i] * (w.net[i] + w.q_fl[i]);  // (3.1)
-    q_del -= w.q_hp[i];
-    q_suc += w.q_lp[i];
-  }
+  for (int i = 0; i < n_dc_; ++i) f[i] = w.K[i] / w.V[i] * (w.net[i] + w.q_fl[i]);  // (3.1)
   const PortsAndLines& l = c_.pump->lines;
   // (3.23) with the flow signs of (3.19): the port gains what the DCs push into it (erratum).
-  f[n_dc_] = k_mix(w.p_hp) / l.V_HP * (q_del - w.q_a);
-  f[n_dc_ + 1] = k_mix(w.p_lp) / l.V_LP * (w.q_in - q_suc);  // (3.26)
+  f[n_dc_] = k_mix(w.p_hp) / l.V_HP * (w.q_delivery - w.q_a);
+  f[n_dc_ + 1] = k_mix(w.p_lp) / l.V_LP * (w.q_in - w.q_suction);  // (3.26)
   if (free_stator()) {
     f[i_beta_] = w.beta_dot;
     f[i_beta_ + 1] = w.beta_ddot;
@@ -278,17 +280,11 @@ bool FullPumpModel::rhs(double t, const double* y, double* f) {
 bool FullPumpModel::quadrature_rhs(double t, const double* y, double* q) {
   Work& w = *work_;  // CVODE calls this at the t of the step's last right-hand side
   if (!evaluate(t, y, w, false)) return false;
-  double q_del = 0, q_suc = 0, q_fl = 0;
-  for (int i = 0; i < n_dc_; ++i) {
-    q_del -= w.q_hp[i];
-    q_suc += w.q_lp[i];
-    q_fl += w.q_fl[i];
-  }
   q[kQuadQa] = w.q_a;
   q[kQuadQin] = w.q_in;
-  q[kQuadQdelivery] = q_del;
-  q[kQuadQsuction] = q_suc;
-  q[kQuadQfloor] = q_fl;
+  q[kQuadQdelivery] = w.q_delivery;
+  q[kQuadQsuction] = w.q_suction;
+  q[kQuadQfloor] = w.q_floor_sum;
   q[kQuadQkin] = w.q_kin;
   q[kQuadM1] = w.m_dc + w.m_vo;  // (3.82)
   q[kQuadMdc] = w.m_dc;
@@ -324,7 +320,6 @@ bool FullPumpModel::jacobian(double t, const double* y, const double* fy,
   const int hp = n_dc_, lp = n_dc_ + 1;
   const PortsAndLines& l = c_.pump->lines;
   const double Khp = k_mix(w.p_hp), Klp = k_mix(w.p_lp);
-  double q_del = 0, q_suc = 0;
   for (int i = 0; i < n_dc_; ++i) {
     const double kv = w.K[i] / w.V[i];
     J(i, i) = k_mix_dp(w.p[i]) / w.V[i] * (w.net[i] + w.q_fl[i]) +
@@ -335,11 +330,9 @@ bool FullPumpModel::jacobian(double t, const double* y, const double* fy,
     J(hp, hp) -= Khp / l.V_HP * w.g_hp[i];
     J(lp, i) = Klp / l.V_LP * w.g_lp[i];
     J(lp, lp) -= Klp / l.V_LP * w.g_lp[i];
-    q_del -= w.q_hp[i];
-    q_suc += w.q_lp[i];
   }
-  J(hp, hp) += k_mix_dp(w.p_hp) / l.V_HP * (q_del - w.q_a) - Khp / l.V_HP * w.dqa;
-  J(lp, lp) += k_mix_dp(w.p_lp) / l.V_LP * (w.q_in - q_suc) - Klp / l.V_LP * w.dqin;
+  J(hp, hp) += k_mix_dp(w.p_hp) / l.V_HP * (w.q_delivery - w.q_a) - Khp / l.V_HP * w.dqa;
+  J(lp, lp) += k_mix_dp(w.p_lp) / l.V_LP * (w.q_in - w.q_suction) - Klp / l.V_LP * w.dqin;
   if (free_stator()) {
     // Stator acceleration depends on the DC pressures through M_DC (3.54).
     for (int i = 0; i < n_dc_; ++i) J(i_beta_ + 1, i) = w.geo[i][kTau] / w.i_eff;
@@ -402,12 +395,9 @@ void FullPumpModel::observe(double t, const double* y, Observables& o) const {
   o.p_a = w.p_a;
   o.q_a = w.q_a;
   o.q_in = w.q_in;
-  o.q_delivery = o.q_suction = o.q_floor_sum = 0;
-  for (int i = 0; i < n_dc_; ++i) {
-    o.q_delivery -= w.q_hp[i];
-    o.q_suction += w.q_lp[i];
-    o.q_floor_sum += w.q_fl[i];
-  }
+  o.q_delivery = w.q_delivery;
+  o.q_suction = w.q_suction;
+  o.q_floor_sum = w.q_floor_sum;
   o.q_kin = w.q_kin;
   o.m_dc = w.m_dc;
   o.m_vo = w.m_vo;
