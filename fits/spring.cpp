@@ -127,24 +127,7 @@ SpringFit fit_progressive_points(const std::vector<double>& beta, const std::vec
   o.tol = 1e-10;
   const auto res = solvers::solve_nls(p, o);
 
-  SpringFit f;
-  f.kind = SpringKind::progressive;
-  f.data = "points";
-  f.names = p.names;
-  f.params = to_vec(res.x);
-  f.std_errors = to_vec(res.std_errors);
-  f.std_errors_valid = res.covariance_valid;
-  f.at_bound = res.at_bound;
-  f.residuals.resize(n);
-  for (int i = 0; i < n; ++i) f.residuals[i] = -res.residuals(i);
-  f.status = solvers::to_string(res.status);
-  f.iterations = res.iterations;
-  f.ok = res.ok();
-  // Report the engine's convention b >= 0 (same law: (b, c, d) -> (-b, -c, -d)).
-  if (f.params[1] < 0)
-    for (int j = 1; j < 4; ++j) f.params[j] = -f.params[j];
-  finish_stats(&f);
-  return f;
+  return spring_fit_from_nls(SpringKind::progressive, "points", p.names, res);
 }
 
 nlohmann::json num_or_null(double v) {
@@ -152,6 +135,27 @@ nlohmann::json num_or_null(double v) {
 }
 
 }  // namespace
+
+SpringFit spring_fit_from_nls(SpringKind kind, const std::string& data,
+                              const std::vector<std::string>& names,
+                              const solvers::NlsResult& res) {
+  SpringFit f;
+  f.kind = kind;
+  f.data = data;
+  f.names = names;
+  f.params = to_vec(res.x);
+  f.std_errors = to_vec(res.std_errors);
+  f.std_errors_valid = res.covariance_valid;
+  f.at_bound = res.at_bound;
+  f.residuals = to_vec(-res.residuals);  // data minus model
+  f.status = solvers::to_string(res.status);
+  f.iterations = res.iterations;
+  f.ok = res.ok();
+  if (kind == SpringKind::progressive && f.params[1] < 0)
+    for (int j = 1; j < 4; ++j) f.params[j] = -f.params[j];
+  finish_stats(&f);
+  return f;
+}
 
 const char* to_string(SpringKind k) { return k == SpringKind::linear ? "linear" : "progressive"; }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "fits/dataset.hpp"
+#include "solvers/ipopt_nls.hpp"
 
 namespace vdvp::fits {
 
@@ -37,6 +38,11 @@ struct SpringFit {
   int iterations = 0;
   bool ok = false;
 };
+
+// A SpringFit from a least-squares solution, with its fit statistics. A progressive law is
+// reported in the engine's convention b >= 0 (the same law: (b, c, d) -> (-b, -c, -d)).
+SpringFit spring_fit_from_nls(SpringKind kind, const std::string& data,
+                              const std::vector<std::string>& names, const solvers::NlsResult& res);
 
 struct SpringComparison {
   SpringFit progressive, linear;

@@ -426,29 +426,7 @@ SpringComparison fit_spring_steps(const std::vector<StepRecord>& records, const 
     solvers::NlsOptions nls = o.nls;
     const auto res = solvers::solve_nls(p, nls);
 
-    SpringFit f;
-    f.kind = kind;
-    f.data = "step responses";
-    f.names = p.names;
-    f.params.assign(res.x.data(), res.x.data() + np);
-    f.std_errors.assign(res.std_errors.data(), res.std_errors.data() + res.std_errors.size());
-    f.std_errors_valid = res.covariance_valid;
-    f.at_bound = res.at_bound;
-    f.residuals.resize(m);
-    for (size_t i = 0; i < m; ++i) f.residuals[i] = -res.residuals(i);
-    f.status = solvers::to_string(res.status);
-    f.iterations = res.iterations;
-    f.ok = res.ok();
-    if (kind == SpringKind::progressive && f.params[1] < 0)
-      for (int j = 1; j < 4; ++j) f.params[j] = -f.params[j];
-    f.n = static_cast<int>(m);
-    f.k = np;
-    f.rss = res.rss;
-    f.rmse = std::sqrt(res.rss / m);
-    const double l = std::log(std::max(f.rss / f.n, 1e-300));
-    f.aic = f.n * l + 2.0 * f.k;
-    f.bic = f.n * l + f.k * std::log(static_cast<double>(f.n));
-    return f;
+    return spring_fit_from_nls(kind, "step responses", p.names, res);
   };
 
   SpringComparison c;
