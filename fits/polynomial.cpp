@@ -179,15 +179,18 @@ PolynomialModel::PolynomialModel(PolynomialSpec spec, std::vector<std::vector<in
   has_si_ = has_si_ && fr.has_value();
 }
 
-double PolynomialModel::evaluate(const double* x) const noexcept {
-  constexpr int kV = PolynomialSpec::kMaxVariables, kK = PolynomialSpec::kMaxOrder + 1;
-  double pw[kV][kK];
-  const int nv = num_variables();
-  for (int v = 0; v < nv; ++v) {
+void PolynomialModel::powers(const double* x, PowerTable& pw) const noexcept {
+  for (int v = 0; v < num_variables(); ++v) {
     const double z = (x[v] - centre_[v]) * inv_scale_[v];
     pw[v][0] = 1.0;
     for (int k = 1; k <= max_order_; ++k) pw[v][k] = pw[v][k - 1] * z;
   }
+}
+
+double PolynomialModel::evaluate(const double* x) const noexcept {
+  PowerTable pw;
+  powers(x, pw);
+  const int nv = num_variables();
   double sum = 0.0;
   const uint8_t* e = exps_.data();
   for (size_t t = 0; t < coef_.size(); ++t, e += nv) {
@@ -199,15 +202,10 @@ double PolynomialModel::evaluate(const double* x) const noexcept {
 }
 
 double PolynomialModel::evaluate_with_gradient(const double* x, double* grad) const noexcept {
-  constexpr int kV = PolynomialSpec::kMaxVariables, kK = PolynomialSpec::kMaxOrder + 1;
-  double pw[kV][kK];
+  PowerTable pw;
+  powers(x, pw);
   const int nv = num_variables();
-  for (int v = 0; v < nv; ++v) {
-    const double z = (x[v] - centre_[v]) * inv_scale_[v];
-    pw[v][0] = 1.0;
-    for (int k = 1; k <= max_order_; ++k) pw[v][k] = pw[v][k - 1] * z;
-    grad[v] = 0.0;
-  }
+  for (int v = 0; v < nv; ++v) grad[v] = 0.0;
   double sum = 0.0;
   const uint8_t* e = exps_.data();
   for (size_t t = 0; t < coef_.size(); ++t, e += nv) {

@@ -84,6 +84,10 @@ class PolynomialModel {
   std::vector<double> box_min, box_max;
 
  private:
+  using PowerTable = double[PolynomialSpec::kMaxVariables][PolynomialSpec::kMaxOrder + 1];
+  // pw[v][k] = z_v^k for the scaled variables z_v of x, k up to the highest order used.
+  void powers(const double* x, PowerTable& pw) const noexcept;
+
   PolynomialSpec spec_;
   std::vector<std::vector<int>> terms_;
   std::vector<double> centre_, scale_, coef_;
