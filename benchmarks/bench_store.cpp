@@ -30,6 +30,17 @@ std::string temp_db(const char* tag) {
   return p.string();
 }
 
+// A quiet two-thread sweep into db, as a batch job on this machine runs.
+studies::SweepOptions sweep_options(const std::string& db) {
+  studies::SweepOptions o;
+  o.db_path = db;
+  o.threads = 2;
+  o.quiet = true;
+  o.model_version = "bench";
+  o.handle_signals = false;
+  return o;
+}
+
 void remove_db(const std::string& p) {
   for (const char* ext : {"", "-wal", "-shm"}) std::filesystem::remove(p + ext);
 }
@@ -136,12 +147,7 @@ void BM_SweepTrivialCases(benchmark::State& state) {
   const studies::Evaluator eval = cpu_evaluator(0);
   for (auto _ : state) {
     const std::string db = temp_db("sweep");
-    studies::SweepOptions o;
-    o.db_path = db;
-    o.threads = 2;
-    o.quiet = true;
-    o.model_version = "bench";
-    o.handle_signals = false;
+    const studies::SweepOptions o = sweep_options(db);
     const auto s = studies::run_sweep(st, eval, o);
     benchmark::DoNotOptimize(s.done);
     state.PauseTiming();
@@ -192,12 +198,7 @@ void BM_DatabaseOverhead(benchmark::State& state) {
     bare_cpu += process_cpu_s() - b0;
 
     const std::string db = temp_db("overhead");
-    studies::SweepOptions o;
-    o.db_path = db;
-    o.threads = 2;
-    o.quiet = true;
-    o.model_version = "bench";
-    o.handle_signals = false;
+    const studies::SweepOptions o = sweep_options(db);
     const double c0 = process_cpu_s();
     t0 = std::chrono::steady_clock::now();
     const auto s = studies::run_sweep(st, eval, o);
