@@ -226,7 +226,8 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
     const double t = (static_cast<double>(last_rev) * n_out + j + 1) * dt_out;
     const double* yj = &samples[static_cast<size_t>(j) * n];
     if (!opt.keep_timeseries) model.observe(t, yj, rev[j]);
-    check_physical(c, model, t, yj, rev[j].p_d_gauge);
+    // A locked stator's holding pressure is known only now; a free one's p_D was checked.
+    if (!model.free_stator()) check_physical(c, model, t, yj, rev[j].p_d_gauge);
   }
 
   // Order the last revolution by the profile angle: DC 1 measured CW from its ODC at beta_max.
