@@ -53,6 +53,7 @@ function(vdvp_library name)
   add_library(${name} STATIC ${srcs})
 endfunction()
 
+add_subdirectory(common)
 add_subdirectory(solvers)
 add_subdirectory(engine)
 add_subdirectory(fits)

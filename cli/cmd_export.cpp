@@ -6,7 +6,7 @@
 #include "cli/commands.hpp"
 #include "results/export.hpp"
 #include "results/store.hpp"
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::cli {
 namespace {

@@ -16,7 +16,7 @@
 #include "fits/surrogate.hpp"
 #include "fits/synthetic.hpp"
 #include "results/store.hpp"
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::cli {
 namespace {

@@ -13,18 +13,17 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
+#include "common/units.hpp"
 #include "engine/area_table.hpp"
 #include "engine/geometry.hpp"
 #include "engine/geometry_tables.hpp"
 #include "engine/pump.hpp"
 #include "engine/simulate.hpp"
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::cli {
 namespace {
 
-constexpr double kDeg = 180.0 / std::numbers::pi;  // rad -> deg
-constexpr double kMm = 1e3, kMm3 = 1e9, kCc = 1e6, kBar = 1e-5;
 
 struct GeometryArgs {
   std::string pump_file, export_dir;
@@ -40,25 +39,25 @@ struct Column {
   double scale;
 };
 constexpr Column kColumns[engine::kGeoCount] = {
-    {"V_mm3", kMm3},
-    {"dV_dphi_mm3_per_rad", kMm3},
-    {"dV_dbeta_mm3_per_rad", kMm3},
-    {"tau_dc_mm3", kMm3},
-    {"psi_mm3", kMm3},
-    {"r_o_mm", kMm},
-    {"dr_o_dphi_mm_per_rad", kMm},
-    {"dr_o_dbeta_mm_per_rad", kMm},
-    {"d2r_o_dphi2_mm_per_rad2", kMm},
-    {"d2r_o_dphi_dbeta_mm_per_rad2", kMm},
-    {"d2r_o_dbeta2_mm_per_rad2", kMm},
-    {"r_v_mm", kMm},
-    {"dr_v_dphi_mm_per_rad", kMm},
-    {"dr_v_dbeta_mm_per_rad", kMm},
-    {"d2r_v_dphi2_mm_per_rad2", kMm},
-    {"d2r_v_dphi_dbeta_mm_per_rad2", kMm},
-    {"d2r_v_dbeta2_mm_per_rad2", kMm},
-    {"gamma_o_mm", kMm},
-    {"gamma_v_mm", kMm},
+    {"V_mm3", units::kMm3PerM3},
+    {"dV_dphi_mm3_per_rad", units::kMm3PerM3},
+    {"dV_dbeta_mm3_per_rad", units::kMm3PerM3},
+    {"tau_dc_mm3", units::kMm3PerM3},
+    {"psi_mm3", units::kMm3PerM3},
+    {"r_o_mm", units::kMmPerM},
+    {"dr_o_dphi_mm_per_rad", units::kMmPerM},
+    {"dr_o_dbeta_mm_per_rad", units::kMmPerM},
+    {"d2r_o_dphi2_mm_per_rad2", units::kMmPerM},
+    {"d2r_o_dphi_dbeta_mm_per_rad2", units::kMmPerM},
+    {"d2r_o_dbeta2_mm_per_rad2", units::kMmPerM},
+    {"r_v_mm", units::kMmPerM},
+    {"dr_v_dphi_mm_per_rad", units::kMmPerM},
+    {"dr_v_dbeta_mm_per_rad", units::kMmPerM},
+    {"d2r_v_dphi2_mm_per_rad2", units::kMmPerM},
+    {"d2r_v_dphi_dbeta_mm_per_rad2", units::kMmPerM},
+    {"d2r_v_dbeta2_mm_per_rad2", units::kMmPerM},
+    {"gamma_o_mm", units::kMmPerM},
+    {"gamma_v_mm", units::kMmPerM},
 };
 static_assert(engine::kGeoCount == 19, "a GeoQ column was added: name it in kColumns");
 
@@ -77,10 +76,10 @@ void write_geometry_csv(const std::string& path, const engine::GeometryTables& t
   for (const Column& c : kColumns) s.append(",").append(c.name);
   s += "\n";
   for (int ib = t.first_row(); ib <= t.last_row(); ++ib) {
-    const double beta_deg = t.beta_at(ib) * kDeg;
+    const double beta_deg = t.beta_at(ib) * units::kDegPerRad;
     for (int ip = 0; ip < t.n_phi(); ++ip) {
       const double* e = t.entry(dc, ib, ip);
-      append_number(s, ip * t.phi_step() * kDeg);
+      append_number(s, ip * t.phi_step() * units::kDegPerRad);
       s += ',';
       append_number(s, beta_deg);
       for (int q = 0; q < engine::kGeoCount; ++q) {
@@ -110,31 +109,31 @@ Summary summarize(const engine::Pump& p, int n_beta) {
   const engine::PumpGeometry& g = p.geometry;
   const engine::AdjustmentSystem& a = p.adjustment;
   Summary s;
-  s.displacement_cc = engine::displacement(g, g.beta_max) * kCc;
-  for (double v : engine::displaced_volumes(g, g.beta_max)) s.dc_volume_cc.push_back(v * kCc);
-  for (double al : g.alpha) s.dc_span_deg.push_back(2 * al * kDeg);
-  s.beta_min_deg = g.beta_min * kDeg;
-  s.beta_max_deg = g.beta_max * kDeg;
+  s.displacement_cc = engine::displacement(g, g.beta_max) * units::kCcPerM3;
+  for (double v : engine::displaced_volumes(g, g.beta_max)) s.dc_volume_cc.push_back(v * units::kCcPerM3);
+  for (double al : g.alpha) s.dc_span_deg.push_back(2 * al * units::kDegPerRad);
+  s.beta_min_deg = g.beta_min * units::kDegPerRad;
+  s.beta_max_deg = g.beta_max * units::kDegPerRad;
   const engine::Eccentricity ec = engine::eccentricity(g, g.beta_max);
-  s.e_max_mm = ec.e * kMm;
-  s.theta_max_deg = ec.theta * kDeg;
-  s.dead_volume_mm3 = g.dead_volume * kMm3;
+  s.e_max_mm = ec.e * units::kMmPerM;
+  s.theta_max_deg = ec.theta * units::kDegPerRad;
+  s.dead_volume_mm3 = g.dead_volume * units::kMm3PerM3;
   // The gap and the spring rate vary over the stroke: take extremes over the table's beta grid.
   s.min_gap_mm = std::numeric_limits<double>::infinity();
   s.fn_min_hz = std::numeric_limits<double>::infinity();
   s.fn_max_hz = -std::numeric_limits<double>::infinity();
   for (int i = 0; i <= n_beta; ++i) {
     const double b = g.beta_min + (g.beta_max - g.beta_min) * i / n_beta;
-    s.min_gap_mm = std::min(s.min_gap_mm, (g.R - g.r - engine::eccentricity(g, b).e) * kMm);
+    s.min_gap_mm = std::min(s.min_gap_mm, (g.R - g.r - engine::eccentricity(g, b).e) * units::kMmPerM);
     const double fn = a.natural_frequency_hz(b);
     s.fn_min_hz = std::min(s.fn_min_hz, fn);
     s.fn_max_hz = std::max(s.fn_max_hz, fn);
   }
   // Spring length is b_L sin(beta) + l_0 (6.1), so its compression is l_f minus that.
-  s.spring_compression_mm = (a.l_f - (a.b_L * std::sin(g.beta_max) + a.l_0)) * kMm;
+  s.spring_compression_mm = (a.l_f - (a.b_L * std::sin(g.beta_max) + a.l_0)) * units::kMmPerM;
   // Moment balance (6.1) at beta = 0 with only the spring and the control chamber:
   // M_spring(0) + tau_rc p_D = 0.
-  if (a.tau_rc != 0) s.p_d_hold_zero_bar = -a.spring_moment(0.0) / a.tau_rc * kBar;
+  if (a.tau_rc != 0) s.p_d_hold_zero_bar = -a.spring_moment(0.0) / a.tau_rc / units::kPaPerBar;
   return s;
 }
 

@@ -3,7 +3,7 @@
 #include <iostream>
 
 #include "cli/commands.hpp"
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 #include "studies/evaluate.hpp"
 #include "studies/mpi_runner.hpp"
 #include "studies/runner.hpp"

@@ -1,16 +1,15 @@
 #include "engine/adjustment.hpp"
+#include "common/units.hpp"
 
 #include <cmath>
 #include <numbers>
 
-#include "engine/json_read.hpp"
-#include "solvers/error.hpp"
+#include "common/json.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::engine {
 
 namespace {
-constexpr double kBar = 1e5;
-constexpr double kLpm = 1e-3 / 60.0;
 }  // namespace
 
 double SpringModel::rate(double beta) const {
@@ -44,23 +43,23 @@ double LeakageModel::c2_of(double mu_cP) const {
 double LeakageModel::pivot_flow(double dp_Pa, double mu_Pa_s) const {
   if (!pivot_enabled) return 0.0;
   const double mu_cP = mu_Pa_s * 1e3, k1 = c1_of(mu_cP), k2 = c2_of(mu_cP);
-  const double q = std::sqrt(k1 * std::abs(dp_Pa) / kBar + k2 * k2) - k2;  // (6.14), L/min
-  return std::copysign(q * kLpm, dp_Pa);
+  const double q = std::sqrt(k1 * std::abs(dp_Pa) / units::kPaPerBar + k2 * k2) - k2;  // (6.14), L/min
+  return std::copysign(q * units::kM3sPerLpm, dp_Pa);
 }
 
 double LeakageModel::pivot_flow_ddp(double dp_Pa, double mu_Pa_s) const {
   if (!pivot_enabled) return 0.0;
   const double mu_cP = mu_Pa_s * 1e3, k1 = c1_of(mu_cP), k2 = c2_of(mu_cP);
-  return 0.5 * k1 / std::sqrt(k1 * std::abs(dp_Pa) / kBar + k2 * k2) * kLpm / kBar;
+  return 0.5 * k1 / std::sqrt(k1 * std::abs(dp_Pa) / units::kPaPerBar + k2 * k2) * units::kM3sPerLpm / units::kPaPerBar;
 }
 
 double LeakageModel::case_drain_flow(double dp_Pa) const {
-  const double q = std::sqrt(c3 * std::abs(dp_Pa) / kBar + c4 * c4) - c4;  // (6.17)
-  return std::copysign(q * kLpm, dp_Pa);
+  const double q = std::sqrt(c3 * std::abs(dp_Pa) / units::kPaPerBar + c4 * c4) - c4;  // (6.17)
+  return std::copysign(q * units::kM3sPerLpm, dp_Pa);
 }
 
 double LeakageModel::case_drain_flow_ddp(double dp_Pa) const {
-  return 0.5 * c3 / std::sqrt(c3 * std::abs(dp_Pa) / kBar + c4 * c4) * kLpm / kBar;
+  return 0.5 * c3 / std::sqrt(c3 * std::abs(dp_Pa) / units::kPaPerBar + c4 * c4) * units::kM3sPerLpm / units::kPaPerBar;
 }
 
 double AdjustmentSystem::spring_moment(double beta) const {

@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string_view>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::engine {
 namespace {

@@ -1,17 +1,16 @@
 #include "engine/case.hpp"
+#include "common/units.hpp"
 
 #include <algorithm>
 #include <filesystem>
 #include <numbers>
 
-#include "engine/json_read.hpp"
-#include "solvers/error.hpp"
+#include "common/json.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::engine {
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kBar = 1e5, kLpm = 1e-3 / 60.0;
 
 TimeTable parse_table(const nlohmann::json& j, const std::string& where, double scale) {
   if (!j.is_array() || j.size() < 1)
@@ -62,13 +61,13 @@ Case parse_case(const nlohmann::json& j, const std::string& where, const std::st
            "air_fraction", "note"});
   c.op.speed_rpm = op.number_in("speed_rpm", 100.0, 20000.0);
   c.op.omega = c.op.speed_rpm * 2 * std::numbers::pi / 60.0;
-  c.op.p_out = op.number_in("p_out_bar", -0.9, 500.0) * kBar;
+  c.op.p_out = op.number_in("p_out_bar", -0.9, 500.0) * units::kPaPerBar;
   if (op.has("displacement_fraction") == op.has("beta_deg"))
     throw InputError(op.where(), "give exactly one of displacement_fraction (0..1 of beta_max) or beta_deg");
   if (op.has("displacement_fraction")) {
     c.op.beta = g.beta_min + op.number_in("displacement_fraction", 0.0, 1.0) * (g.beta_max - g.beta_min);
   } else {
-    c.op.beta = op.number_in("beta_deg", g.beta_min / kDeg, g.beta_max / kDeg) * kDeg;
+    c.op.beta = op.number_in("beta_deg", g.beta_min / units::kRadPerDeg, g.beta_max / units::kRadPerDeg) * units::kRadPerDeg;
   }
   c.op.temperature_C = op.number_in("temperature_C", -40.0, 200.0);
   const double air = op.number("air_fraction");
@@ -89,12 +88,12 @@ Case parse_case(const nlohmann::json& j, const std::string& where, const std::st
       } else if (type == "load_line") {
         o.only({"type", "R_line_bar_per_lpm", "note"});
         c.outlet.kind = OutletModel::Kind::kLoadLine;
-        c.outlet.b = o.number_in("R_line_bar_per_lpm", 1e-9, 1e6) * kBar / kLpm;
+        c.outlet.b = o.number_in("R_line_bar_per_lpm", 1e-9, 1e6) * units::kPaPerBar / units::kM3sPerLpm;
       } else if (type == "impedance") {
         o.only({"type", "a_bar_per_lpm2", "b_bar_per_lpm", "note"});
         c.outlet.kind = OutletModel::Kind::kImpedance;
-        c.outlet.a = o.number_in("a_bar_per_lpm2", 0, 1e6) * kBar / (kLpm * kLpm);
-        c.outlet.b = o.number_in("b_bar_per_lpm", 0, 1e6) * kBar / kLpm;
+        c.outlet.a = o.number_in("a_bar_per_lpm2", 0, 1e6) * units::kPaPerBar / (units::kM3sPerLpm * units::kM3sPerLpm);
+        c.outlet.b = o.number_in("b_bar_per_lpm", 0, 1e6) * units::kPaPerBar / units::kM3sPerLpm;
         if (c.outlet.a <= 0 && c.outlet.b <= 0)
           throw InputError(o.where(), "an impedance needs a_bar_per_lpm2 > 0 or b_bar_per_lpm > 0");
       } else {
@@ -112,15 +111,15 @@ Case parse_case(const nlohmann::json& j, const std::string& where, const std::st
           throw InputError(s.where(), "a free stator needs exactly one drive: p_D_bar or Q_D_lpm ([[t_s, value], ...])");
         if (s.has("p_D_bar")) {
           c.stator.kind = StatorMode::Kind::kFreePressure;
-          c.stator.drive = parse_table(j.at("model").at("stator").at("p_D_bar"), s.path("p_D_bar"), kBar);
+          c.stator.drive = parse_table(j.at("model").at("stator").at("p_D_bar"), s.path("p_D_bar"), units::kPaPerBar);
           for (double v : c.stator.drive.v)
             c.pump->oil->check_range(v + kAtmosphere, c.op.temperature_C, s.path("p_D_bar"));
         } else {
           c.stator.kind = StatorMode::Kind::kFreeFlow;
-          c.stator.drive = parse_table(j.at("model").at("stator").at("Q_D_lpm"), s.path("Q_D_lpm"), kLpm);
-          c.stator.p_D0 = s.number_in("p_D0_bar", -0.9, 500, 0.0) * kBar;
+          c.stator.drive = parse_table(j.at("model").at("stator").at("Q_D_lpm"), s.path("Q_D_lpm"), units::kM3sPerLpm);
+          c.stator.p_D0 = s.number_in("p_D0_bar", -0.9, 500, 0.0) * units::kPaPerBar;
           for (double v : c.stator.drive.v)
-            if (std::abs(v) > 1e4 * kLpm)
+            if (std::abs(v) > 1e4 * units::kM3sPerLpm)
               throw InputError(s.path("Q_D_lpm"), "control flow beyond +/-10000 L/min is not physical");
         }
       } else {

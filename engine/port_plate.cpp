@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::engine {
 namespace {

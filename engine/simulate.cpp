@@ -1,4 +1,5 @@
 #include "engine/simulate.hpp"
+#include "common/units.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -6,13 +7,12 @@
 #include <numbers>
 #include <sstream>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::engine {
 
 namespace {
 constexpr double kPi = std::numbers::pi;
-constexpr double kLpm = 1e-3 / 60.0;
 
 SignalStats stats_of(const std::vector<Observables>& s, double Observables::*m, double period) {
   std::vector<double> x;
@@ -163,7 +163,7 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
     return sum / B;
   };
   const double m_scale = 0.01;  // N m: M_1 can cross zero, compare against this floor
-  const double q_scale = 1e-3 * kLpm;
+  const double q_scale = 1e-3 * units::kM3sPerLpm;
   for (int k = 0; k < max_revs; ++k) {
     for (int j = 1; j <= n_out; ++j) {
       const double t = (static_cast<double>(k) * n_out + j) * dt_out;
@@ -285,24 +285,23 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
 }
 
 std::vector<std::pair<std::string, double>> SimulationResult::scalars(const Case& c) const {
-  constexpr double kBar = 1e5;
   const double deg = 180 / kPi;
   return {
       {"displacement_cc_per_rev", displacement * 1e6},
       {"speed_rpm", c.op.speed_rpm},
-      {"p_out_bar", (p_a_mean - kAtmosphere) / kBar},
+      {"p_out_bar", (p_a_mean - kAtmosphere) / units::kPaPerBar},
       {"beta_deg", beta_mean * deg},
       {"displacement_fraction", (beta_mean - c.pump->geometry.beta_min) /
                                     (c.pump->geometry.beta_max - c.pump->geometry.beta_min)},
       {"temperature_C", c.op.temperature_C},
       {"air_fraction", c.op.air_fraction},
-      {"q_a_mean_lpm", q_a.mean / kLpm},
-      {"q_a_amplitude_lpm", q_a.amplitude / kLpm},
+      {"q_a_mean_lpm", q_a.mean / units::kM3sPerLpm},
+      {"q_a_amplitude_lpm", q_a.amplitude / units::kM3sPerLpm},
       {"q_a_frequency_hz", q_a.frequency_hz},
-      {"q_theoretical_lpm", q_theoretical / kLpm},
-      {"q_kinematic_lpm", q_kin_mean / kLpm},
-      {"q_in_mean_lpm", q_in_mean / kLpm},
-      {"q_floor_lpm", q_floor_mean / kLpm},
+      {"q_theoretical_lpm", q_theoretical / units::kM3sPerLpm},
+      {"q_kinematic_lpm", q_kin_mean / units::kM3sPerLpm},
+      {"q_in_mean_lpm", q_in_mean / units::kM3sPerLpm},
+      {"q_floor_lpm", q_floor_mean / units::kM3sPerLpm},
       {"m1_mean_nm", m_1.mean},
       {"m1_amplitude_nm", m_1.amplitude},
       {"m1_frequency_hz", m_1.frequency_hz},
@@ -310,9 +309,9 @@ std::vector<std::pair<std::string, double>> SimulationResult::scalars(const Case
       {"m_vo_mean_nm", m_vo_mean},
       {"torque_mean_nm", m_p_mean},
       {"torque_energy_mean_nm", m_p_energy_mean},
-      {"p_hp_mean_bar", (p_hp_mean - kAtmosphere) / kBar},
-      {"p_lp_mean_bar", (p_lp_mean - kAtmosphere) / kBar},
-      {"p_d_mean_bar", p_d_mean / kBar},
+      {"p_hp_mean_bar", (p_hp_mean - kAtmosphere) / units::kPaPerBar},
+      {"p_lp_mean_bar", (p_lp_mean - kAtmosphere) / units::kPaPerBar},
+      {"p_d_mean_bar", p_d_mean / units::kPaPerBar},
       {"eta_v", eta_v},
       {"eta_m", eta_m},
       {"eta_t", eta_t},

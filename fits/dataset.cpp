@@ -7,7 +7,7 @@
 #include <iomanip>
 #include <sstream>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::fits {
 

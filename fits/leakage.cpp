@@ -7,7 +7,7 @@
 #include <map>
 #include <sstream>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 #include "solvers/ipopt_nls.hpp"
 #include "solvers/least_squares.hpp"
 

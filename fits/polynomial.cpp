@@ -7,8 +7,8 @@
 #include <set>
 #include <sstream>
 
-#include "fits/units.hpp"
-#include "solvers/error.hpp"
+#include "common/units.hpp"
+#include "common/error.hpp"
 #include "solvers/least_squares.hpp"
 
 namespace vdvp::fits {
@@ -170,11 +170,11 @@ PolynomialModel::PolynomialModel(PolynomialSpec spec, std::vector<std::vector<in
   has_si_ = true;
   for (size_t v = 0; v < nv; ++v) {
     inv_scale_.push_back(1.0 / scale_[v]);
-    const auto f = unit_to_si(spec_.variables[v].unit);
+    const auto f = units::si_per_unit(spec_.variables[v].unit);
     si_factor_.push_back(f ? *f : 1.0);
     has_si_ = has_si_ && f.has_value();
   }
-  const auto fr = unit_to_si(spec_.response_unit);
+  const auto fr = units::si_per_unit(spec_.response_unit);
   response_si_ = fr ? *fr : 1.0;
   has_si_ = has_si_ && fr.has_value();
 }

@@ -7,7 +7,7 @@
 #include <limits>
 #include <numbers>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 #include "solvers/ipopt_nls.hpp"
 
 namespace vdvp::fits {

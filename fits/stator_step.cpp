@@ -9,7 +9,7 @@
 #include <numbers>
 
 #include "engine/adjustment.hpp"
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::fits {
 

@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "fits/surrogate_file.hpp"
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::fits {
 

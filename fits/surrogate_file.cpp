@@ -2,7 +2,7 @@
 
 #include <fstream>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::fits {
 

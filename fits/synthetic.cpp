@@ -4,7 +4,7 @@
 #include <numbers>
 #include <string>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 #include "solvers/ode.hpp"
 
 namespace vdvp::fits {

@@ -17,7 +17,7 @@
 
 #include "results/provenance.hpp"
 #include "results/schema.hpp"
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::results {
 namespace {

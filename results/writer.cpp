@@ -4,7 +4,7 @@
 
 #include <stdexcept>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::results {
 namespace {

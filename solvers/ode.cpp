@@ -8,7 +8,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 #include "solvers/sundials_kernels.hpp"
 
 namespace vdvp::solvers {

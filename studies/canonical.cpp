@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <cstring>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::studies {
 namespace {

@@ -7,7 +7,7 @@
 #include <map>
 #include <numeric>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::studies {
 namespace {

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <vector>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::studies {
 namespace {

@@ -7,7 +7,7 @@
 #include <cstdlib>
 #include <iostream>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::studies {
 

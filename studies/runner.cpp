@@ -16,7 +16,7 @@
 #include <sstream>
 #include <unordered_map>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 #include "studies/canonical.hpp"
 
 namespace vdvp::studies {

@@ -1,4 +1,5 @@
 #include "studies/sim_output.hpp"
+#include "common/units.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -6,12 +7,11 @@
 #include <numbers>
 #include <sstream>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::studies {
 
 namespace {
-constexpr double kBar = 1e5, kLpm = 1e-3 / 60.0;
 
 void write_csv(const std::string& path, const std::vector<std::string>& cols,
                const std::vector<std::vector<double>>& rows) {
@@ -97,19 +97,19 @@ std::vector<double> sample_row(const engine::Observables& o, double phi_deg, boo
   std::vector<double> r;
   if (with_time) r.push_back(o.t);
   r.push_back(phi_deg);
-  for (double p : o.p_dc) r.push_back((p - engine::kAtmosphere) / kBar);
-  for (double q : o.q_hp) r.push_back(q / kLpm);
-  for (double q : o.q_lp) r.push_back(q / kLpm);
-  r.push_back((o.p_hp - engine::kAtmosphere) / kBar);
-  r.push_back((o.p_lp - engine::kAtmosphere) / kBar);
-  r.push_back(o.q_a / kLpm);
-  r.push_back((o.p_a - engine::kAtmosphere) / kBar);
+  for (double p : o.p_dc) r.push_back((p - engine::kAtmosphere) / units::kPaPerBar);
+  for (double q : o.q_hp) r.push_back(q / units::kM3sPerLpm);
+  for (double q : o.q_lp) r.push_back(q / units::kM3sPerLpm);
+  r.push_back((o.p_hp - engine::kAtmosphere) / units::kPaPerBar);
+  r.push_back((o.p_lp - engine::kAtmosphere) / units::kPaPerBar);
+  r.push_back(o.q_a / units::kM3sPerLpm);
+  r.push_back((o.p_a - engine::kAtmosphere) / units::kPaPerBar);
   r.push_back(o.m_dc);
   r.push_back(o.m_vo);
   r.push_back(o.m_1);
   r.push_back(o.m_p);
   r.push_back(o.beta * 180 / std::numbers::pi);
-  r.push_back(o.p_d_gauge / kBar);
+  r.push_back(o.p_d_gauge / units::kPaPerBar);
   return r;
 }
 

@@ -5,7 +5,7 @@
 #include <map>
 #include <set>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 #include "studies/canonical.hpp"
 #include "studies/design.hpp"
 #include "studies/json_io.hpp"

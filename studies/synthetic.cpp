@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::studies {
 namespace {

@@ -9,9 +9,13 @@ function(vdvp_add_test_dir dir lib)
     gtest_discover_tests(test_${dir} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endif()
 endfunction()
+vdvp_add_test_dir(common vdvp_common)
 vdvp_add_test_dir(solvers vdvp_solvers)
 vdvp_add_test_dir(engine vdvp_engine)
 vdvp_add_test_dir(fits vdvp_fits)
 vdvp_add_test_dir(results vdvp_results)
 vdvp_add_test_dir(studies vdvp_studies)
 vdvp_add_test_dir(cli vdvp_studies)
+
+# The layering of DESIGN.md, checked on the sources.
+add_test(NAME IncludeDirection COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-includes.sh)

@@ -11,7 +11,7 @@
 #include <sstream>
 #include <string>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::test_support {
 

@@ -22,7 +22,7 @@
 #include <thread>
 #include <unordered_map>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::studies {
 namespace {

@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "engine/area_table.hpp"
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::engine {
 namespace {

@@ -4,7 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/oil.hpp"
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::engine {
 namespace {

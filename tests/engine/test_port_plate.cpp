@@ -5,7 +5,7 @@
 #include <numbers>
 
 #include "engine/port_plate.hpp"
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::engine {
 namespace {

@@ -12,7 +12,7 @@
 #include <numbers>
 
 #include "engine/case.hpp"
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::engine {
 namespace {

@@ -6,7 +6,7 @@
 #include <functional>
 
 #include "fits/dataset.hpp"
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 #include "tests/support.hpp"
 
 namespace vdvp::fits {

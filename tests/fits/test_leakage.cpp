@@ -6,7 +6,7 @@
 #include "engine/adjustment.hpp"
 #include "fits/leakage.hpp"
 #include "fits/synthetic.hpp"
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 #include "tests/support.hpp"
 
 namespace vdvp::fits {

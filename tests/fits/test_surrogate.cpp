@@ -7,7 +7,7 @@
 #include "fits/surrogate.hpp"
 #include "fits/surrogate_file.hpp"
 #include "fits/synthetic.hpp"
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::fits {
 namespace {

@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "results/export.hpp"
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 #include "tests/results/temp_dir.hpp"
 
 namespace vdvp::results {

@@ -8,7 +8,7 @@
 #include "results/provenance.hpp"
 #include "results/schema.hpp"
 #include "results/store.hpp"
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 #include "tests/results/temp_dir.hpp"
 
 namespace vdvp::results {

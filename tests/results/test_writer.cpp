@@ -4,7 +4,7 @@
 #include <thread>
 
 #include "results/writer.hpp"
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 #include "tests/results/temp_dir.hpp"
 
 namespace vdvp::results {

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
 namespace vdvp::solvers {
 namespace {

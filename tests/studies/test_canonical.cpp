@@ -3,7 +3,7 @@
 #include <cmath>
 #include <string>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 #include "studies/canonical.hpp"
 
 namespace vdvp::studies {

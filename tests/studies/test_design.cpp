@@ -6,7 +6,7 @@
 #include <set>
 #include <string>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 #include "studies/design.hpp"
 
 namespace vdvp::studies {

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <string>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 #include "studies/json_io.hpp"
 #include "tests/support.hpp"
 

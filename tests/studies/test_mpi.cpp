@@ -6,7 +6,7 @@
 #include <filesystem>
 
 #include "results/store.hpp"
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 #include "studies/mpi_runner.hpp"
 #include "studies/runner.hpp"
 #include "tests/studies/sweep_fixture.hpp"

@@ -7,7 +7,7 @@
 #include <mutex>
 #include <set>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 #include "studies/runner.hpp"
 #include "tests/studies/sweep_fixture.hpp"
 

@@ -7,7 +7,7 @@
 #include <set>
 #include <string>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 #include "studies/design.hpp"
 #include "studies/json_io.hpp"
 #include "studies/study.hpp"

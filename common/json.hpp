@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace vdvp::engine {
+namespace vdvp {
 
 // Reads a JSON file; InputError names the file (and `what` it was wanted for) if it cannot be
 // opened or parsed.
@@ -42,4 +42,4 @@ class JsonReader {
   std::string where_;
 };
 
-}  // namespace vdvp::engine
+}  // namespace vdvp

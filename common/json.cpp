@@ -1,13 +1,13 @@
-#include "engine/json_read.hpp"
+#include "common/json.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
-#include "solvers/error.hpp"
+#include "common/error.hpp"
 
-namespace vdvp::engine {
+namespace vdvp {
 
 namespace {
 
@@ -148,4 +148,4 @@ std::vector<double> JsonReader::numbers(const char* key) const {
 
 JsonReader JsonReader::object(const char* key) const { return JsonReader(at(key), path(key)); }
 
-}  // namespace vdvp::engine
+}  // namespace vdvp
