@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "engine/case.hpp"
+#include "engine/io/case_io.hpp"
 #include "engine/simulate.hpp"
 
 namespace {

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
+#include "engine/io/pump_io.hpp"
 #include "engine/pump.hpp"
 #include "fits/leakage.hpp"
 #include "fits/spring.hpp"

@@ -13,6 +13,8 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
+#include "engine/io/area_csv.hpp"
+#include "engine/io/pump_io.hpp"
 #include "common/units.hpp"
 #include "engine/area_table.hpp"
 #include "engine/geometry.hpp"

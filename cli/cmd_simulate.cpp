@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "cli/commands.hpp"
+#include "engine/io/case_io.hpp"
 #include "engine/case.hpp"
 #include "engine/simulate.hpp"
 #include "studies/sim_output.hpp"

@@ -106,7 +106,8 @@ double JsonReader::number_in(const char* key, double lo, double hi, double fallb
 int JsonReader::integer(const char* key, int lo, int hi, int fallback) const {
   if (!has(key)) return fallback;
   const auto& v = at(key);
-  if (!v.is_number_integer()) throw InputError(path(key), "expected an integer, got " + type_name(v));
+  if (!v.is_number_integer())
+    throw InputError(path(key), "expected an integer, got " + type_name(v));
   const long long x = v.get<long long>();
   if (x < lo || x > hi) {
     std::ostringstream m;
@@ -135,7 +136,8 @@ std::string JsonReader::string(const char* key, const std::string& fallback) con
 
 std::vector<double> JsonReader::numbers(const char* key) const {
   const auto& v = at(key);
-  if (!v.is_array()) throw InputError(path(key), "expected an array of numbers, got " + type_name(v));
+  if (!v.is_array())
+    throw InputError(path(key), "expected an array of numbers, got " + type_name(v));
   std::vector<double> out;
   for (size_t i = 0; i < v.size(); ++i) {
     if (!v[i].is_number())
@@ -147,5 +149,15 @@ std::vector<double> JsonReader::numbers(const char* key) const {
 }
 
 JsonReader JsonReader::object(const char* key) const { return JsonReader(at(key), path(key)); }
+
+std::vector<JsonReader> JsonReader::objects(const char* key) const {
+  const auto& v = at(key);
+  if (!v.is_array())
+    throw InputError(path(key), "expected an array of objects, got " + type_name(v));
+  std::vector<JsonReader> out;
+  for (size_t i = 0; i < v.size(); ++i)
+    out.emplace_back(v[i], path(key) + "[" + std::to_string(i) + "]");
+  return out;
+}
 
 }  // namespace vdvp

@@ -1,8 +1,8 @@
 #pragma once
 // Strict reading of JSON inputs: every accessor names the file and key path on failure, and
 // unknown keys are refused so a misspelling is never silently ignored.
-#include <nlohmann/json.hpp>
 #include <initializer_list>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -34,6 +34,8 @@ class JsonReader {
   std::string string(const char* key, const std::string& fallback) const;
   std::vector<double> numbers(const char* key) const;
   JsonReader object(const char* key) const;
+  // An array of objects, each element a reader whose where() is "...key[i]".
+  std::vector<JsonReader> objects(const char* key) const;
   std::string path(const char* key) const;  // where + "." + key, for messages
 
  private:

@@ -2,4 +2,5 @@
 file(GLOB VDVP_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 vdvp_library(vdvp_engine ${VDVP_ENGINE_SOURCES})
 target_include_directories(vdvp_engine PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(vdvp_engine PUBLIC vdvp_solvers nlohmann_json::nlohmann_json)
+target_link_libraries(vdvp_engine PUBLIC vdvp_solvers)
+add_subdirectory(io)

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <numbers>
 
-#include "common/json.hpp"
 #include "common/error.hpp"
 
 namespace vdvp::engine {
@@ -92,75 +91,6 @@ std::string AdjustmentSystem::IsValid() const {
   if (!(V_D0 > 0)) return "control_chamber.V0_cc must be > 0";
   if (!(V_SC0 > 0)) return "spring_chamber.V0_cc must be > 0";
   return spring.IsValid();
-}
-
-SpringModel parse_spring(const nlohmann::json& j, const std::string& where) {
-  JsonReader r(j, where);
-  SpringModel s;
-  const std::string model = r.string("model");
-  if (model == "progressive") {
-    r.only({"model", "a_N_per_mm", "b_N_per_mm", "c_per_rad", "d", "note"});
-    s.kind = SpringModel::Kind::kProgressive;
-    s.a = r.number_in("a_N_per_mm", 0.01, 1e4) * 1e3;
-    s.b = r.number_in("b_N_per_mm", 0, 1e4) * 1e3;
-    s.c = r.number_in("c_per_rad", -1e4, 1e4);
-    s.d = r.number_in("d", -1e4, 1e4);
-  } else if (model == "linear") {
-    r.only({"model", "k_N_per_mm", "note"});
-    s.kind = SpringModel::Kind::kLinear;
-    s.k_linear = r.number_in("k_N_per_mm", 0.01, 1e4) * 1e3;
-  } else {
-    throw InputError(r.path("model"), "expected \"progressive\" or \"linear\", got \"" + model + "\"");
-  }
-  if (const std::string e = s.IsValid(); !e.empty()) throw InputError(where, e);
-  return s;
-}
-
-nlohmann::json to_json(const SpringModel& s) {
-  if (s.kind == SpringModel::Kind::kLinear) return {{"model", "linear"}, {"k_N_per_mm", s.k_linear * 1e-3}};
-  return {{"model", "progressive"}, {"a_N_per_mm", s.a * 1e-3}, {"b_N_per_mm", s.b * 1e-3},
-          {"c_per_rad", s.c}, {"d", s.d}};
-}
-
-LeakageModel parse_leakage(const nlohmann::json& j, const std::string& where) {
-  JsonReader r(j, where);
-  r.only({"pivot", "case_drain", "note"});
-  LeakageModel l;
-  if (r.has("pivot")) {
-    if (r.raw().at("pivot").is_null()) {
-      l.pivot_enabled = false;  // a solid pivot pin (Ch. 8): no control chamber leakage
-    } else {
-      JsonReader p = r.object("pivot");
-      p.only({"c1_log10mu_cubic", "c2_mu_quadratic", "enabled", "note"});
-      l.pivot_enabled = p.boolean("enabled", true);
-      if (p.has("c1_log10mu_cubic")) {
-        const auto v = p.numbers("c1_log10mu_cubic");
-        if (v.size() != 4) throw InputError(p.path("c1_log10mu_cubic"), "expected 4 coefficients");
-        for (int i = 0; i < 4; ++i) l.c1[i] = v[i];
-      }
-      if (p.has("c2_mu_quadratic")) {
-        const auto v = p.numbers("c2_mu_quadratic");
-        if (v.size() != 3) throw InputError(p.path("c2_mu_quadratic"), "expected 3 coefficients");
-        for (int i = 0; i < 3; ++i) l.c2[i] = v[i];
-      }
-    }
-  }
-  if (r.has("case_drain")) {
-    JsonReader c = r.object("case_drain");
-    c.only({"c3", "c4", "note"});
-    l.c3 = c.number_in("c3", 1e-9, 1e9, l.c3);
-    l.c4 = c.number_in("c4", 1e-9, 1e9, l.c4);
-  }
-  return l;
-}
-
-nlohmann::json to_json(const LeakageModel& l) {
-  nlohmann::json j;
-  j["pivot"] = {{"enabled", l.pivot_enabled},
-                {"c1_log10mu_cubic", {l.c1[0], l.c1[1], l.c1[2], l.c1[3]}},
-                {"c2_mu_quadratic", {l.c2[0], l.c2[1], l.c2[2]}}};
-  j["case_drain"] = {{"c3", l.c3}, {"c4", l.c4}};
-  return j;
 }
 
 }  // namespace vdvp::engine

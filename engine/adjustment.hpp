@@ -4,7 +4,6 @@
 #include <array>
 #include <string>
 
-#include <nlohmann/json.hpp>
 
 namespace vdvp::engine {
 
@@ -63,9 +62,5 @@ struct AdjustmentSystem {
   std::string IsValid() const;
 };
 
-SpringModel parse_spring(const nlohmann::json& j, const std::string& where);
-nlohmann::json to_json(const SpringModel& s);
-LeakageModel parse_leakage(const nlohmann::json& j, const std::string& where);
-nlohmann::json to_json(const LeakageModel& l);
 
 }  // namespace vdvp::engine

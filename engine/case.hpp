@@ -6,8 +6,6 @@
 #include <utility>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "engine/geometry_tables.hpp"
 #include "engine/pump.hpp"
 
@@ -77,9 +75,7 @@ struct Case {
   std::string where;  // file name for messages
 };
 
-// `j` is a case object whose "pump" is an inline object or a path relative to base_dir.
-Case parse_case(const nlohmann::json& j, const std::string& where, const std::string& base_dir);
-Case load_case(const std::string& path);
+// Reading a case file: engine/io/case_io.hpp.
 
 // Model version: part of every result key; bump when results of the same input change.
 inline constexpr const char* kModelVersion = "vdvp-full-1";

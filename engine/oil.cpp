@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-#include <nlohmann/json.hpp>
 
 #include "common/error.hpp"
 
@@ -39,23 +38,6 @@ inline Tait tait(double p_abs_Pa, double T_C) {
   return {kRhoS * (1.0 - kAlphaS * T_K), B, std::log1p(p_abs_Pa / (kPaPerBar * B))};
 }
 
-double require_positive(const nlohmann::json& j, const char* key, const std::string& where) {
-  if (!j.contains(key)) throw InputError(where, std::string("missing key '") + key + "'");
-  const auto& v = j.at(key);
-  if (!v.is_number()) throw InputError(where, std::string("'") + key + "' must be a number");
-  const double x = v.get<double>();
-  if (!std::isfinite(x) || x <= 0.0)
-    throw InputError(where, std::string("'") + key + "' must be > 0");
-  return x;
-}
-
-void reject_unknown_keys(const nlohmann::json& j, std::initializer_list<const char*> known,
-                         const std::string& where) {
-  for (const auto& [key, value] : j.items()) {
-    if (std::none_of(known.begin(), known.end(), [&](const char* k) { return key == k; }))
-      throw InputError(where, "unknown key '" + key + "' in oil");
-  }
-}
 
 }  // namespace
 
@@ -102,35 +84,6 @@ void ConstantOil::check_range(double p_abs_Pa, double T_C, const std::string& wh
   if (!(std::isfinite(p_abs_Pa) && p_abs_Pa > 0.0))
     throw InputError(where, "absolute pressure must be finite and > 0");
   if (!std::isfinite(T_C)) throw InputError(where, "temperature must be finite");
-}
-
-std::shared_ptr<const OilModel> make_oil(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object()) throw InputError(where, "oil must be an object");
-  if (!j.contains("model")) throw InputError(where, "missing key 'model' in oil");
-  if (!j.at("model").is_string()) throw InputError(where, "oil 'model' must be a string");
-  const std::string model = j.at("model").get<std::string>();
-  if (model == "hlp32") {
-    reject_unknown_keys(j, {"model"}, where);
-    return std::make_shared<const Hlp32Oil>();
-  }
-  if (model == "constant") {
-    reject_unknown_keys(j, {"model", "density_kg_m3", "bulk_modulus_bar", "viscosity_cP"}, where);
-    const double rho = require_positive(j, "density_kg_m3", where);
-    const double K = require_positive(j, "bulk_modulus_bar", where) * kPaPerBar;
-    const double mu = require_positive(j, "viscosity_cP", where) * 1e-3;
-    return std::make_shared<const ConstantOil>(rho, K, mu);
-  }
-  throw InputError(where,
-                   "unknown oil 'model' \"" + model + "\" (expected \"hlp32\" or \"constant\")");
-}
-
-nlohmann::json to_json(const OilModel& oil) {
-  if (oil.name() != "constant") return {{"model", oil.name()}};
-  // Constant properties do not depend on (p, T); any state reads them back.
-  return {{"model", "constant"},
-          {"density_kg_m3", oil.density(1e5, 20.0)},
-          {"bulk_modulus_bar", oil.bulk_modulus(1e5, 20.0) / kPaPerBar},
-          {"viscosity_cP", oil.viscosity(1e5, 20.0) * 1e3}};
 }
 
 }  // namespace vdvp::engine

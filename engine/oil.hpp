@@ -2,7 +2,6 @@
 // Pure-oil property models and the entrained-air mixture of Sec. 3.7 (Eq. 3.21, 3.22).
 // Every model is const and cheap: it is evaluated in the ODE right-hand side for each volume.
 #include <memory>
-#include <nlohmann/json_fwd.hpp>
 #include <string>
 
 namespace vdvp::engine {
@@ -60,12 +59,6 @@ class ConstantOil final : public OilModel {
   double rho_, k_, mu_;
 };
 
-// JSON: {"model":"hlp32"} or
-// {"model":"constant","density_kg_m3":..,"bulk_modulus_bar":..,"viscosity_cP":..}.
-// Unknown model, missing or unknown key, wrong type, non-positive value -> InputError naming
-// where and the key.
-std::shared_ptr<const OilModel> make_oil(const nlohmann::json& j, const std::string& where);
-nlohmann::json to_json(const OilModel& oil);  // inverse of make_oil (for result provenance)
 
 // Density of dry air at STP (273.15 K, 101.325 kPa): p*M/(R*T) with M = 28.9647 g/mol,
 // R = 8.314462 J/(mol K) -> 1.2922 kg/m^3. Eq. 3.22 assumes air at STP.

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-#include <nlohmann/json.hpp>
 #include <numbers>
 
 #include "common/error.hpp"
@@ -52,56 +51,6 @@ double port_area(const PortPlate& p, const StatorFrame& f, bool delivery, double
     a = std::max(a, g.area_m2 * std::min(1.0, o / g.ramp_rad));
   }
   return a;
-}
-
-// --- JSON helpers: every error names the key path. ---
-
-void reject_unknown(const nlohmann::json& j, std::initializer_list<const char*> known,
-                    const std::string& path, const std::string& where) {
-  for (const auto& [key, value] : j.items())
-    if (std::none_of(known.begin(), known.end(), [&](const char* k) { return key == k; }))
-      throw InputError(where, "unknown key '" + path + key + "'");
-}
-
-const nlohmann::json& require(const nlohmann::json& j, const char* key, const std::string& path,
-                              const std::string& where) {
-  if (!j.contains(key)) throw InputError(where, "missing key '" + path + key + "'");
-  return j.at(key);
-}
-
-double number(const nlohmann::json& j, const char* key, const std::string& path,
-              const std::string& where) {
-  const auto& v = require(j, key, path, where);
-  if (!v.is_number()) throw InputError(where, "'" + path + key + "' must be a number");
-  return v.get<double>();
-}
-
-const nlohmann::json& object(const nlohmann::json& j, const char* key, const std::string& path,
-                             const std::string& where) {
-  const auto& v = require(j, key, path, where);
-  if (!v.is_object()) throw InputError(where, "'" + path + key + "' must be an object");
-  return v;
-}
-
-Kidney parse_kidney(const nlohmann::json& j, const std::string& name, const std::string& where) {
-  const std::string path = name + ".";
-  reject_unknown(j, {"start_deg", "end_deg", "radial_width_mm", "mean_radius_mm", "max_area_mm2"},
-                 path, where);
-  Kidney k;
-  k.start_rad = number(j, "start_deg", path, where) * kRadPerDeg;
-  k.end_rad = number(j, "end_deg", path, where) * kRadPerDeg;
-  k.radial_width_m = number(j, "radial_width_mm", path, where) / kMmPerM;
-  k.mean_radius_m = number(j, "mean_radius_mm", path, where) / kMmPerM;
-  k.max_area_m2 = number(j, "max_area_mm2", path, where) / kMm2PerM2;
-  return k;
-}
-
-nlohmann::json kidney_json(const Kidney& k) {
-  return {{"start_deg", k.start_rad / kRadPerDeg},
-          {"end_deg", k.end_rad / kRadPerDeg},
-          {"radial_width_mm", k.radial_width_m * kMmPerM},
-          {"mean_radius_mm", k.mean_radius_m * kMmPerM},
-          {"max_area_mm2", k.max_area_m2 * kMm2PerM2}};
 }
 
 std::string kidney_error(const Kidney& k, const std::string& name) {
@@ -196,53 +145,6 @@ std::string PortPlate::IsValid() const {
     if (!(g.ramp_rad > 0 && std::isfinite(g.ramp_rad))) return p + "ramp_deg must be > 0";
   }
   return "";
-}
-
-PortPlate parse_port_plate(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object()) throw InputError(where, "port plate must be an object");
-  reject_unknown(j, {"suction", "delivery", "relief_grooves", "vane_half_angle_deg"}, "", where);
-  PortPlate p;
-  p.suction = parse_kidney(object(j, "suction", "", where), "suction", where);
-  p.delivery = parse_kidney(object(j, "delivery", "", where), "delivery", where);
-  p.vane_half_angle_rad = number(j, "vane_half_angle_deg", "", where) * kRadPerDeg;
-  if (j.contains("relief_grooves")) {
-    const auto& arr = j.at("relief_grooves");
-    if (!arr.is_array()) throw InputError(where, "'relief_grooves' must be an array");
-    for (size_t i = 0; i < arr.size(); ++i) {
-      const std::string path = "relief_grooves[" + std::to_string(i) + "].";
-      const auto& gj = arr[i];
-      if (!gj.is_object())
-        throw InputError(where, "'relief_grooves[" + std::to_string(i) + "]' must be an object");
-      reject_unknown(gj, {"port", "tip_angle_deg", "length_deg", "area_mm2", "ramp_deg"}, path,
-                     where);
-      const auto& port = require(gj, "port", path, where);
-      if (!port.is_string() || (port != "delivery" && port != "suction"))
-        throw InputError(where, "'" + path + "port' must be \"delivery\" or \"suction\"");
-      ReliefGroove g;
-      g.delivery = port == "delivery";
-      g.tip_angle_ref_rad = number(gj, "tip_angle_deg", path, where) * kRadPerDeg;
-      g.length_rad = number(gj, "length_deg", path, where) * kRadPerDeg;
-      g.area_m2 = number(gj, "area_mm2", path, where) / kMm2PerM2;
-      g.ramp_rad = number(gj, "ramp_deg", path, where) * kRadPerDeg;
-      p.grooves.push_back(g);
-    }
-  }
-  if (std::string e = p.IsValid(); !e.empty()) throw InputError(where, e);
-  return p;
-}
-
-nlohmann::json to_json(const PortPlate& p) {
-  nlohmann::json grooves = nlohmann::json::array();
-  for (const ReliefGroove& g : p.grooves)
-    grooves.push_back({{"port", g.delivery ? "delivery" : "suction"},
-                       {"tip_angle_deg", g.tip_angle_ref_rad / kRadPerDeg},
-                       {"length_deg", g.length_rad / kRadPerDeg},
-                       {"area_mm2", g.area_m2 * kMm2PerM2},
-                       {"ramp_deg", g.ramp_rad / kRadPerDeg}});
-  return {{"suction", kidney_json(p.suction)},
-          {"delivery", kidney_json(p.delivery)},
-          {"relief_grooves", grooves},
-          {"vane_half_angle_deg", p.vane_half_angle_rad / kRadPerDeg}};
 }
 
 }  // namespace vdvp::engine

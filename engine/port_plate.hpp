@@ -13,7 +13,6 @@
 // nearest the tip; a DC overlapping it by o_g passes area * min(1, o_g/ramp). The area file
 // value for a port is the larger of the face area and its grooves' passages: the minimum
 // cross-section along whichever path conducts best.
-#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -75,13 +74,5 @@ AreaTable generate_areas(const PortPlate& plate, const StatorFrame& frame,
                          const std::vector<double>& alpha_rad, int n_phi,
                          const std::vector<double>& beta_levels_rad);
 
-// JSON (engineering units, unit in the key):
-// {"suction":{"start_deg","end_deg","radial_width_mm","mean_radius_mm","max_area_mm2"},
-//  "delivery":{...}, "relief_grooves":[{"port":"delivery"|"suction","tip_angle_deg",
-//  "length_deg","area_mm2","ramp_deg"}], "vane_half_angle_deg"}. "relief_grooves" may be
-// omitted (no grooves). Missing or unknown keys, wrong types and IsValid() failures throw
-// InputError(where, ...) naming the key.
-PortPlate parse_port_plate(const nlohmann::json& j, const std::string& where);
-nlohmann::json to_json(const PortPlate& p);
 
 }  // namespace vdvp::engine

@@ -1,10 +1,8 @@
 #pragma once
 // The definition of one pump: geometry, ports, oil, port/line volumes and the adjustment system.
-// Plain data in SI; `parse_pump` is the one place that reads the engineering-unit JSON.
+// Plain data in SI; engine/io/pump_io.hpp is the one place that reads the engineering-unit JSON.
 #include <memory>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "engine/adjustment.hpp"
 #include "engine/area_table.hpp"
@@ -41,13 +39,12 @@ struct Pump {
   FlowOptions flow;
   PortsAndLines lines;
   AdjustmentSystem adjustment;
-  nlohmann::json source;  // the JSON it was read from (for provenance and --json output)
+  // The definition it was read from as canonical text: pumps with equal fingerprints share
+  // lookup tables.
+  std::string fingerprint;
 };
 
-// `where` names the file (or "inline pump") for messages; `base_dir` resolves relative paths
-// such as an area CSV.
-Pump parse_pump(const nlohmann::json& j, const std::string& where, const std::string& base_dir);
-Pump load_pump(const std::string& path);
+// Reading a pump file: engine/io/pump_io.hpp.
 
 // Displacement levels (fractions of beta_max) at which generated area files are tabulated (Sec. 3.6).
 inline const std::vector<double> kAreaLevels = {0.2, 0.5, 1.0};

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "fits/dataset.hpp"
+#include "engine/io/pump_io.hpp"
 
 namespace vdvp::fits {
 

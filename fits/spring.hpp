@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "fits/dataset.hpp"
+#include "engine/io/pump_io.hpp"
 #include "solvers/ipopt_nls.hpp"
 
 namespace vdvp::fits {

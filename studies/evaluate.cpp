@@ -1,4 +1,5 @@
 #include "studies/evaluate.hpp"
+#include "engine/io/case_io.hpp"
 
 #include <filesystem>
 #include <map>
@@ -18,7 +19,7 @@ class TableCache {
  public:
   std::pair<std::shared_ptr<const engine::GeometryTables>, std::shared_ptr<const engine::AreaTable>>
   get(const engine::Case& c) {
-    const std::string pump_key = c.pump->source.dump();
+    const std::string pump_key = c.pump->fingerprint;
     const bool locked = c.stator.kind == engine::StatorMode::Kind::kLocked;
     const auto gkey = std::make_tuple(pump_key, c.run.tables.dphi_deg, c.run.tables.n_beta,
                                       locked ? c.op.beta : -1e300);

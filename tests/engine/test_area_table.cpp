@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "engine/area_table.hpp"
+#include "engine/io/area_csv.hpp"
 #include "common/error.hpp"
 
 namespace vdvp::engine {

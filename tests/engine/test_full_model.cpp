@@ -1,6 +1,8 @@
 // The ODE right-hand side of the full model: analytic Jacobian against finite differences, and
 // the adjustment-system targets of DESIGN.md (stator natural frequency and step response).
 #include "engine/full_model.hpp"
+#include "engine/io/pump_io.hpp"
+#include "engine/io/case_io.hpp"
 
 #include <gtest/gtest.h>
 

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/oil.hpp"
+#include "engine/io/pump_io.hpp"
 #include "common/error.hpp"
 
 namespace vdvp::engine {

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "engine/port_plate.hpp"
+#include "engine/io/pump_io.hpp"
 #include "common/error.hpp"
 
 namespace vdvp::engine {

@@ -1,6 +1,8 @@
 // End-to-end checks of the full model on the reference pump: conservation, the DESIGN.md targets
 // (Table 2 and Table 3 rows, stator dynamics) and convergence under refinement.
 #include "engine/simulate.hpp"
+#include "engine/io/pump_io.hpp"
+#include "engine/io/case_io.hpp"
 
 #include <gtest/gtest.h>
 

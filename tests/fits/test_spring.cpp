@@ -4,6 +4,7 @@
 #include <functional>
 
 #include "engine/adjustment.hpp"
+#include "engine/io/pump_io.hpp"
 #include "fits/spring.hpp"
 #include "fits/synthetic.hpp"
 #include "common/error.hpp"
