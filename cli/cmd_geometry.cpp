@@ -21,6 +21,7 @@
 #include "engine/geometry_tables.hpp"
 #include "engine/pump.hpp"
 #include "engine/simulate.hpp"
+#include "engine/stator.hpp"
 #include "common/error.hpp"
 
 namespace vdvp::cli {
@@ -127,15 +128,15 @@ Summary summarize(const engine::Pump& p, int n_beta) {
   for (int i = 0; i <= n_beta; ++i) {
     const double b = g.beta_min + (g.beta_max - g.beta_min) * i / n_beta;
     s.min_gap_mm = std::min(s.min_gap_mm, (g.R - g.r - engine::eccentricity(g, b).e) * units::kMmPerM);
-    const double fn = a.natural_frequency_hz(b);
+    const double fn = engine::natural_frequency_hz(a, b);
     s.fn_min_hz = std::min(s.fn_min_hz, fn);
     s.fn_max_hz = std::max(s.fn_max_hz, fn);
   }
-  // Spring length is b_L sin(beta) + l_0 (6.1), so its compression is l_f minus that.
-  s.spring_compression_mm = (a.l_f - (a.b_L * std::sin(g.beta_max) + a.l_0)) * units::kMmPerM;
-  // Moment balance (6.1) at beta = 0 with only the spring and the control chamber:
-  // M_spring(0) + tau_rc p_D = 0.
-  if (a.tau_rc != 0) s.p_d_hold_zero_bar = -a.spring_moment(0.0) / a.tau_rc / units::kPaPerBar;
+  s.spring_compression_mm = engine::spring_compression(a, g.beta_max) * units::kMmPerM;
+  // (8.2) at beta = 0 with only the spring against the control chamber.
+  if (a.tau_rc != 0)
+    s.p_d_hold_zero_bar =
+        units::pa_to_bar(engine::holding_pressure(a, engine::spring_moment(a, 0.0), 0.0));
   return s;
 }
 

@@ -1,34 +1,14 @@
 #include "engine/adjustment.hpp"
-#include "common/units.hpp"
 
 #include <cmath>
 #include <numbers>
 
 #include "common/error.hpp"
+#include "common/units.hpp"
 
 namespace vdvp::engine {
 
-namespace {
-}  // namespace
-
-double SpringModel::rate(double beta) const {
-  if (kind == Kind::kLinear) return k_linear;
-  return a - b * std::tanh(c * beta - d);
-}
-
-double SpringModel::rate_dbeta(double beta) const {
-  if (kind == Kind::kLinear) return 0.0;
-  const double t = std::tanh(c * beta - d);
-  return -b * c * (1 - t * t);
-}
-
-std::string SpringModel::IsValid() const {
-  if (kind == Kind::kLinear) return k_linear > 0 ? "" : "spring.k_N_per_mm must be > 0";
-  if (!(a > 0)) return "spring.a_N_per_mm must be > 0";
-  if (!(b >= 0 && b < a)) return "spring.b_N_per_mm must be in [0, a) so the rate stays positive";
-  if (!std::isfinite(c) || !std::isfinite(d)) return "spring.c_per_rad and spring.d must be finite";
-  return "";
-}
+namespace {}  // namespace
 
 double LeakageModel::c1_of(double mu_cP) const {
   const double x = std::log10(mu_cP);
@@ -42,14 +22,16 @@ double LeakageModel::c2_of(double mu_cP) const {
 double LeakageModel::pivot_flow(double dp_Pa, double mu_Pa_s) const {
   if (!pivot_enabled) return 0.0;
   const double mu_cP = mu_Pa_s * 1e3, k1 = c1_of(mu_cP), k2 = c2_of(mu_cP);
-  const double q = std::sqrt(k1 * std::abs(dp_Pa) / units::kPaPerBar + k2 * k2) - k2;  // (6.14), L/min
+  const double q =
+      std::sqrt(k1 * std::abs(dp_Pa) / units::kPaPerBar + k2 * k2) - k2;  // (6.14), L/min
   return std::copysign(q * units::kM3sPerLpm, dp_Pa);
 }
 
 double LeakageModel::pivot_flow_ddp(double dp_Pa, double mu_Pa_s) const {
   if (!pivot_enabled) return 0.0;
   const double mu_cP = mu_Pa_s * 1e3, k1 = c1_of(mu_cP), k2 = c2_of(mu_cP);
-  return 0.5 * k1 / std::sqrt(k1 * std::abs(dp_Pa) / units::kPaPerBar + k2 * k2) * units::kM3sPerLpm / units::kPaPerBar;
+  return 0.5 * k1 / std::sqrt(k1 * std::abs(dp_Pa) / units::kPaPerBar + k2 * k2) *
+         units::kM3sPerLpm / units::kPaPerBar;
 }
 
 double LeakageModel::case_drain_flow(double dp_Pa) const {
@@ -58,28 +40,8 @@ double LeakageModel::case_drain_flow(double dp_Pa) const {
 }
 
 double LeakageModel::case_drain_flow_ddp(double dp_Pa) const {
-  return 0.5 * c3 / std::sqrt(c3 * std::abs(dp_Pa) / units::kPaPerBar + c4 * c4) * units::kM3sPerLpm / units::kPaPerBar;
-}
-
-double AdjustmentSystem::spring_moment(double beta) const {
-  return spring.rate(beta) * b_L * (l_f - (b_L * std::sin(beta) + l_0));
-}
-
-double AdjustmentSystem::spring_moment_dbeta(double beta) const {
-  const double comp = l_f - (b_L * std::sin(beta) + l_0);
-  return spring.rate_dbeta(beta) * b_L * comp - spring.rate(beta) * b_L * b_L * std::cos(beta);
-}
-
-double AdjustmentSystem::stop_moment(double beta, double beta_dot, double beta_min,
-                                     double beta_max) const {
-  if (beta > beta_max) return k_stop * (beta_max - beta) - 3 * C_S * beta_dot;
-  if (beta > 0.97 * beta_max) return -0.8 * C_S * beta_dot;
-  if (beta < beta_min) return k_stop * (beta_min - beta);
-  return 0.0;
-}
-
-double AdjustmentSystem::natural_frequency_hz(double beta) const {
-  return std::sqrt(b_L * b_L * spring.rate(beta) / I_S) / (2 * std::numbers::pi);
+  return 0.5 * c3 / std::sqrt(c3 * std::abs(dp_Pa) / units::kPaPerBar + c4 * c4) *
+         units::kM3sPerLpm / units::kPaPerBar;
 }
 
 std::string AdjustmentSystem::IsValid() const {

@@ -1,23 +1,12 @@
 #pragma once
-// Adjustment system (Ch. 6): stator equation of motion terms, end stops, control and spring
-// chamber leakage. Moments on the stator are positive when they increase beta, as in (6.1).
+// Adjustment system (Ch. 6): the stator's parameters, the control and spring chambers and their
+// leakage. The equation of motion itself is engine/stator.hpp.
 #include <array>
 #include <string>
 
+#include "engine/spring.hpp"
 
 namespace vdvp::engine {
-
-struct SpringModel {
-  enum class Kind { kProgressive, kLinear };
-  Kind kind = Kind::kProgressive;
-  // Progressive rate (6.7): k = a - b tanh(c beta - d), beta in rad, k in N/m.
-  double a = 34.5e3, b = 3.5e3, c = 60.0, d = 4.08;
-  double k_linear = 28.59e3;  // Sec. 6.3 data-sheet rate, for the linear option
-
-  double rate(double beta) const;
-  double rate_dbeta(double beta) const;
-  std::string IsValid() const;
-};
 
 // Pivot groove leakage (6.14-6.16) and case drain (6.17-6.19). The printed coefficients take
 // pressures in bar and viscosity in cP and return L/min; they are kept in those units here.
@@ -37,30 +26,23 @@ struct LeakageModel {
 };
 
 struct AdjustmentSystem {
-  double I_S = 1.03e-3;      // stator inertia [kg m^2]
-  double C_S = 7.66;         // damping (6.3) [kg m^2/s]
-  double b_L = 0.090;        // spring arm [m]
-  double l_f = 0.0428;       // spring free length [m]
-  double l_0 = 0.030;        // spring length at beta = 0 [m]
-  double k_stop = 1e5;       // end-stop stiffness (6.2) [N m/rad]
+  double I_S = 1.03e-3;  // stator inertia [kg m^2]
+  double C_S = 7.66;     // damping (6.3) [kg m^2/s]
+  double b_L = 0.090;    // spring arm [m]
+  double l_f = 0.0428;   // spring free length [m]
+  double l_0 = 0.030;    // spring length at beta = 0 [m]
+  double k_stop = 1e5;   // end-stop stiffness (6.2) [N m/rad]
   SpringModel spring;
-  double tau_rc = -1.0e-4;   // control chamber moment factor [m^3]; negative: p_D decreases beta
-  double tau_sc = 0.5e-4;    // spring chamber moment factor [m^3]
-  double V_D0 = 15e-6;       // control chamber volume at beta = 0, incl. line (6.9) [m^3]
+  double tau_rc = -1.0e-4;     // control chamber moment factor [m^3]; negative: p_D decreases beta
+  double tau_sc = 0.5e-4;      // spring chamber moment factor [m^3]
+  double V_D0 = 15e-6;         // control chamber volume at beta = 0, incl. line (6.9) [m^3]
   double dVD_dbeta = -1.0e-4;  // [m^3/rad]; equals tau_rc by virtual work
-  double V_SC0 = 20e-6;      // spring chamber volume at beta = 0 (6.11) [m^3]
+  double V_SC0 = 20e-6;        // spring chamber volume at beta = 0 (6.11) [m^3]
   double dVSC_dbeta = 0.5e-4;  // [m^3/rad]
   LeakageModel leakage;
 
-  // k b_L (l_f - (b_L sin beta + l_0)) of (6.1).
-  double spring_moment(double beta) const;
-  double spring_moment_dbeta(double beta) const;
-  // M_st of (6.2) as printed.
-  double stop_moment(double beta, double beta_dot, double beta_min, double beta_max) const;
-  // Natural frequency sqrt(b_L^2 k(beta) / I_S) of Sec. 6.4 / Eq. 8.21 [Hz].
-  double natural_frequency_hz(double beta) const;
+  // The stator equation (6.1)-(6.2) over these parameters: engine/stator.hpp.
   std::string IsValid() const;
 };
-
 
 }  // namespace vdvp::engine

@@ -5,6 +5,8 @@
 #include <limits>
 #include <numbers>
 
+#include "engine/stator.hpp"
+
 namespace vdvp::engine {
 
 struct FullPumpModel::Work {
@@ -65,7 +67,7 @@ FullPumpModel::FullPumpModel(const Case& c, std::shared_ptr<const GeometryTables
   mu_ = p.oil->viscosity(p.lines.p_tank, T);
   orifice_c_ = p.flow.discharge_coefficient * std::sqrt(2.0 / rho_);
   inv_ps_ = 1.0 / p.flow.tanh_scale;
-  locked_spring_moment_ = p.adjustment.spring_moment(c_.op.beta);
+  locked_spring_moment_ = spring_moment(p.adjustment, c_.op.beta);
   work_ = std::make_unique<Work>(n_dc_);
   work2_ = std::make_unique<Work>(n_dc_);
   ytmp_.resize(n_state_);
@@ -220,7 +222,7 @@ bool FullPumpModel::evaluate(double t, const double* y, Work& w, bool bulk) cons
   orifice(pump.lines.A_filter, pump.lines.p_tank - w.p_lp, w.q_in, w.dqin);
 
   // Adjustment system (6.1), (6.8)-(6.11).
-  const double m_spring = free_stator() ? adj.spring_moment(w.beta) : locked_spring_moment_;
+  const double m_spring = free_stator() ? spring_moment(adj, w.beta) : locked_spring_moment_;
   w.i_eff = adj.I_S - c_add;
   if (free_stator()) {
     w.p_sc = y[i_psc_];
@@ -230,7 +232,7 @@ bool FullPumpModel::evaluate(double t, const double* y, Work& w, bool bulk) cons
     const double pdg = w.p_d - kAtmosphere, pscg = w.p_sc - kAtmosphere;
     const double m_rest = m_spring - adj.C_S * w.beta_dot + m_dc + mvo0 + adj.tau_rc * pdg +
                           adj.tau_sc * pscg +
-                          adj.stop_moment(w.beta, w.beta_dot, g.beta_min, g.beta_max);
+                          stop_moment(adj, StatorRange{g.beta_min, g.beta_max}, stop_zone(StatorRange{g.beta_min, g.beta_max}, w.beta), w.beta, w.beta_dot);
     w.beta_ddot = m_rest / w.i_eff;
     w.m_vo = mvo0 + c_add * w.beta_ddot;
     w.q_se = adj.leakage.pivot_flow(w.p_d - w.p_sc, mu_);

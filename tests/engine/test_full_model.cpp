@@ -13,6 +13,7 @@
 #include <numbers>
 
 #include "engine/simulate.hpp"
+#include "engine/stator.hpp"
 
 namespace vdvp::engine {
 namespace {
@@ -73,8 +74,8 @@ TEST(FullModel, StatorNaturalFrequencyRange) {
   const Pump p = load_pump(std::string(VDVP_SOURCE_DIR) + "/studies/pumps/reference.json");
   double lo = 1e9, hi = 0;
   for (double b = 0; b <= p.geometry.beta_max + 1e-12; b += p.geometry.beta_max / 100) {
-    lo = std::min(lo, p.adjustment.natural_frequency_hz(b));
-    hi = std::max(hi, p.adjustment.natural_frequency_hz(b));
+    lo = std::min(lo, natural_frequency_hz(p.adjustment, b));
+    hi = std::max(hi, natural_frequency_hz(p.adjustment, b));
   }
   EXPECT_GE(lo, 78.8 - 0.05);
   EXPECT_NEAR(lo, 78.8, 0.1);

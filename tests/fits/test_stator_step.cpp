@@ -4,6 +4,7 @@
 #include <functional>
 
 #include "engine/adjustment.hpp"
+#include "engine/stator.hpp"
 #include "fits/stator_step.hpp"
 #include "fits/synthetic.hpp"
 #include "common/error.hpp"
@@ -35,8 +36,8 @@ TEST(StatorStep, MomentMatchesEngineAndFiniteDifferences) {
     for (double omega : {-1.5, 0.0, 0.7}) {
       double dth[4];
       const auto m = stator_moment(s, SpringKind::progressive, th.data(), beta, omega, p, m1, dth);
-      const double engine_M = a.spring_moment(beta) - a.C_S * omega + m1 + a.tau_rc * p +
-                              a.stop_moment(beta, omega, s.beta_min, s.beta_max);
+      const double engine_M = engine::spring_moment(a, beta) - a.C_S * omega + m1 + a.tau_rc * p +
+                              engine::stop_moment(a, {s.beta_min, s.beta_max}, engine::stop_zone({s.beta_min, s.beta_max}, beta), beta, omega);
       EXPECT_NEAR(m.M, engine_M, 1e-9 * (1.0 + std::abs(engine_M))) << beta << " " << omega;
       const double hb = 1e-8, hw = 1e-6;
       auto M = [&](double b, double w) {
