@@ -13,20 +13,42 @@ namespace vdvp::engine {
 
 struct OperatingPoint {
   double speed_rpm = 1500;
-  double omega = 0;          // shaft speed [rad/s]
-  double p_out = 5.2e5;      // outlet pressure, gauge [Pa]
-  double beta = 0;           // stator angle [rad] (locked value, or initial value when free)
+  double omega = 0;      // shaft speed [rad/s]
+  double p_out = 5.2e5;  // outlet pressure, gauge [Pa]
+  double beta = 0;       // stator angle [rad] (locked value, or initial value when free)
   double temperature_C = 40;
   double air_fraction = 0.0;
+};
+
+// A pressure relief valve on the outlet line: closed below p_crack, its opening x grows linearly
+// to fully open at p_full, where it passes q_full; the flow is an orifice of opening x,
+// q = q_full x sqrt((p - p_tank) / (p_full - p_tank)). tau > 0: the poppet follows with a
+// first-order lag.
+struct ReliefValve {
+  double p_crack = 0;  // gauge [Pa]
+  double p_full = 0;   // gauge [Pa]
+  double q_full = 0;   // [m^3/s]
+  double tau = 0;      // [s]
+};
+
+// An outlet line between the load orifice and the load: a volume with the oil and air
+// compliance of the case, optionally a relief valve.
+struct OutletLine {
+  double volume = 0;  // [m^3]
+  bool has_relief = false;
+  ReliefValve relief;
 };
 
 struct OutletModel {
   // kFixedPressure: p_A = p_out through A_load (3.24); kLoadLine: p_A = R_Line Q_A (3.25);
   // kImpedance: p_A = a Q_A^2 + b Q_A (8.23). Gauge pressures.
-  enum class Kind { kFixedPressure, kLoadLine, kImpedance };
+  enum class Kind { kFixedPressure, kLoadLine, kImpedance, kLine };
   Kind kind = Kind::kFixedPressure;
   double a = 0;  // Pa/(m^3/s)^2
   double b = 0;  // Pa/(m^3/s)
+  // kLine: the load behind the line is `load_kind` with a and b above.
+  Kind load_kind = Kind::kFixedPressure;
+  OutletLine line;
 };
 
 // Piecewise-linear table of (t [s], value [SI]); held constant outside its range.
@@ -56,12 +78,12 @@ struct SolverSettings {
 struct RunSettings {
   int min_revolutions = 3;
   int max_revolutions = 60;
-  double steady_tol = 1e-3;     // relative change of mean Q_A and mean M_1 between blocks
-  int average_revolutions = 3;  // block length: results are means over the last block
-  double duration_s = 0;        // free stator: simulate this long (0: until steady)
-  double output_dphi_deg = 0.5; // profile and time-series resolution
-  long max_steps = 3000000;     // integrator step budget for the whole run
-  double max_wall_s = 600;      // wall-time budget; a run past it is a run failure (exit 3)
+  double steady_tol = 1e-3;      // relative change of mean Q_A and mean M_1 between blocks
+  int average_revolutions = 3;   // block length: results are means over the last block
+  double duration_s = 0;         // free stator: simulate this long (0: until steady)
+  double output_dphi_deg = 0.5;  // profile and time-series resolution
+  long max_steps = 3000000;      // integrator step budget for the whole run
+  double max_wall_s = 600;       // wall-time budget; a run past it is a run failure (exit 3)
   TableOptions tables;
 };
 

@@ -1,14 +1,17 @@
 #pragma once
-// The full lumped-parameter pump model (Ch. 3 DC and port modules + Ch. 6 adjustment system) as
-// an ODE system for CVODE. The model is immutable configuration; the state vector lives outside.
+// The full lumped-parameter pump model (Ch. 3 DC and port modules + Ch. 6 adjustment system),
+// composed from the components of engine/pump_components.hpp for one case, as an ODE system for
+// CVODE. The state vector lives outside.
 //
 // State layout: p_DC1..p_DCn, p_HP, p_LP [Pa abs]; with a free stator also beta [rad],
-// dbeta/dt [rad/s], p_SC [Pa abs] and, when driven by a flow Q_D(t), p_D [Pa abs].
+// dbeta/dt [rad/s], p_SC [Pa abs] and, when driven by a flow Q_D(t), p_D [Pa abs]; then the
+// states of the outlet load (a line's pressure, a relief poppet's opening).
 #include <memory>
 #include <vector>
 
 #include "engine/case.hpp"
 #include "engine/geometry_tables.hpp"
+#include "engine/system.hpp"
 #include "solvers/ode.hpp"
 
 namespace vdvp::engine {
@@ -16,29 +19,42 @@ namespace vdvp::engine {
 // Instantaneous quantities at one state, for outputs and statistics. Flows in m^3/s, moments N m,
 // pressures Pa (absolute unless named gauge).
 struct Observables {
-  double t = 0, phi = 0;  // time, shaft angle (DC 1 centroid angle) [rad]
+  double t = 0, phi = 0;                          // time, shaft angle (DC 1 centroid angle) [rad]
   std::vector<double> p_dc, q_hp, q_lp, q_floor;  // per DC; q_* positive into the DC
   double p_hp = 0, p_lp = 0, p_a = 0;
-  double q_a = 0;        // delivered flow (3.24), positive to the load
-  double q_in = 0;       // suction inflow (3.27)
-  double q_delivery = 0; // flow from the DCs into the delivery port, -sum Q_rHPi
-  double q_suction = 0;  // flow from the suction port into the DCs, sum Q_rLPi
+  double q_a = 0;         // delivered flow (3.24), positive to the load
+  double q_in = 0;        // suction inflow (3.27)
+  double q_delivery = 0;  // flow from the DCs into the delivery port, -sum Q_rHPi
+  double q_suction = 0;   // flow from the suction port into the DCs, sum Q_rLPi
   double q_floor_sum = 0;
-  double q_kin = 0;      // kinematic flow: delivery-stroke parts of dV/dt (Sec. 5.4)
+  double q_kin = 0;                    // kinematic flow: delivery-stroke parts of dV/dt (Sec. 5.4)
   double m_dc = 0, m_vo = 0, m_1 = 0;  // (3.54), (3.81), (3.82); positive increases beta
-  double m_p = 0;         // shaft torque (3.41), positive when it resists rotation
-  double m_p_energy = 0;  // energy-consistent torque -sum p_i dV_i/dphi + inertia
+  double m_p = 0;                      // shaft torque (3.41), positive when it resists rotation
+  double m_p_energy = 0;               // energy-consistent torque -sum p_i dV_i/dphi + inertia
   double beta = 0, beta_dot = 0;
-  double p_d_gauge = 0;   // control pressure; with a locked stator the p_D that would hold it (8.2)
+  double p_d_gauge = 0;  // control pressure; with a locked stator the p_D that would hold it (8.2)
   double p_sc_gauge = 0;
   double q_d = 0, q_se_d = 0, q_case = 0;
 };
 
 // Outputs integrated exactly as CVODES quadratures, so revolution means are not sampled.
 enum Quadrature : int {
-  kQuadQa, kQuadQin, kQuadQdelivery, kQuadQsuction, kQuadQfloor, kQuadQkin,
-  kQuadM1, kQuadMdc, kQuadMvo, kQuadMp, kQuadMpEnergy,
-  kQuadPhp, kQuadPlp, kQuadPa, kQuadPd, kQuadBeta,
+  kQuadQa,
+  kQuadQin,
+  kQuadQdelivery,
+  kQuadQsuction,
+  kQuadQfloor,
+  kQuadQkin,
+  kQuadM1,
+  kQuadMdc,
+  kQuadMvo,
+  kQuadMp,
+  kQuadMpEnergy,
+  kQuadPhp,
+  kQuadPlp,
+  kQuadPa,
+  kQuadPd,
+  kQuadBeta,
   kQuadCount
 };
 
@@ -48,16 +64,28 @@ class FullPumpModel final : public solvers::OdeSystem {
                 std::shared_ptr<const AreaTable> areas);
   ~FullPumpModel() override;
 
-  int size() const override { return n_state_; }
-  bool rhs(double t, const double* y, double* ydot) override;
+  int size() const override { return sys_->size(); }
+  bool rhs(double t, const double* y, double* ydot) override { return sys_->rhs(t, y, ydot); }
   bool has_jacobian() const override { return true; }
+  bool jacobian(double t, const double* y, const double* fy,
+                Eigen::Ref<Eigen::MatrixXd> J) override {
+    return sys_->jacobian(t, y, fy, J);
+  }
   int quadrature_size() const override { return kQuadCount; }
-  bool quadrature_rhs(double t, const double* y, double* q) override;
-  std::vector<double> quadrature_atol() const override;
-  bool jacobian(double t, const double* y, const double* fy, Eigen::Ref<Eigen::MatrixXd> J) override;
+  bool quadrature_rhs(double t, const double* y, double* q) override {
+    return sys_->quadrature_rhs(t, y, q);
+  }
+  std::vector<double> quadrature_atol() const override { return sys_->quadrature_atol(); }
+  std::vector<solvers::EventSpec> event_specs() const override { return sys_->event_specs(); }
+  bool event_functions(double t, const double* y, double* g) override {
+    return sys_->event_functions(t, y, g);
+  }
+  bool on_event(double t, double* y, const std::vector<solvers::EventRecord>& fired) override {
+    return sys_->on_event(t, y, fired);
+  }
 
-  void initial_state(double* y) const;
-  std::vector<double> abs_tolerances() const;
+  void initial_state(double* y) const { sys_->initial_state(y); }
+  std::vector<double> abs_tolerances() const { return sys_->abs_tolerances(); }
   void observe(double t, const double* y, Observables& o) const;
 
   int n_dc() const { return n_dc_; }
@@ -66,31 +94,17 @@ class FullPumpModel final : public solvers::OdeSystem {
   int i_beta() const { return i_beta_; }
   int i_pd() const { return i_pd_; }
   bool free_stator() const { return i_beta_ >= 0; }
-  double rho() const { return rho_; }
   const Case& case_() const { return c_; }
-  const GeometryTables& geometry_tables() const { return *geo_; }
+  const System& system() const { return *sys_; }
+  System& system() { return *sys_; }
 
  private:
-  struct Work;
-  // Evaluates everything at (t, y) into w; returns false on a non-finite value. The bulk moduli
-  // and pressure derivatives are only needed by the right-hand side and Jacobian (bulk = true).
-  bool evaluate(double t, const double* y, Work& w, bool bulk) const;
-  // Table lookups and the pressure-independent (kinematic and inertial) terms into w.
-  void kinematics(Work& w) const;
-  double k_mix(double p_abs) const;
-  double k_mix_dp(double p_abs) const;
-  void orifice(double area, double dp, double& q, double& dq) const;
-  void outlet_flow(double p_hp, double& q, double& dq, double& p_a) const;
-
   Case c_;
-  std::shared_ptr<const GeometryTables> geo_;
-  std::shared_ptr<const AreaTable> areas_;
-  int n_dc_, n_state_, i_beta_ = -1, i_pd_ = -1, i_psc_ = -1;
-  double rho_, mu_, orifice_c_, inv_ps_;
-  double locked_spring_moment_ = 0;
-  std::unique_ptr<Work> work_;
-  std::unique_ptr<Work> work2_;
-  std::vector<double> ytmp_, ftmp_;
+  std::unique_ptr<System> sys_;
+  int n_dc_, i_beta_ = -1, i_pd_ = -1;
+  // Signal indices read by observe().
+  struct Probes;
+  std::unique_ptr<Probes> probes_;
 };
 
 }  // namespace vdvp::engine

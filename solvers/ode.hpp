@@ -10,6 +10,19 @@
 
 namespace vdvp::solvers {
 
+struct EventSpec {
+  std::string name;
+  int direction = 0;      // +1: fires only when g rises through 0; -1: only when it falls; 0: both
+  bool terminal = false;  // the integration stops at this event
+};
+struct EventRecord {
+  double t = 0;
+  int index = -1;  // into event_specs()
+  std::string name;
+  int direction = 0;   // +1 rising, -1 falling (the actual crossing)
+  bool reset = false;  // the system changed the state at this event
+};
+
 class OdeSystem {
  public:
   virtual ~OdeSystem() = default;
@@ -28,6 +41,14 @@ class OdeSystem {
   virtual bool quadrature_rhs(double /*t*/, const double* /*y*/, double* /*qdot*/) { return false; }
   // Absolute tolerances of the quadratures; empty = quadratures stay out of the error test.
   virtual std::vector<double> quadrature_atol() const { return {}; }
+  // Event (root) functions g_k(t, y), k < event_specs().size(); CVODE locates sign changes.
+  virtual std::vector<EventSpec> event_specs() const { return {}; }
+  virtual bool event_functions(double /*t*/, const double* /*y*/, double* /*g*/) { return true; }
+  // Called at a located event with the events that fired there. May change y in place (a state
+  // reset); returns true if it did.
+  virtual bool on_event(double /*t*/, double* /*y*/, const std::vector<EventRecord>& /*fired*/) {
+    return false;
+  }
 };
 
 struct OdeOptions {

@@ -7,7 +7,9 @@
 #include "common/error.hpp"
 #include "common/json.hpp"
 #include "common/units.hpp"
+#include "engine/io/parameters_io.hpp"
 #include "engine/io/pump_io.hpp"
+#include "engine/line_load.hpp"
 
 namespace vdvp::engine {
 
@@ -30,6 +32,54 @@ TimeTable parse_table(const nlohmann::json& j, const std::string& where, double 
   return t;
 }
 
+// One of today's loads: fixed_pressure (3.24), load_line (3.25), impedance (8.23); with
+// allow_line also a line with a relief valve in front of one of them.
+void parse_outlet(const JsonReader& o, Case& c, bool allow_line) {
+  OutletModel& out = c.outlet;
+  const std::string type = o.string("type");
+  OutletModel::Kind kind = OutletModel::Kind::kFixedPressure;
+  if (type == "fixed_pressure") {
+    o.only({"type", "note"});
+  } else if (type == "load_line") {
+    o.only({"type", "R_line_bar_per_lpm", "note"});
+    kind = OutletModel::Kind::kLoadLine;
+    out.b = o.number_in("R_line_bar_per_lpm", 1e-9, 1e6) * units::kPaPerBar / units::kM3sPerLpm;
+  } else if (type == "impedance") {
+    o.only({"type", "a_bar_per_lpm2", "b_bar_per_lpm", "note"});
+    kind = OutletModel::Kind::kImpedance;
+    out.a = o.number_in("a_bar_per_lpm2", 0, 1e6) * units::kPaPerBar /
+            (units::kM3sPerLpm * units::kM3sPerLpm);
+    out.b = o.number_in("b_bar_per_lpm", 0, 1e6) * units::kPaPerBar / units::kM3sPerLpm;
+    if (out.a <= 0 && out.b <= 0)
+      throw InputError(o.where(), "an impedance needs a_bar_per_lpm2 > 0 or b_bar_per_lpm > 0");
+  } else if (type == "line" && allow_line) {
+    o.only({"type", "volume_cc", "relief", "load", "note"});
+    out.line.volume = units::cc_to_m3(o.number_in("volume_cc", 1e-3, 1e6));
+    if (o.has("relief")) {
+      const JsonReader rv = o.object("relief");
+      ReliefValve& v = out.line.relief;
+      std::vector<double> p = read_parameters(rv, relief_parameters());
+      v.p_crack = units::bar_to_pa(p[0]);
+      v.p_full = units::bar_to_pa(p[1]);
+      v.q_full = units::lpm_to_m3_per_s(p[2]);
+      v.tau = p[3];
+      if (!(v.p_full > v.p_crack))
+        throw InputError(rv.path("full_flow_bar"),
+                         "must exceed crack_bar (" + std::to_string(p[0]) + " bar)");
+      c.pump->oil->check_range(v.p_full + kAtmosphere, c.op.temperature_C,
+                               rv.path("full_flow_bar"));
+      out.line.has_relief = true;
+    }
+    parse_outlet(o.object("load"), c, false);
+    out.load_kind = out.kind;
+    out.kind = OutletModel::Kind::kLine;
+    return;
+  } else {
+    throw InputError(o.path("type"), std::string("expected fixed_pressure, load_line, impedance") +
+                                         (allow_line ? " or line" : "") + ", got \"" + type + "\"");
+  }
+  out.kind = kind;
+}
 }  // namespace
 
 Case parse_case(const nlohmann::json& j, const std::string& where, const std::string& base_dir) {
@@ -78,29 +128,7 @@ Case parse_case(const nlohmann::json& j, const std::string& where, const std::st
   if (r.has("model")) {
     const JsonReader m = r.object("model");
     m.only({"outlet", "stator", "solver", "run", "tables", "note"});
-    if (m.has("outlet")) {
-      const JsonReader o = m.object("outlet");
-      const std::string type = o.string("type");
-      if (type == "fixed_pressure") {
-        o.only({"type", "note"});
-      } else if (type == "load_line") {
-        o.only({"type", "R_line_bar_per_lpm", "note"});
-        c.outlet.kind = OutletModel::Kind::kLoadLine;
-        c.outlet.b =
-            o.number_in("R_line_bar_per_lpm", 1e-9, 1e6) * units::kPaPerBar / units::kM3sPerLpm;
-      } else if (type == "impedance") {
-        o.only({"type", "a_bar_per_lpm2", "b_bar_per_lpm", "note"});
-        c.outlet.kind = OutletModel::Kind::kImpedance;
-        c.outlet.a = o.number_in("a_bar_per_lpm2", 0, 1e6) * units::kPaPerBar /
-                     (units::kM3sPerLpm * units::kM3sPerLpm);
-        c.outlet.b = o.number_in("b_bar_per_lpm", 0, 1e6) * units::kPaPerBar / units::kM3sPerLpm;
-        if (c.outlet.a <= 0 && c.outlet.b <= 0)
-          throw InputError(o.where(), "an impedance needs a_bar_per_lpm2 > 0 or b_bar_per_lpm > 0");
-      } else {
-        throw InputError(o.path("type"),
-                         "expected fixed_pressure, load_line or impedance, got \"" + type + "\"");
-      }
-    }
+    if (m.has("outlet")) parse_outlet(m.object("outlet"), c, true);
     if (m.has("stator")) {
       const JsonReader s = m.object("stator");
       const std::string mode = s.string("mode");

@@ -1,0 +1,504 @@
+#include "engine/pump_components.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace vdvp::engine {
+
+// --- fluid --------------------------------------------------------------------------------
+
+CaseFluid case_fluid(const Case& c) {
+  const Pump& p = *c.pump;
+  CaseFluid f;
+  f.T_C = c.op.temperature_C;
+  f.air = c.op.air_fraction;
+  f.oil = p.oil;
+  // Orifice density and oil viscosity are taken at tank pressure and the case temperature: the
+  // Tait density changes by ~0.1 % over the pressure range, well below the discharge-coefficient
+  // uncertainty, and keeping them constant keeps the right-hand side cheap.
+  f.rho = mixture_density(p.oil->density(p.lines.p_tank, f.T_C), f.air);
+  f.mu = p.oil->viscosity(p.lines.p_tank, f.T_C);
+  f.orifice_c = p.flow.discharge_coefficient * std::sqrt(2.0 / f.rho);
+  f.inv_ps = 1.0 / p.flow.tanh_scale;
+  return f;
+}
+
+double CaseFluid::k_mix(double p_abs) const {
+  const double p = std::max(p_abs, 1e3);  // Newton iterates may stray below the floor
+  return mixture_bulk_modulus(oil->bulk_modulus(p, T_C), p, air);
+}
+
+double CaseFluid::k_mix_dp(double p_abs) const {
+  if (p_abs < 1e3) return 0.0;
+  return mixture_bulk_modulus_dp(oil->bulk_modulus(p_abs, T_C), oil->bulk_modulus_dp(p_abs, T_C),
+                                 p_abs, air);
+}
+
+void CaseFluid::orifice(double area, double dp, double& q, double& dq) const {
+  if (area <= 0) {
+    q = dq = 0;
+    return;
+  }
+  // tanh(x) is exactly +-1 in double precision for |x| > 22; skip the call there.
+  const double x = dp * inv_ps;
+  const double th = x > 22 ? 1.0 : (x < -22 ? -1.0 : std::tanh(x));
+  const double ad = std::abs(dp), sq = std::sqrt(ad);
+  q = orifice_c * area * th * sq;
+  dq = orifice_c * area * ((1 - th * th) * inv_ps * sq + (sq > 0 ? 0.5 * std::abs(th) / sq : 0));
+}
+
+// --- displacement chambers ------------------------------------------------------------------
+
+struct DisplacementChambers::Work final : Scratch {
+  explicit Work(int n)
+      : geo(n),
+        a_hp(n),
+        a_lp(n),
+        q_hp(n),
+        q_lp(n),
+        g_hp(n),
+        g_lp(n),
+        net(n),
+        q_fl(n),
+        dqfl_dp(n),
+        dqfl_dhp(n),
+        dqfl_dlp(n),
+        K(n),
+        V(n),
+        p(n),
+        vdot(n) {}
+  std::vector<GeoRow> geo;
+  std::vector<double> a_hp, a_lp, q_hp, q_lp, g_hp, g_lp, net, q_fl, dqfl_dp, dqfl_dhp, dqfl_dlp, K,
+      V, p, vdot;
+  double phi = 0, beta = 0, beta_dot = 0;
+  double p_hp = 0, p_lp = 0, q_in = 0, dqin = 0, q_delivery = 0, q_suction = 0;
+  // The lookups and the purely kinematic terms depend on (phi, beta, dbeta/dt) only. CVODE
+  // evaluates the right-hand side, the Jacobian and the quadratures of one step at the same t,
+  // so most calls reuse them.
+  double kin_phi = std::numeric_limits<double>::quiet_NaN(), kin_beta = 0, kin_beta_dot = 0;
+  double mvo0 = 0, c_add = 0, m_inert = 0;
+};
+
+DisplacementChambers::DisplacementChambers(const Case& c, const CaseFluid& f,
+                                           std::shared_ptr<const GeometryTables> geo,
+                                           std::shared_ptr<const AreaTable> areas)
+    : Component("dc"), c_(c), f_(f), geo_(std::move(geo)), areas_(std::move(areas)) {
+  n_dc_ = c_.pump->geometry.n_dc();
+  const double atol = c_.solver.atol_pressure;
+  for (int i = 0; i < n_dc_; ++i)
+    add_state({"p_dc" + std::to_string(i + 1), "Pa", atol, 0.0, 2000e5, 1e5});
+  // Q_A and Q_in follow from port-to-line differences of only tens of Pa at low flow, so the
+  // port pressures need a much tighter absolute tolerance than the DC pressures.
+  add_state({"p_hp", "Pa", 0.01 * atol, 0.0, 2000e5, 1e5});
+  add_state({"p_lp", "Pa", 0.01 * atol, 0.0, 2000e5, 1e5});
+  add_input({"beta", "rad", true, 1e-2});
+  add_input({"beta_dot", "rad/s", true, 1.0});
+  add_input({"q_a", "m^3/s", false, 1e-4});
+  add_input({"g_a", "m^3/(s Pa)", false, 1e-9});
+  for (const char* n : {"m_dc", "mvo0", "c_add", "q_delivery", "q_suction", "q_in", "q_floor",
+                        "q_kin", "m_p", "m_p_energy"})
+    add_output({n, ""});
+}
+
+std::unique_ptr<Scratch> DisplacementChambers::make_scratch() const {
+  return std::make_unique<Work>(n_dc_);
+}
+
+const std::vector<double>& DisplacementChambers::p(const Scratch* s) {
+  return static_cast<const Work*>(s)->p;
+}
+const std::vector<double>& DisplacementChambers::q_hp(const Scratch* s) {
+  return static_cast<const Work*>(s)->q_hp;
+}
+const std::vector<double>& DisplacementChambers::q_lp(const Scratch* s) {
+  return static_cast<const Work*>(s)->q_lp;
+}
+const std::vector<double>& DisplacementChambers::q_floor(const Scratch* s) {
+  return static_cast<const Work*>(s)->q_fl;
+}
+
+void DisplacementChambers::initial_state(double* y) const {
+  const Pump& pump = *c_.pump;
+  const double p_a = c_.op.p_out + kAtmosphere, p_t = pump.lines.p_tank;
+  y[n_dc_] = std::max(p_a, p_t);
+  y[n_dc_ + 1] = p_t;
+  for (int i = 0; i < n_dc_; ++i) {
+    double a_hp = 0, a_lp = 0;
+    areas_->evaluate(i, pump.geometry.offset[i], c_.op.beta, a_hp, a_lp);
+    y[i] = a_hp > a_lp ? y[n_dc_] : p_t;
+  }
+}
+
+void DisplacementChambers::kinematics(Work& w) const {
+  const PumpGeometry& g = c_.pump->geometry;
+  const double omega = c_.op.omega;
+  double mvo0 = 0, c_add = 0, m_inert = 0;
+  for (int i = 0; i < n_dc_; ++i) {
+    const double phi_i = w.phi + g.offset[i];
+    GeoRow& q = w.geo[i];
+    geo_->lookup(i, phi_i, w.beta, q.data());
+    areas_->evaluate(i, phi_i, w.beta, w.a_hp[i], w.a_lp[i]);
+    w.vdot[i] = q[kVphi] * omega + q[kVbeta] * w.beta_dot;  // (3.10)
+    // Inertial loads. Radial accelerations r'' - r phi'^2 with r(phi, beta) from (3.29-3.30)
+    // (re-derived; see errata of 3.57-3.76); the beta'' term is carried separately (c_add).
+    const double mo = f_.rho * q[kV], mv = g.vane_mass, bd = w.beta_dot, o2 = omega * omega;
+    const double aro =
+        (q[kRoPhiPhi] - q[kRo]) * o2 + 2 * q[kRoPhiBeta] * omega * bd + q[kRoBetaBeta] * bd * bd;
+    const double arv =
+        (q[kRvPhiPhi] - q[kRv]) * o2 + 2 * q[kRvPhiBeta] * omega * bd + q[kRvBetaBeta] * bd * bd;
+    // The stator carries the reaction of the centripetal force: -m a_r along the radial line.
+    mvo0 -= mo * aro * q[kGammaO] + mv * arv * q[kGammaV];
+    c_add -= mo * q[kRoBeta] * q[kGammaO] + mv * q[kRvBeta] * q[kGammaV];
+    // Circumferential acceleration 2 r' phi' (constant speed); the shaft supplies m r a_c.
+    const double aco = 2 * (q[kRoPhi] * omega + q[kRoBeta] * bd) * omega;
+    const double acv = 2 * (q[kRvPhi] * omega + q[kRvBeta] * bd) * omega;
+    m_inert += mo * q[kRo] * aco + mv * q[kRv] * acv;
+  }
+  w.mvo0 = mvo0;
+  w.c_add = c_add;
+  w.m_inert = m_inert;
+  w.kin_phi = w.phi;
+  w.kin_beta = w.beta;
+  w.kin_beta_dot = w.beta_dot;
+}
+
+bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, double* out) const {
+  Work& w = *static_cast<Work*>(s);
+  const Pump& pump = *c_.pump;
+  const double* y = ctx.x;
+  w.phi = c_.op.omega * ctx.t;
+  w.beta = ctx.u[kBeta];
+  w.beta_dot = ctx.u[kBetaDot];
+  w.p_hp = y[n_dc_];
+  w.p_lp = y[n_dc_ + 1];
+  const double pf = pump.flow.p_floor, band = pump.flow.floor_band;
+  if (!(w.phi == w.kin_phi && w.beta == w.kin_beta && w.beta_dot == w.kin_beta_dot)) kinematics(w);
+  double m_dc = 0, m_psi = 0, m_en = 0, q_kin = 0, q_del = 0, q_suc = 0, q_fl = 0;
+  for (int i = 0; i < n_dc_; ++i) {
+    const GeoRow& q = w.geo[i];
+    const double p = y[i];
+    w.p[i] = p;
+    const double vdot = w.vdot[i];
+    f_.orifice(w.a_hp[i], w.p_hp - p, w.q_hp[i], w.g_hp[i]);
+    f_.orifice(w.a_lp[i], w.p_lp - p, w.q_lp[i], w.g_lp[i]);
+    const double net = w.q_hp[i] + w.q_lp[i] - vdot;
+    w.net[i] = net;
+    // Sec. 5.3 floor: below p_floor the DC is fed by a make-up source that exactly cancels any
+    // further pressure drop, faded out smoothly over `band`. It is integrated and reported, so
+    // the volume balance is closed (it should be ~0 at every design point).
+    double sf = 1, ds = 0;
+    if (p >= pf + band) {
+      sf = 0;
+    } else if (p > pf) {
+      const double x = (p - pf) / band;
+      sf = 1 - x * x * (3 - 2 * x);
+      ds = -6 * x * (1 - x) / band;
+    }
+    if (sf > 0 && net < 0) {
+      w.q_fl[i] = -net * sf;
+      w.dqfl_dp[i] = (w.g_hp[i] + w.g_lp[i]) * sf - net * ds;
+      w.dqfl_dhp[i] = -w.g_hp[i] * sf;
+      w.dqfl_dlp[i] = -w.g_lp[i] * sf;
+    } else {
+      w.q_fl[i] = w.dqfl_dp[i] = w.dqfl_dhp[i] = w.dqfl_dlp[i] = 0;
+    }
+    q_del -= w.q_hp[i];
+    q_suc += w.q_lp[i];
+    q_fl += w.q_fl[i];
+    w.V[i] = q[kV];
+    if (!(w.V[i] > 0)) return false;
+    if (vdot < 0) q_kin -= vdot;
+    const double pg = p - kAtmosphere;
+    m_dc += q[kTau] * pg;   // (3.54)
+    m_psi += q[kPsi] * pg;  // first sum of (3.41)
+    m_en -= q[kVphi] * pg;  // energy-consistent pressure torque
+  }
+  w.q_delivery = q_del;
+  w.q_suction = q_suc;
+  f_.orifice(pump.lines.A_filter, pump.lines.p_tank - w.p_lp, w.q_in, w.dqin);  // (3.27)
+  out[kMdc] = m_dc;
+  out[kMvo0] = w.mvo0;
+  out[kCadd] = w.c_add;
+  out[kQdelivery] = q_del;
+  out[kQsuction] = q_suc;
+  out[kQin] = w.q_in;
+  out[kQfloor] = q_fl;
+  out[kQkin] = q_kin;
+  out[kMp] = m_psi + w.m_inert;
+  out[kMpEnergy] = m_en + w.m_inert;
+  return std::isfinite(m_dc);
+}
+
+bool DisplacementChambers::derivatives(const Context& ctx, Scratch* s, double* f) const {
+  Work& w = *static_cast<Work*>(s);
+  const PortsAndLines& l = c_.pump->lines;
+  for (int i = 0; i < n_dc_; ++i) {
+    w.K[i] = f_.k_mix(w.p[i]);
+    f[i] = w.K[i] / w.V[i] * (w.net[i] + w.q_fl[i]);  // (3.1)
+  }
+  // (3.23) with the flow signs of (3.19): the port gains what the DCs push into it (erratum).
+  f[n_dc_] = f_.k_mix(w.p_hp) / l.V_HP * (w.q_delivery - ctx.u[kQa]);
+  f[n_dc_ + 1] = f_.k_mix(w.p_lp) / l.V_LP * (w.q_in - w.q_suction);  // (3.26)
+  return true;
+}
+
+bool DisplacementChambers::jacobian(const Context& ctx, Scratch* s, JacobianBlocks& J) const {
+  Work& w = *static_cast<Work*>(s);
+  const int hp = n_dc_, lp = n_dc_ + 1;
+  const PortsAndLines& l = c_.pump->lines;
+  const double Khp = f_.k_mix(w.p_hp), Klp = f_.k_mix(w.p_lp);
+  auto& A = J.fx;
+  auto& C = J.gx;
+  for (int i = 0; i < n_dc_; ++i) {
+    const double kv = w.K[i] / w.V[i];
+    A(i, i) = f_.k_mix_dp(w.p[i]) / w.V[i] * (w.net[i] + w.q_fl[i]) +
+              kv * (-w.g_hp[i] - w.g_lp[i] + w.dqfl_dp[i]);
+    A(i, hp) = kv * (w.g_hp[i] + w.dqfl_dhp[i]);
+    A(i, lp) = kv * (w.g_lp[i] + w.dqfl_dlp[i]);
+    A(hp, i) = Khp / l.V_HP * w.g_hp[i];
+    A(hp, hp) -= Khp / l.V_HP * w.g_hp[i];
+    A(lp, i) = Klp / l.V_LP * w.g_lp[i];
+    A(lp, lp) -= Klp / l.V_LP * w.g_lp[i];
+    const GeoRow& q = w.geo[i];
+    C(kMdc, i) = q[kTau];
+    C(kQdelivery, i) = w.g_hp[i];
+    C(kQdelivery, hp) -= w.g_hp[i];
+    C(kQsuction, i) = -w.g_lp[i];
+    C(kQsuction, lp) += w.g_lp[i];
+    C(kQfloor, i) = w.dqfl_dp[i];
+    C(kQfloor, hp) += w.dqfl_dhp[i];
+    C(kQfloor, lp) += w.dqfl_dlp[i];
+    C(kMp, i) = q[kPsi];
+    C(kMpEnergy, i) = -q[kVphi];
+  }
+  C(kQin, lp) = -w.dqin;
+  A(hp, hp) +=
+      f_.k_mix_dp(w.p_hp) / l.V_HP * (w.q_delivery - ctx.u[kQa]) - Khp / l.V_HP * ctx.u[kGa];
+  A(lp, lp) += f_.k_mix_dp(w.p_lp) / l.V_LP * (w.q_in - w.q_suction) - Klp / l.V_LP * w.dqin;
+  // q_a enters through its input: the port linearised it in p_hp itself (its conductance g_a
+  // above); the composer adds its sensitivity through any other state (a line behind it).
+  J.fu(hp, kQa) = -Khp / l.V_HP;
+  J.u_known[kQa] = 1;
+  J.u_own[kQa] = 1;
+  J.u_known[kGa] = 1;
+  return true;
+}
+
+// --- outlet -------------------------------------------------------------------------------
+
+Outlet::Outlet(std::string name, const Case& c, const CaseFluid& f, const OutletModel& m)
+    : Component(std::move(name)), m_(m), f_(f) {
+  p_out_ = c.op.p_out + kAtmosphere;
+  a_load_ = c.pump->lines.A_load;
+  k_ = f.orifice_c * a_load_;
+  add_input({"p_hp", "Pa", true, 1e5});
+  add_output({"q_a", "m^3/s"});
+  add_output({"p_a", "Pa"});
+  add_output({"g_a", "m^3/(s Pa)"});
+}
+
+void Outlet::flow(double p_up, double& q, double& dq, double& p_a, double& dpa) const {
+  if (m_.kind == OutletModel::Kind::kFixedPressure) {
+    p_a = p_out_;
+    dpa = 0;
+    f_.orifice(a_load_, p_up - p_a, q, dq);  // (3.24)
+    return;
+  }
+  // p_A = a Q|Q| + b Q in series with the load orifice Q = k sgn(dp) sqrt|dp|: solve for Q in
+  // closed form on each side of zero (odd in the upstream gauge pressure).
+  const double k = k_, a = m_.a, b = m_.b;
+  const double pg = p_up - kAtmosphere, s = pg >= 0 ? 1.0 : -1.0, P = std::abs(pg);
+  const double k2 = k * k, A = 1 + k2 * a, B = k2 * b;
+  const double disc = std::sqrt(B * B + 4 * A * k2 * P);
+  const double Q = (disc - B) / (2 * A);
+  q = s * Q;
+  dq = disc > 0 ? k2 / disc : 1.0 / std::max(b, 1e-30);
+  p_a = kAtmosphere + s * (a * Q * Q + b * Q);
+  dpa = (2 * a * Q + b) * dq;
+}
+
+bool Outlet::evaluate_outputs(const Context& c, Scratch*, double* y) const {
+  double dpa = 0;
+  flow(c.u[0], y[0], y[2], y[1], dpa);
+  return std::isfinite(y[0]);
+}
+
+bool Outlet::jacobian(const Context& c, Scratch*, JacobianBlocks& J) const {
+  double q = 0, dq = 0, pa = 0, dpa = 0;
+  flow(c.u[0], q, dq, pa, dpa);
+  J.gu(0, 0) = dq;
+  J.gu(1, 0) = dpa;
+  J.u_known[0] = 1;
+  return true;
+}
+
+// --- stator -------------------------------------------------------------------------------
+
+FixedStator::FixedStator(std::string name, double beta) : Component(std::move(name)), beta_(beta) {
+  add_output({"beta", "rad"});
+  add_output({"beta_dot", "rad/s"});
+}
+
+bool FixedStator::evaluate_outputs(const Context&, Scratch*, double* y) const {
+  y[0] = beta_;
+  y[1] = 0.0;
+  return true;
+}
+
+HoldingPressure::HoldingPressure(std::string name, const AdjustmentSystem& a, double beta)
+    : Component(std::move(name)), a_(a), m_spring_(spring_moment(a, beta)) {
+  add_input({"m_dc", "N m", true, 1.0});
+  add_input({"mvo0", "N m", true, 1.0});
+  add_output({"m_vo", "N m"});
+  add_output({"m_1", "N m"});
+  add_output({"p_d_gauge", "Pa"});
+}
+
+bool HoldingPressure::evaluate_outputs(const Context& c, Scratch*, double* y) const {
+  y[0] = c.u[1];                                 // beta'' = 0: M_vo is its kinematic part
+  y[1] = c.u[0] + y[0];                          // (3.82)
+  y[2] = holding_pressure(a_, m_spring_, y[1]);  // (8.2) with p_SC = 0
+  return std::isfinite(y[2]);
+}
+
+Stator::Stator(std::string name, const AdjustmentSystem& a, const StatorRange& r, double beta0)
+    : Component(std::move(name)), a_(a), r_(r), beta0_(beta0) {
+  add_state({"beta", "rad", 1e-7, r.beta_min - 0.5, r.beta_max + 0.5, 1e-2});
+  add_state({"beta_dot", "rad/s", 1e-4, -1e6, 1e6, 1.0});
+  for (const char* n : {"m_dc", "mvo0", "c_add", "p_d_gauge", "p_sc_gauge"})
+    add_input({n, "", true, std::string(n).rfind("p_", 0) == 0 ? 1e5 : 1.0});
+  add_output({"beta_ddot", "rad/s^2"});
+  add_output({"m_vo", "N m"});
+  add_output({"m_1", "N m"});
+}
+
+void Stator::initial_state(double* x) const {
+  x[0] = beta0_;
+  x[1] = 0.0;
+}
+
+namespace {
+enum StatorIn { kSmdc, kSmvo0, kScadd, kSpd, kSpsc };
+}
+
+bool Stator::evaluate_outputs(const Context& c, Scratch*, double* y) const {
+  const double* u = c.u;
+  const StatorMoment m =
+      stator_moment(a_, r_, c.x[0], c.x[1], {u[kSmdc] + u[kSmvo0], u[kSpd], u[kSpsc]});
+  // The oil and vanes move with the stator: their inertia adds to I_S (c_add < 0).
+  const double i_eff = a_.I_S - u[kScadd];
+  y[0] = m.M / i_eff;                   // (6.1)
+  y[1] = u[kSmvo0] + u[kScadd] * y[0];  // M_vo with its beta'' part
+  y[2] = u[kSmdc] + y[1];               // (3.82)
+  return std::isfinite(y[0]);
+}
+
+bool Stator::derivatives(const Context& c, Scratch*, double* xdot) const {
+  const double* u = c.u;
+  const StatorMoment m =
+      stator_moment(a_, r_, c.x[0], c.x[1], {u[kSmdc] + u[kSmvo0], u[kSpd], u[kSpsc]});
+  xdot[0] = c.x[1];
+  xdot[1] = m.M / (a_.I_S - u[kScadd]);
+  return std::isfinite(xdot[1]);
+}
+
+bool Stator::jacobian(const Context& c, Scratch*, JacobianBlocks& J) const {
+  const double* u = c.u;
+  const StatorMoment m =
+      stator_moment(a_, r_, c.x[0], c.x[1], {u[kSmdc] + u[kSmvo0], u[kSpd], u[kSpsc]});
+  const double i_eff = a_.I_S - u[kScadd], bdd = m.M / i_eff;
+  // d beta'' / d (beta, beta_dot) and / d inputs.
+  const double dx[2] = {m.dM_dbeta / i_eff, m.dM_dbeta_dot / i_eff};
+  const double du[5] = {m.dM_dm1 / i_eff, m.dM_dm1 / i_eff, bdd / i_eff, m.dM_dp_d / i_eff,
+                        m.dM_dp_sc / i_eff};
+  J.fx(0, 1) = 1.0;
+  for (int j = 0; j < 2; ++j) {
+    J.fx(1, j) = dx[j];
+    J.gx(0, j) = dx[j];
+    J.gx(1, j) = u[kScadd] * dx[j];
+    J.gx(2, j) = u[kScadd] * dx[j];
+  }
+  for (int k = 0; k < 5; ++k) {
+    J.fu(1, k) = du[k];
+    J.gu(0, k) = du[k];
+    J.gu(1, k) = u[kScadd] * du[k] + (k == kSmvo0 ? 1.0 : 0.0) + (k == kScadd ? bdd : 0.0);
+    J.gu(2, k) = J.gu(1, k) + (k == kSmdc ? 1.0 : 0.0);
+    J.u_known[k] = 1;
+  }
+  return true;
+}
+
+// --- control and spring chambers ------------------------------------------------------------
+
+AdjustmentChambers::AdjustmentChambers(std::string name, const Case& c, const CaseFluid& f,
+                                       bool flow_driven)
+    : Component(std::move(name)), a_(c.pump->adjustment), f_(f), flow_(flow_driven) {
+  p_tank_ = c.pump->lines.p_tank;
+  p_floor_ = c.pump->flow.p_floor;
+  p_d0_ = c.stator.p_D0 + kAtmosphere;
+  const double atol = c.solver.atol_pressure;
+  add_state({"p_sc", "Pa", atol, 0.0, 2000e5, 1e5});
+  if (flow_) add_state({"p_d", "Pa", atol, 0.0, 2000e5, 1e5});
+  add_input({"beta", "rad", false, 1e-2});
+  add_input({"beta_dot", "rad/s", false, 1.0});
+  if (flow_)
+    add_input({"q_d", "m^3/s", false, 1e-4});
+  else
+    add_input({"p_d_drive", "Pa", true, 1e5});
+  add_output({"p_d_gauge", "Pa"});
+  add_output({"p_sc_gauge", "Pa"});
+  add_output({"q_se", "m^3/s"});
+  add_output({"q_case", "m^3/s"});
+}
+
+void AdjustmentChambers::initial_state(double* x) const {
+  x[0] = p_tank_;
+  if (flow_) x[1] = p_d0_;
+}
+
+bool AdjustmentChambers::evaluate_outputs(const Context& c, Scratch*, double* y) const {
+  const double p_sc = c.x[0];
+  const double p_d = flow_ ? c.x[1] : c.u[2] + kAtmosphere;
+  y[kPd] = p_d - kAtmosphere;
+  y[kPsc] = p_sc - kAtmosphere;
+  y[kQse] = a_.leakage.pivot_flow(p_d - p_sc, f_.mu);      // (6.14)
+  y[kQcase] = a_.leakage.case_drain_flow(p_sc - p_tank_);  // (6.17)
+  return std::isfinite(y[kQse]) && std::isfinite(y[kQcase]);
+}
+
+bool AdjustmentChambers::derivatives(const Context& c, Scratch*, double* xdot) const {
+  const double beta = c.u[0], beta_dot = c.u[1];
+  const double p_sc = c.x[0];
+  const double p_d = flow_ ? c.x[1] : c.u[2] + kAtmosphere;
+  const double q_se = a_.leakage.pivot_flow(p_d - p_sc, f_.mu);
+  const double q_case = a_.leakage.case_drain_flow(p_sc - p_tank_);
+  // Chamber volumes stay positive beyond the stops too (the stator can press into them).
+  const double v_sc = std::max(a_.V_SC0 + a_.dVSC_dbeta * beta, 0.05 * a_.V_SC0);
+  // (6.10), with the same make-up floor as the DCs should the chamber be drained.
+  double net_sc = q_se - q_case - a_.dVSC_dbeta * beta_dot;
+  if (p_sc < p_floor_ && net_sc < 0) net_sc = 0;
+  xdot[0] = f_.k_mix(p_sc) / v_sc * net_sc;
+  if (flow_) {
+    const double v_d = std::max(a_.V_D0 + a_.dVD_dbeta * beta, 0.05 * a_.V_D0);
+    double net_d = c.u[2] - q_se - a_.dVD_dbeta * beta_dot;  // (6.8)
+    if (p_d < p_floor_ && net_d < 0) net_d = 0;
+    xdot[1] = f_.k_mix(p_d) / v_d * net_d;
+  }
+  return true;
+}
+
+// --- sources ------------------------------------------------------------------------------
+
+TableSource::TableSource(std::string name, std::string output, std::string unit, TimeTable table)
+    : Component(std::move(name)), table_(std::move(table)) {
+  add_output({std::move(output), std::move(unit)});
+}
+
+bool TableSource::evaluate_outputs(const Context& c, Scratch*, double* y) const {
+  y[0] = table_.at(c.t);
+  return true;
+}
+
+}  // namespace vdvp::engine

@@ -1,0 +1,153 @@
+#pragma once
+// The full model of Ch. 3 and 6 as components (engine/component.hpp): the displacement chambers
+// with their ports, the outlet load, the stator (locked or free), the control and spring
+// chambers, and time-table inputs. engine/pump_system.hpp wires them for a case.
+#include <memory>
+#include <vector>
+
+#include "engine/case.hpp"
+#include "engine/component.hpp"
+#include "engine/geometry_tables.hpp"
+#include "engine/stator.hpp"
+
+namespace vdvp::engine {
+
+// Fluid properties the orifices and volumes of one case share (Sec. 3.7).
+struct CaseFluid {
+  double rho = 0, mu = 0, orifice_c = 0, inv_ps = 0;  // orifice_c = Cd sqrt(2/rho) (3.19)
+  double T_C = 0, air = 0;
+  std::shared_ptr<const OilModel> oil;
+  double k_mix(double p_abs) const;     // (3.21), floored at 1 kPa for Newton iterates
+  double k_mix_dp(double p_abs) const;  // its derivative
+  // Turbulent orifice (3.19-3.20): q = Cd A tanh(dp/ps) sqrt(2|dp|/rho), and dq/d(dp).
+  void orifice(double area, double dp, double& q, double& dq) const;
+};
+CaseFluid case_fluid(const Case& c);
+
+// Displacement chambers, delivery and suction ports and the suction filter (Ch. 3).
+// States p_dc1..p_dcN, p_hp, p_lp [Pa abs]. Inputs beta, beta_dot (kinematics), q_a (the flow
+// the outlet takes from the delivery port) and g_a = d q_a / d p_hp (its conductance, for the
+// Jacobian). Outputs the flows and moments of Sec. 3.8-3.10.
+class DisplacementChambers final : public Component {
+ public:
+  DisplacementChambers(const Case& c, const CaseFluid& f, std::shared_ptr<const GeometryTables> geo,
+                       std::shared_ptr<const AreaTable> areas);
+  enum Out {
+    kMdc,
+    kMvo0,
+    kCadd,
+    kQdelivery,
+    kQsuction,
+    kQin,
+    kQfloor,
+    kQkin,
+    kMp,
+    kMpEnergy,
+    kOutCount
+  };
+  enum In { kBeta, kBetaDot, kQa, kGa };
+  struct Work;  // per-DC intermediate results (Scratch)
+  std::unique_ptr<Scratch> make_scratch() const override;
+  void initial_state(double* x) const override;
+  bool evaluate_outputs(const Context& c, Scratch* s, double* y) const override;
+  bool derivatives(const Context& c, Scratch* s, double* xdot) const override;
+  bool jacobian(const Context& c, Scratch* s, JacobianBlocks& J) const override;
+  int n_dc() const { return n_dc_; }
+  // Per-DC values of the last evaluation on `s`: pressure, port flows, floor make-up.
+  static const std::vector<double>& p(const Scratch* s);
+  static const std::vector<double>& q_hp(const Scratch* s);
+  static const std::vector<double>& q_lp(const Scratch* s);
+  static const std::vector<double>& q_floor(const Scratch* s);
+
+ private:
+  void kinematics(Work& w) const;
+  Case c_;
+  CaseFluid f_;
+  std::shared_ptr<const GeometryTables> geo_;
+  std::shared_ptr<const AreaTable> areas_;
+  int n_dc_;
+};
+
+// The outlet of Sec. 3.8 / Eq. 8.23 behind the load orifice: fixed pressure (3.24), load line
+// (3.25) or impedance (8.23). Input p_hp; outputs q_a, p_a and g_a = d q_a / d p_hp.
+class Outlet final : public Component {
+ public:
+  Outlet(std::string name, const Case& c, const CaseFluid& f, const OutletModel& m);
+  bool evaluate_outputs(const Context& c, Scratch* s, double* y) const override;
+  bool jacobian(const Context& c, Scratch* s, JacobianBlocks& J) const override;
+  // q (m^3/s), dq/dp_up and p_a for the upstream pressure p_up [Pa abs].
+  void flow(double p_up, double& q, double& dq, double& p_a, double& dpa) const;
+
+ private:
+  OutletModel m_;
+  double p_out_, a_load_, k_;  // fixed outlet pressure [Pa abs]; k = Cd sqrt(2/rho) A_load
+  CaseFluid f_;
+};
+
+// A locked stator (the DOE of Sec. 8.2.2): outputs beta and beta_dot = 0.
+class FixedStator final : public Component {
+ public:
+  FixedStator(std::string name, double beta);
+  bool evaluate_outputs(const Context& c, Scratch* s, double* y) const override;
+
+ private:
+  double beta_;
+};
+
+// The moment balance of a locked stator: M_vo = M_vo0 (no beta''), M_1 (3.82) and the control
+// pressure that would hold it (8.2). Inputs m_dc, mvo0; outputs m_vo, m_1, p_d_gauge.
+class HoldingPressure final : public Component {
+ public:
+  HoldingPressure(std::string name, const AdjustmentSystem& a, double beta);
+  bool evaluate_outputs(const Context& c, Scratch* s, double* y) const override;
+
+ private:
+  AdjustmentSystem a_;
+  double m_spring_;
+};
+
+// A free stator (6.1)-(6.2): states beta, beta_dot; inputs m_dc, mvo0, c_add (the vane and oil
+// inertia coupling), p_d_gauge, p_sc_gauge; outputs beta_ddot, m_vo, m_1.
+class Stator final : public Component {
+ public:
+  Stator(std::string name, const AdjustmentSystem& a, const StatorRange& r, double beta0);
+  void initial_state(double* x) const override;
+  bool evaluate_outputs(const Context& c, Scratch* s, double* y) const override;
+  bool derivatives(const Context& c, Scratch* s, double* xdot) const override;
+  bool jacobian(const Context& c, Scratch* s, JacobianBlocks& J) const override;
+
+ private:
+  AdjustmentSystem a_;
+  StatorRange r_;
+  double beta0_;
+};
+
+// Control and spring chambers (6.8)-(6.11) with the pivot leakage and case drain (6.14-6.19).
+// States p_sc and, when driven by a flow, p_d [Pa abs]. Inputs beta, beta_dot and either
+// p_d_drive (gauge, when the control pressure is imposed) or q_d (the control flow).
+class AdjustmentChambers final : public Component {
+ public:
+  AdjustmentChambers(std::string name, const Case& c, const CaseFluid& f, bool flow_driven);
+  void initial_state(double* x) const override;
+  bool evaluate_outputs(const Context& c, Scratch* s, double* y) const override;
+  bool derivatives(const Context& c, Scratch* s, double* xdot) const override;
+  enum Out { kPd, kPsc, kQse, kQcase };
+
+ private:
+  AdjustmentSystem a_;
+  CaseFluid f_;
+  double p_tank_, p_floor_, p_d0_;
+  bool flow_;
+};
+
+// A piecewise-linear time table as a source: output "value" [SI].
+class TableSource final : public Component {
+ public:
+  TableSource(std::string name, std::string output, std::string unit, TimeTable table);
+  bool evaluate_outputs(const Context& c, Scratch* s, double* y) const override;
+
+ private:
+  TimeTable table_;
+};
+
+}  // namespace vdvp::engine
