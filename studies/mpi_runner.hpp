@@ -5,11 +5,14 @@
 // cases in flight) and send back the outcomes (CBOR-encoded CaseOutcome). The database
 // content equals a local run's except wall times, timestamps and run bookkeeping.
 //
+// The sweep is run_batch_mpi (below) into a StoreSink on rank 0, as run_sweep is run_batch.
 // Every rank must load the same study. Setup errors on rank 0 (bad database, conflicting
 // study) are broadcast, so every rank throws the same InputError and exits 2.
 #include <cstdlib>
 #include <string>
+#include <vector>
 
+#include "studies/batch.hpp"
 #include "studies/runner.hpp"
 
 namespace vdvp::studies {
@@ -23,6 +26,13 @@ inline bool launched_by_mpi() {
 }
 
 #ifdef VDVP_HAVE_MPI
+// run_batch across ranks, same signature: rank 0 drives `sink` (is_done, started, finished,
+// close) and hands out jobs; ranks 1..N-1 evaluate (options.threads each) and ignore `sink`.
+// Every rank must pass the same jobs (the inputs at least; workers need no keys). A sink error
+// on rank 0 is broadcast: every rank throws. Every rank returns the master's summary. With one
+// rank it is run_batch. Initialises MPI if needed (finalising it again in that case).
+BatchSummary run_batch_mpi(const std::vector<BatchJob>& jobs, const Evaluator& evaluate,
+                           BatchSink& sink, const BatchOptions& options);
 // Initialises MPI if needed (and finalises it again before returning in that case). With one
 // rank it is run_sweep. Every rank returns the same summary (the master's).
 SweepSummary run_sweep_mpi(const Study& study, const Evaluator& evaluate,

@@ -1,37 +1,21 @@
 #include "studies/runner.hpp"
 
 #include <tbb/blocked_range.h>
-#include <tbb/global_control.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
-#include <tbb/partitioner.h>
-#include <tbb/task_arena.h>
 #include <time.h>
 
-#include <atomic>
 #include <chrono>
 #include <csignal>
 #include <exception>
-#include <optional>
+#include <mutex>
 #include <sstream>
-#include <unordered_map>
 
 #include "common/error.hpp"
 #include "studies/canonical.hpp"
 
 namespace vdvp::studies {
 namespace {
-
-std::atomic<int> g_stop{0};
-struct sigaction g_old_int, g_old_term;
-
-extern "C" void on_stop_signal(int sig) {
-  // A second signal: give up at once with the default action (the database stays consistent).
-  if (g_stop.exchange(sig) != 0) {
-    std::signal(sig, SIG_DFL);
-    std::raise(sig);
-  }
-}
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -41,10 +25,6 @@ double thread_cpu_s() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-bool valid_exit_class(const std::string& c) {
-  return c == "ok" || c == "bad_input" || c == "solver_failure" || c == "other";
 }
 
 }  // namespace
@@ -60,26 +40,6 @@ bool SweepOptions::IsValid(std::string* error) const {
   if (!progress.IsValid(error)) return false;
   if (!writer.IsValid(error)) return false;
   return true;
-}
-
-void request_stop(int signal) { g_stop.store(signal == 0 ? SIGTERM : signal); }
-int stop_requested() { return g_stop.load(); }
-void clear_stop_request() { g_stop.store(0); }
-
-StopSignals::StopSignals(bool install) : installed_(install) {
-  if (!installed_) return;
-  struct sigaction sa {};
-  sa.sa_handler = on_stop_signal;
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = 0;  // no SA_RESTART: a sleeping evaluator may return early, that is fine
-  sigaction(SIGINT, &sa, &g_old_int);
-  sigaction(SIGTERM, &sa, &g_old_term);
-}
-
-StopSignals::~StopSignals() {
-  if (!installed_) return;
-  sigaction(SIGINT, &g_old_int, nullptr);
-  sigaction(SIGTERM, &g_old_term, nullptr);
 }
 
 std::vector<results::CaseSpec> case_specs(const Study& study, const std::string& model_version) {
@@ -121,56 +81,23 @@ results::StudySpec study_spec(const Study& study, const std::string& model_versi
   return s;
 }
 
-CaseOutcome evaluate_isolated(const Evaluator& evaluate, const DesignPoint& point) {
-  const auto t0 = std::chrono::steady_clock::now();
-  CaseOutcome o;
-  auto failed = [&](const char* cls, const std::string& msg) {
-    o = CaseOutcome{};
-    o.status = "failed";
-    o.exit_class = cls;
-    o.error = msg;
-  };
-  try {
-    o = evaluate(point);
-    if (o.status != "done" && o.status != "failed") {
-      failed("other", "evaluator returned status '" + o.status + "'");
-    } else if (o.status == "done") {
-      o.exit_class = "ok";
-      o.error.clear();
-      for (const auto& p : o.profiles)
-        if (p.values.size() != p.phi_deg.size() * p.columns.size()) {
-          failed("other", "profile '" + p.name + "' has " + std::to_string(p.values.size()) +
-                              " values for " + std::to_string(p.phi_deg.size()) + " x " +
-                              std::to_string(p.columns.size()));
-          break;
-        }
-    } else if (!valid_exit_class(o.exit_class) || o.exit_class == "ok") {
-      o.exit_class = "other";
-    }
-  } catch (const InputError& e) {
-    failed("bad_input", e.what());
-  } catch (const SolverError& e) {
-    failed("solver_failure", e.what());
-  } catch (const std::exception& e) {
-    failed("other", e.what());
-  } catch (...) {
-    failed("other", "unknown exception");
+std::vector<BatchJob> study_jobs(const Study& study, const std::vector<results::CaseSpec>& specs) {
+  std::vector<BatchJob> jobs(study.points.size());
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    if (!specs.empty()) jobs[i].key = specs.at(i).key;
+    jobs[i].point = study.points[i];
   }
-  o.wall_time_s = seconds_since(t0);
-  return o;
+  return jobs;
 }
 
-results::CaseResult to_result(int64_t case_id, CaseOutcome&& o, bool keep_profiles) {
-  results::CaseResult r;
-  r.case_id = case_id;
-  r.status = std::move(o.status);
-  r.exit_class = std::move(o.exit_class);
-  r.error = std::move(o.error);
-  r.wall_time_s = o.wall_time_s;
-  r.solver = std::move(o.solver);
-  r.scalars = std::move(o.scalars);
-  if (keep_profiles) r.profiles = std::move(o.profiles);
-  return r;
+BatchOptions batch_options(const Study& study, const SweepOptions& opt, int threads) {
+  BatchOptions bo;
+  bo.name = study.name;
+  bo.threads = threads;
+  bo.quiet = opt.quiet;
+  bo.handle_signals = opt.handle_signals;
+  bo.progress = opt.progress;
+  return bo;
 }
 
 SweepSummary run_sweep(const Study& study, const Evaluator& evaluate, const SweepOptions& opt) {
@@ -180,7 +107,6 @@ SweepSummary run_sweep(const Study& study, const Evaluator& evaluate, const Swee
   if (study.points.empty()) throw InputError(study.source_path, "the design has no points");
   const auto t0 = std::chrono::steady_clock::now();
   SweepSummary sum;
-  clear_stop_request();  // a stop belongs to one sweep
 
   const int threads = opt.threads > 0 ? opt.threads : tbb::info::default_concurrency();
   const auto specs = case_specs(study, opt.model_version);
@@ -197,58 +123,17 @@ SweepSummary run_sweep(const Study& study, const Evaluator& evaluate, const Swee
   sum.total = plan.total;
   sum.skipped = plan.total - static_cast<int64_t>(plan.todo.size());
 
-  ProgressOptions po = opt.progress;
-  if (opt.quiet) po.mode = ProgressMode::quiet;
-  Progress progress(study.name, plan.total, sum.skipped, static_cast<int64_t>(plan.todo.size()),
-                    po);
-  std::atomic<int64_t> n_done{0}, n_failed{0};
-  std::exception_ptr fatal;
-  results::WriterStats ws;
-  {
-    StopSignals signals(opt.handle_signals);
-    results::Writer writer(store, plan.run_id, opt.writer);
-    // Honour --threads above the core count too (TBB caps its workers at the cores otherwise).
-    std::optional<tbb::global_control> more_threads;
-    if (threads > tbb::info::default_concurrency())
-      more_threads.emplace(tbb::global_control::max_allowed_parallelism,
-                           static_cast<size_t>(threads));
-    tbb::task_arena arena(threads);
-    try {
-      arena.execute([&] {
-        // Grain 1 + simple_partitioner: every case is its own task, so idle threads steal
-        // single cases and slow and fast cases balance.
-        tbb::parallel_for(
-            tbb::blocked_range<size_t>(0, plan.todo.size(), 1),
-            [&](const tbb::blocked_range<size_t>& r) {
-              for (size_t i = r.begin(); i != r.end(); ++i) {
-                if (g_stop.load() != 0) return;
-                const results::TodoCase& t = plan.todo[i];
-                writer.started(t.case_id);
-                CaseOutcome o = evaluate_isolated(evaluate, study.points[t.index]);
-                const bool ok = o.status == "done";
-                writer.submit(to_result(t.case_id, std::move(o), study.record_profiles));
-                (ok ? n_done : n_failed).fetch_add(1);
-                progress.case_finished(ok);
-              }
-            },
-            tbb::simple_partitioner());
-      });
-    } catch (...) {
-      fatal = std::current_exception();  // the writer failed (disk full, lock held too long)
-    }
-    try {
-      writer.close();
-    } catch (...) {
-      if (!fatal) fatal = std::current_exception();
-    }
-    ws = writer.stats();
-    sum.signal = g_stop.load();
-  }
-  sum.interrupted = sum.signal != 0 || fatal != nullptr;
-  progress.stop(sum.interrupted);
-  if (fatal) std::rethrow_exception(fatal);
-  sum.done = n_done.load();
-  sum.failed = n_failed.load();
+  const std::vector<BatchJob> jobs = study_jobs(study, specs);
+  StoreSinkOptions sso;
+  sso.keep_profiles = study.record_profiles;
+  sso.writer = opt.writer;
+  StoreSink sink(store, plan, sso);
+  const BatchSummary bs = run_batch(jobs, evaluate, sink, batch_options(study, opt, threads));
+  const results::WriterStats ws = sink.stats();
+  sum.done = bs.done;
+  sum.failed = bs.failed;
+  sum.interrupted = bs.interrupted;
+  sum.signal = bs.signal;
   const auto t1 = std::chrono::steady_clock::now();
   const double cpu1 = thread_cpu_s();
   store.finish_run(plan.run_id, sum.interrupted, sum.done, sum.failed);

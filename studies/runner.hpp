@@ -1,7 +1,8 @@
 #pragma once
-// The parallel sweep: expands nothing itself (the Study is already expanded), registers the
-// cases in the results database, evaluates what is not done yet on a TBB arena with dynamic
-// load balancing, and streams outcomes to the single writer thread. Resumable: a case is
+// The parallel sweep: expands nothing itself (the Study is already expanded), turns its points
+// into batch jobs, registers them in the results database (Store::begin_run) and evaluates
+// what is not done yet with run_batch (studies/batch.hpp: a TBB arena with dynamic load
+// balancing) into a StoreSink, whose single writer thread stores the outcomes. Resumable: a case is
 // identified by case_key(resolved_case, model_version); done cases are skipped, cases left
 // pending/running by a killed run and (by default) failed cases are evaluated again, in
 // place (no duplicate rows).
@@ -16,6 +17,7 @@
 
 #include "results/store.hpp"
 #include "results/writer.hpp"
+#include "studies/batch.hpp"
 #include "studies/outcome.hpp"
 #include "studies/progress.hpp"
 #include "studies/study.hpp"
@@ -60,31 +62,15 @@ int sweep_exit_code(const SweepSummary& s);
 std::string summary_line(const SweepSummary& s, const std::string& study,
                          const std::string& db_path);
 
-// Asks a running sweep to stop as a signal would (tests, the MPI master).
-void request_stop(int signal);
-int stop_requested();  // the signal number, 0 if none
-void clear_stop_request();
-
 // --- building blocks shared with the MPI runner ---------------------------------------
+// (request_stop, evaluate_isolated, to_result and StopSignals live in studies/batch.hpp.)
 // Keys and canonical parameters of every point (in parallel). Throws InputError for a point
 // the canonical form refuses (NaN) or indices that are not 0..n-1.
 std::vector<results::CaseSpec> case_specs(const Study& study, const std::string& model_version);
 results::StudySpec study_spec(const Study& study, const std::string& model_version);
-// Calls the evaluator and turns every exception into a failed outcome; checks the outcome's
-// fields (a malformed outcome becomes a failed case of class "other"); sets wall_time_s.
-CaseOutcome evaluate_isolated(const Evaluator& evaluate, const DesignPoint& point);
-results::CaseResult to_result(int64_t case_id, CaseOutcome&& outcome, bool keep_profiles);
-
-// Installs the SIGINT/SIGTERM handlers for its lifetime (restores the previous ones).
-class StopSignals {
- public:
-  explicit StopSignals(bool install);
-  ~StopSignals();
-  StopSignals(const StopSignals&) = delete;
-  StopSignals& operator=(const StopSignals&) = delete;
-
- private:
-  bool installed_;
-};
+// The study's points as batch jobs, keyed by the specs of case_specs (no specs: no keys).
+std::vector<BatchJob> study_jobs(const Study& study, const std::vector<results::CaseSpec>& specs);
+// The batch options of a sweep (threads resolved by the caller).
+BatchOptions batch_options(const Study& study, const SweepOptions& options, int threads);
 
 }  // namespace vdvp::studies

@@ -20,7 +20,6 @@
 #include <optional>
 #include <stdexcept>
 #include <thread>
-#include <unordered_map>
 
 #include "common/error.hpp"
 
@@ -105,26 +104,34 @@ void bcast_summary(SweepSummary& s) {
   s.db_busy_s = d[1];
 }
 
-SweepSummary master(const MpiSession& mpi, const Study& study, const SweepOptions& opt) {
+void bcast_batch_summary(BatchSummary& s) {
+  int64_t v[6] = {s.total, s.skipped, s.done, s.failed, s.interrupted ? 1 : 0, s.signal};
+  MPI_Bcast(v, 6, MPI_INT64_T, 0, MPI_COMM_WORLD);
+  MPI_Bcast(&s.wall_s, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  s.total = v[0];
+  s.skipped = v[1];
+  s.done = v[2];
+  s.failed = v[3];
+  s.interrupted = v[4] != 0;
+  s.signal = static_cast<int>(v[5]);
+}
+
+// Workers hold no sink: outcomes go back to the master.
+struct NoSink final : BatchSink {
+  void finished(const BatchJob&, CaseOutcome&&) override {}
+};
+
+BatchSummary batch_master(const MpiSession& mpi, const std::vector<BatchJob>& jobs, BatchSink& sink,
+                          const BatchOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
-  auto since = [](auto t) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-  };
   clear_stop_request();
   int64_t code = kOk;
   std::string msg;
-  std::optional<results::Store> store;
-  results::RunPlan plan;
+  BatchSummary sum;
+  sum.total = static_cast<int64_t>(jobs.size());
+  std::vector<size_t> todo;
   try {
-    const auto specs = case_specs(study, opt.model_version);
-    results::StoreOptions so;
-    so.busy_timeout_ms = opt.busy_timeout_ms;
-    store.emplace(opt.db_path, so);
-    results::RunSpec rs;
-    rs.threads = opt.threads;
-    rs.ranks = mpi.size();
-    rs.retry_failed = opt.retry_failed;
-    plan = store->begin_run(study_spec(study, opt.model_version), specs, rs);
+    todo = plan_batch(jobs, sink);
   } catch (const InputError& e) {
     code = kInputError;
     msg = e.what();
@@ -132,27 +139,18 @@ SweepSummary master(const MpiSession& mpi, const Study& study, const SweepOption
     code = kOtherError;
     msg = e.what();
   }
-  int64_t n_points = static_cast<int64_t>(study.points.size());
-  MPI_Bcast(&n_points, 1, MPI_INT64_T, 0, MPI_COMM_WORLD);
+  int64_t n_jobs = sum.total;
+  MPI_Bcast(&n_jobs, 1, MPI_INT64_T, 0, MPI_COMM_WORLD);
   bcast_status(code, msg);
   if (code != kOk) throw_status(code, msg);
-  double db_s = since(t0);
-
-  SweepSummary sum;
-  sum.total = plan.total;
-  sum.skipped = plan.total - static_cast<int64_t>(plan.todo.size());
-  std::unordered_map<int64_t, int64_t> case_of;  // design index -> case_id
-  for (const auto& t : plan.todo) case_of[t.index] = t.case_id;
+  sum.skipped = sum.total - static_cast<int64_t>(todo.size());
 
   ProgressOptions po = opt.progress;
   if (opt.quiet) po.mode = ProgressMode::quiet;
-  Progress progress(study.name, plan.total, sum.skipped, static_cast<int64_t>(plan.todo.size()),
-                    po);
+  Progress progress(opt.name, sum.total, sum.skipped, static_cast<int64_t>(todo.size()), po);
   std::exception_ptr fatal;
-  results::WriterStats ws;
   {
     StopSignals signals(opt.handle_signals);
-    results::Writer writer(*store, plan.run_id, opt.writer);
     size_t next = 0;
     int64_t outstanding = 0;
     int active = mpi.size() - 1;
@@ -175,10 +173,10 @@ SweepSummary master(const MpiSession& mpi, const Study& study, const SweepOption
         MPI_Recv(&slots, 1, MPI_INT32_T, st.MPI_SOURCE, kTagRequest, MPI_COMM_WORLD,
                  MPI_STATUS_IGNORE);
         int64_t index = -1;
-        if (next < plan.todo.size() && stop_requested() == 0 && !fatal) {
-          index = plan.todo[next].index;
+        if (next < todo.size() && stop_requested() == 0 && !fatal) {
+          index = static_cast<int64_t>(todo[next]);
           try {
-            writer.started(plan.todo[next].case_id);
+            sink.started(jobs[todo[next]]);
           } catch (...) {
             fatal = std::current_exception();
           }
@@ -202,7 +200,7 @@ SweepSummary master(const MpiSession& mpi, const Study& study, const SweepOption
         const bool ok = o.status == "done";
         if (!fatal) {
           try {
-            writer.submit(to_result(case_of.at(index), std::move(o), study.record_profiles));
+            sink.finished(jobs.at(static_cast<size_t>(index)), std::move(o));
           } catch (...) {
             fatal = std::current_exception();
           }
@@ -214,47 +212,37 @@ SweepSummary master(const MpiSession& mpi, const Study& study, const SweepOption
       }
     }
     try {
-      writer.close();
+      sink.close();
     } catch (...) {
       if (!fatal) fatal = std::current_exception();
     }
-    ws = writer.stats();
     sum.signal = stop_requested();
   }
   sum.interrupted = sum.signal != 0 || fatal != nullptr;
   progress.stop(sum.interrupted);
-  code = kOk;
-  msg.clear();
   try {
     if (fatal) std::rethrow_exception(fatal);
-    const auto t1 = std::chrono::steady_clock::now();
-    store->finish_run(plan.run_id, sum.interrupted, sum.done, sum.failed);
-    db_s += since(t1);
-    const auto counts = store->study(study.name).status_counts;
-    sum.failed_in_study = counts.at("failed");
-    sum.pending_in_study = counts.at("pending") + counts.at("running");
   } catch (const std::exception& e) {
     code = kOtherError;
     msg = e.what();
   }
-  sum.db_busy_s = db_s + ws.busy_s;
-  sum.transactions = ws.transactions;
-  sum.wall_s = since(t0);
+  sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   bcast_status(code, msg);
-  bcast_summary(sum);
+  bcast_batch_summary(sum);
   if (code != kOk) throw_status(code, msg);
   return sum;
 }
 
-SweepSummary worker(const Study& study, const Evaluator& evaluate, const SweepOptions& opt) {
-  int64_t n_points = 0;
-  MPI_Bcast(&n_points, 1, MPI_INT64_T, 0, MPI_COMM_WORLD);
+BatchSummary batch_worker(const std::vector<BatchJob>& jobs, const Evaluator& evaluate,
+                          const BatchOptions& opt) {
+  int64_t n_jobs = 0;
+  MPI_Bcast(&n_jobs, 1, MPI_INT64_T, 0, MPI_COMM_WORLD);
   int64_t code = kOk;
   std::string msg;
   bcast_status(code, msg);
   if (code != kOk) throw_status(code, msg);
-  if (n_points != static_cast<int64_t>(study.points.size()))
-    std::abort();  // a bug: every rank loads the same study file
+  if (n_jobs != static_cast<int64_t>(jobs.size()))
+    std::abort();  // a bug: every rank builds the same jobs
 
   const int slots = opt.threads > 0 ? opt.threads : tbb::info::default_concurrency();
   // Signals are the master's to act on; here they must not kill the process mid-send.
@@ -282,7 +270,7 @@ SweepSummary worker(const Study& study, const Evaluator& evaluate, const SweepOp
       }
       ++in_flight;
       arena.enqueue([&, index] {
-        CaseOutcome o = evaluate_isolated(evaluate, study.points.at(static_cast<size_t>(index)));
+        CaseOutcome o = evaluate_isolated(evaluate, jobs.at(static_cast<size_t>(index)).point);
         std::lock_guard lk(mu);
         finished.emplace_back(index, std::move(o));
         cv.notify_one();
@@ -304,8 +292,92 @@ SweepSummary worker(const Study& study, const Evaluator& evaluate, const SweepOp
       --in_flight;
     }
   }
-  // Every enqueued case has reported back (in_flight == 0), so nothing still runs here.
+  // Every enqueued job has reported back (in_flight == 0), so nothing still runs here.
+  BatchSummary sum;
+  bcast_status(code, msg);
+  bcast_batch_summary(sum);
+  if (code != kOk) throw_status(code, msg);
+  return sum;
+}
+
+BatchSummary batch_on_ranks(const MpiSession& mpi, const std::vector<BatchJob>& jobs,
+                            const Evaluator& evaluate, BatchSink& sink, const BatchOptions& opt) {
+  return mpi.rank() == 0 ? batch_master(mpi, jobs, sink, opt) : batch_worker(jobs, evaluate, opt);
+}
+
+SweepSummary sweep_on_ranks(const MpiSession& mpi, const Study& study, const Evaluator& evaluate,
+                            const SweepOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto since = [](auto t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
+  const bool master = mpi.rank() == 0;
+  int64_t code = kOk;
+  std::string msg;
+  std::optional<results::Store> store;
+  results::RunPlan plan;
+  std::vector<results::CaseSpec> specs;
+  if (master) {
+    try {
+      specs = case_specs(study, opt.model_version);
+      results::StoreOptions so;
+      so.busy_timeout_ms = opt.busy_timeout_ms;
+      store.emplace(opt.db_path, so);
+      results::RunSpec rs;
+      rs.threads = opt.threads;
+      rs.ranks = mpi.size();
+      rs.retry_failed = opt.retry_failed;
+      plan = store->begin_run(study_spec(study, opt.model_version), specs, rs);
+    } catch (const InputError& e) {
+      code = kInputError;
+      msg = e.what();
+    } catch (const std::exception& e) {
+      code = kOtherError;
+      msg = e.what();
+    }
+  }
+  bcast_status(code, msg);
+  if (code != kOk) throw_status(code, msg);
+  double db_s = since(t0);
+  // Workers need the points only (the master keys and stores them).
+  const std::vector<BatchJob> jobs = study_jobs(study, specs);
+  const BatchOptions bo = batch_options(study, opt, opt.threads);
+
   SweepSummary sum;
+  if (!master) {
+    NoSink none;
+    batch_on_ranks(mpi, jobs, evaluate, none, bo);
+    bcast_status(code, msg);
+    bcast_summary(sum);
+    if (code != kOk) throw_status(code, msg);
+    return sum;
+  }
+  StoreSinkOptions sso;
+  sso.keep_profiles = study.record_profiles;
+  sso.writer = opt.writer;
+  StoreSink sink(*store, plan, sso);
+  const BatchSummary bs = batch_on_ranks(mpi, jobs, evaluate, sink, bo);
+  const results::WriterStats ws = sink.stats();
+  sum.total = plan.total;
+  sum.skipped = bs.skipped;
+  sum.done = bs.done;
+  sum.failed = bs.failed;
+  sum.interrupted = bs.interrupted;
+  sum.signal = bs.signal;
+  try {
+    const auto t1 = std::chrono::steady_clock::now();
+    store->finish_run(plan.run_id, sum.interrupted, sum.done, sum.failed);
+    db_s += since(t1);
+    const auto counts = store->study(study.name).status_counts;
+    sum.failed_in_study = counts.at("failed");
+    sum.pending_in_study = counts.at("pending") + counts.at("running");
+  } catch (const std::exception& e) {
+    code = kOtherError;
+    msg = e.what();
+  }
+  sum.db_busy_s = db_s + ws.busy_s;
+  sum.transactions = ws.transactions;
+  sum.wall_s = since(t0);
   bcast_status(code, msg);
   bcast_summary(sum);
   if (code != kOk) throw_status(code, msg);
@@ -313,6 +385,14 @@ SweepSummary worker(const Study& study, const Evaluator& evaluate, const SweepOp
 }
 
 }  // namespace
+
+BatchSummary run_batch_mpi(const std::vector<BatchJob>& jobs, const Evaluator& evaluate,
+                           BatchSink& sink, const BatchOptions& options) {
+  check_batch(jobs, evaluate, options);
+  MpiSession mpi;
+  if (mpi.size() == 1) return run_batch(jobs, evaluate, sink, options);
+  return batch_on_ranks(mpi, jobs, evaluate, sink, options);
+}
 
 SweepSummary run_sweep_mpi(const Study& study, const Evaluator& evaluate,
                            const SweepOptions& options) {
@@ -322,7 +402,7 @@ SweepSummary run_sweep_mpi(const Study& study, const Evaluator& evaluate,
   if (study.points.empty()) throw InputError(study.source_path, "the design has no points");
   MpiSession mpi;
   if (mpi.size() == 1) return run_sweep(study, evaluate, options);
-  return mpi.rank() == 0 ? master(mpi, study, options) : worker(study, evaluate, options);
+  return sweep_on_ranks(mpi, study, evaluate, options);
 }
 
 }  // namespace vdvp::studies
