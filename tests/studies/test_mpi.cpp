@@ -5,8 +5,8 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "results/store.hpp"
 #include "common/error.hpp"
+#include "results/store.hpp"
 #include "studies/mpi_runner.hpp"
 #include "studies/runner.hpp"
 #include "tests/studies/sweep_fixture.hpp"
@@ -41,10 +41,61 @@ SweepOptions options(const std::string& db, int threads) {
   return o;
 }
 
+// The points of mpi_study() as jobs of a batch that is not a study.
+std::vector<BatchJob> mpi_jobs() {
+  std::vector<BatchJob> jobs;
+  for (const auto& p : mpi_study().points)
+    jobs.push_back(make_job(p.index, p.resolved_case, p.factors, kSyntheticModelVersion));
+  return jobs;
+}
+
+BatchOptions batch_options(int threads) {
+  BatchOptions o;
+  o.threads = threads;
+  o.quiet = true;
+  return o;
+}
+
+// run_batch (or run_batch_mpi) of mpi_jobs() into `db` as batch "mpibatch", the outcomes also
+// in memory. Only rank 0 touches the database. 0 = every outcome reached the memory sink.
+int stored_batch(const std::string& db, int threads, bool mpi) {
+  const bool rank0 = [] {
+    const char* r = std::getenv("OMPI_COMM_WORLD_RANK");
+    return r == nullptr || std::string(r) == "0";
+  }();
+  const auto jobs = mpi_jobs();
+  const Evaluator eval = synthetic_evaluator(evaluator_options());
+  MemorySink memory(jobs.size());
+  if (!rank0) {
+#ifdef VDVP_HAVE_MPI
+    run_batch_mpi(jobs, eval, memory, batch_options(threads));  // workers ignore the sink
+#endif
+    return 0;
+  }
+  results::Store store(db);
+  results::RunSpec rs;
+  rs.threads = threads;
+  const auto plan = store_batch(store, "mpibatch", jobs, kSyntheticModelVersion, rs, true);
+  StoreSinkOptions so;
+  so.keep_profiles = true;
+  StoreSink to_store(store, plan, so);
+  ChainSink both({&to_store, &memory});
+  BatchSummary s;
+#ifdef VDVP_HAVE_MPI
+  if (mpi) s = run_batch_mpi(jobs, eval, both, batch_options(threads));
+#endif
+  if (!mpi) s = run_batch(jobs, eval, both, batch_options(threads));
+  store.finish_run(plan.run_id, s.interrupted, s.done, s.failed);
+  for (const auto& o : memory.outcomes())
+    if (!o) return 5;
+  return s.interrupted ? 1 : 0;
+}
+
 #ifdef VDVP_HAVE_MPI
 class MpiChild : public ::testing::Environment {
  public:
   void SetUp() override {
+    if (const char* db = std::getenv("VDVP_MPI_BATCH_DB")) std::_Exit(stored_batch(db, 1, true));
     const char* db = std::getenv("VDVP_MPI_CHILD_DB");
     if (db == nullptr) return;
     int code = 0;
@@ -60,12 +111,12 @@ class MpiChild : public ::testing::Environment {
 [[maybe_unused]] ::testing::Environment* const mpi_child =
     ::testing::AddGlobalTestEnvironment(new MpiChild);
 
-int mpirun(int ranks, const std::string& db) {
+int mpirun(int ranks, const std::string& db, const std::string& var = "VDVP_MPI_CHILD_DB") {
   std::vector<std::string> argv = {"mpirun", "--quiet", "--oversubscribe", "-np",
                                    std::to_string(ranks)};
   if (geteuid() == 0) argv.insert(argv.begin() + 1, "--allow-run-as-root");
   argv.push_back(self_exe());
-  const pid_t pid = spawn(argv, {"VDVP_MPI_CHILD_DB=" + db});
+  const pid_t pid = spawn(argv, {var + "=" + db});
   return pid > 0 ? wait_exit(pid) : -1;
 }
 #endif
@@ -108,6 +159,25 @@ TEST(Mpi, ThreeRanksStoreExactlyWhatALocalRunStores) {
   EXPECT_EQ(s2.db().scalar_int("SELECT count(*) FROM cases WHERE attempts = 2"),
             s2.db().scalar_int("SELECT count(*) FROM cases WHERE status = 'failed'"));
   EXPECT_EQ(s2.db().scalar_int("SELECT count(*) FROM cases"), kCases);
+#endif
+}
+
+TEST(Mpi, ABatchThatIsNotAStudyRunsAcrossRanksAsLocally) {
+#ifndef VDVP_HAVE_MPI
+  GTEST_SKIP() << "built without MPI";
+#else
+  TempDir dir;
+  EXPECT_EQ(stored_batch(dir.file("local.db"), 2, false), 0);
+  EXPECT_EQ(mpirun(3, dir.file("mpi.db"), "VDVP_MPI_BATCH_DB"), 0);
+  const std::string a = export_without_timing(dir.file("local.db"), "mpibatch");
+  EXPECT_EQ(a, export_without_timing(dir.file("mpi.db"), "mpibatch"));
+  EXPECT_EQ(std::count(a.begin(), a.end(), '\n'), kCases + 1);
+  results::StoreOptions ro;
+  ro.read_only = true;
+  results::Store s(dir.file("mpi.db"), ro);
+  EXPECT_EQ(s.db().scalar_int("SELECT count(*) FROM cases WHERE status='failed'"), kCases / 9);
+  EXPECT_EQ(s.db().scalar_int("SELECT count(*) FROM profiles"),
+            s.db().scalar_int("SELECT count(*) FROM cases WHERE status='done'"));
 #endif
 }
 
