@@ -181,7 +181,7 @@ class StopSignals {
   bool installed_;
 };
 
-// Checks the options and that job i has index i (InputError naming `where`).
+// Checks the options, the evaluator and that job i has index i (InputError).
 void check_batch(const std::vector<BatchJob>& jobs, const Evaluator& evaluate,
                  const BatchOptions& options);
 // Asks the sink about every job (is_done, recall, skipped) and returns the positions to

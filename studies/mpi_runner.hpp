@@ -26,11 +26,30 @@ inline bool launched_by_mpi() {
 }
 
 #ifdef VDVP_HAVE_MPI
+// MPI for the object's lifetime: initialises it unless already initialised (then finalises
+// it on destruction). Only the main thread talks MPI.
+class MpiSession {
+ public:
+  MpiSession();
+  ~MpiSession();
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+
+ private:
+  bool owner_ = false;
+  int rank_ = 0, size_ = 1;
+};
+
 // run_batch across ranks, same signature: rank 0 drives `sink` (is_done, started, finished,
 // close) and hands out jobs; ranks 1..N-1 evaluate (options.threads each) and ignore `sink`.
 // Every rank must pass the same jobs (the inputs at least; workers need no keys). A sink error
-// on rank 0 is broadcast: every rank throws. Every rank returns the master's summary. With one
-// rank it is run_batch. Initialises MPI if needed (finalising it again in that case).
+// on rank 0 is broadcast: every rank throws. Whatever the caller sets up before (a store on
+// rank 0, store_batch) is the caller's to report to the other ranks (run_sweep_mpi does). Every
+// rank returns the master's summary. With one rank it is run_batch. Initialises MPI if needed and
+// finalises it again in that case: a program that runs several batches (an optimiser, one per
+// generation) holds an MpiSession for its lifetime, since MPI cannot be initialised twice.
 BatchSummary run_batch_mpi(const std::vector<BatchJob>& jobs, const Evaluator& evaluate,
                            BatchSink& sink, const BatchOptions& options);
 // Initialises MPI if needed (and finalises it again before returning in that case). With one

@@ -32,37 +32,6 @@ constexpr int kTagResult = 3;
 
 enum SetupStatus : int64_t { kOk = 0, kInputError = 2, kOtherError = 1 };
 
-// Calls the session functions through the MPI profiling names (PMPI_*): Ipopt's sequential
-// MUMPS (libdmumps_seq) exports dummy MPI_Init/MPI_Comm_rank/MPI_Finalize/MPI_Wtime that can
-// win symbol resolution over libmpi's, and then every rank believes it is rank 0. libmpi
-// always provides PMPI_*, the dummies never do.
-class MpiSession {
- public:
-  MpiSession() {
-    int init = 0;
-    PMPI_Initialized(&init);
-    if (!init) {
-      int provided = 0;
-      // Only the main thread talks MPI; TBB threads evaluate.
-      PMPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
-      owner_ = true;
-    }
-    PMPI_Comm_rank(MPI_COMM_WORLD, &rank_);
-    PMPI_Comm_size(MPI_COMM_WORLD, &size_);
-  }
-  ~MpiSession() {
-    int fin = 0;
-    PMPI_Finalized(&fin);
-    if (owner_ && !fin) PMPI_Finalize();
-  }
-  int rank() const { return rank_; }
-  int size() const { return size_; }
-
- private:
-  bool owner_ = false;
-  int rank_ = 0, size_ = 1;
-};
-
 // Broadcast of a status code and message from rank 0.
 void bcast_status(int64_t& code, std::string& msg) {
   MPI_Bcast(&code, 1, MPI_INT64_T, 0, MPI_COMM_WORLD);
@@ -385,6 +354,29 @@ SweepSummary sweep_on_ranks(const MpiSession& mpi, const Study& study, const Eva
 }
 
 }  // namespace
+
+// Calls the session functions through the MPI profiling names (PMPI_*): Ipopt's sequential
+// MUMPS (libdmumps_seq) exports dummy MPI_Init/MPI_Comm_rank/MPI_Finalize/MPI_Wtime that can
+// win symbol resolution over libmpi's, and then every rank believes it is rank 0. libmpi
+// always provides PMPI_*, the dummies never do.
+MpiSession::MpiSession() {
+  int init = 0;
+  PMPI_Initialized(&init);
+  if (!init) {
+    int provided = 0;
+    // Only the main thread talks MPI; TBB threads evaluate.
+    PMPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+    owner_ = true;
+  }
+  PMPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+  PMPI_Comm_size(MPI_COMM_WORLD, &size_);
+}
+
+MpiSession::~MpiSession() {
+  int fin = 0;
+  PMPI_Finalized(&fin);
+  if (owner_ && !fin) PMPI_Finalize();
+}
 
 BatchSummary run_batch_mpi(const std::vector<BatchJob>& jobs, const Evaluator& evaluate,
                            BatchSink& sink, const BatchOptions& options) {

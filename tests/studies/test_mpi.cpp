@@ -78,6 +78,8 @@ int stored_batch(const std::string& db, int threads, bool mpi) {
   const auto plan = store_batch(store, "mpibatch", jobs, kSyntheticModelVersion, rs, true);
   StoreSinkOptions so;
   so.keep_profiles = true;
+  so.recall = true;  // skipped jobs' outcomes reach the memory sink too
+  so.study = "mpibatch";
   StoreSink to_store(store, plan, so);
   ChainSink both({&to_store, &memory});
   BatchSummary s;
@@ -95,7 +97,17 @@ int stored_batch(const std::string& db, int threads, bool mpi) {
 class MpiChild : public ::testing::Environment {
  public:
   void SetUp() override {
-    if (const char* db = std::getenv("VDVP_MPI_BATCH_DB")) std::_Exit(stored_batch(db, 1, true));
+    if (const char* db = std::getenv("VDVP_MPI_BATCH_DB")) {
+      int code = 0;
+      {
+        // Two generations under one session (MPI cannot be initialised twice); the second
+        // resumes: done jobs come back from the store, the failed ones are evaluated again.
+        MpiSession session;
+        code = stored_batch(db, 1, true);
+        if (code == 0) code = stored_batch(db, 1, true);
+      }
+      std::_Exit(code);
+    }
     const char* db = std::getenv("VDVP_MPI_CHILD_DB");
     if (db == nullptr) return;
     int code = 0;
@@ -176,6 +188,8 @@ TEST(Mpi, ABatchThatIsNotAStudyRunsAcrossRanksAsLocally) {
   ro.read_only = true;
   results::Store s(dir.file("mpi.db"), ro);
   EXPECT_EQ(s.db().scalar_int("SELECT count(*) FROM cases WHERE status='failed'"), kCases / 9);
+  EXPECT_EQ(s.db().scalar_int("SELECT count(*) FROM runs WHERE status='finished'"), 2);
+  EXPECT_EQ(s.db().scalar_int("SELECT count(*) FROM cases WHERE attempts = 2"), kCases / 9);
   EXPECT_EQ(s.db().scalar_int("SELECT count(*) FROM profiles"),
             s.db().scalar_int("SELECT count(*) FROM cases WHERE status='done'"));
 #endif
