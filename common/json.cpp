@@ -1,9 +1,13 @@
 #include "common/json.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
+#include <set>
 #include <sstream>
+#include <utility>
 
 #include "common/error.hpp"
 
@@ -25,16 +29,93 @@ size_t edit_distance(const std::string& a, const std::string& b) {
 
 std::string type_name(const nlohmann::json& v) { return v.type_name(); }
 
+// 1-based line and column of the byte at 1-based offset `byte` (nlohmann's parse_error::byte).
+std::pair<size_t, size_t> line_col(const std::string& text, size_t byte) {
+  const size_t end = std::min(byte > 0 ? byte - 1 : 0, text.size());
+  size_t line = 1, line_start = 0;
+  for (size_t i = 0; i < end; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      line_start = i + 1;
+    }
+  }
+  return {line, end - line_start + 1};
+}
+
+// nlohmann's what() is "[json.exception.parse_error.101] parse error at line L, column C: why";
+// keep only "why": the position is reported in our own words.
+std::string parse_reason(const std::string& what) {
+  const size_t column = what.find("column ");
+  if (column != std::string::npos) {
+    const size_t colon = what.find(": ", column);
+    if (colon != std::string::npos) return what.substr(colon + 2);
+  }
+  const size_t bracket = what.find("] ");
+  return bracket != std::string::npos ? what.substr(bracket + 2) : what;
+}
+
+// One open object or array while parsing, for duplicate-key detection and its message.
+struct Frame {
+  bool is_object = false;
+  std::string name;  // where this container sits, e.g. "design" or "factors[]"
+  std::set<std::string> keys;
+  std::string last_key;
+};
+
 }  // namespace
 
-nlohmann::json read_json_file(const std::string& path, const std::string& what) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open " + what);
+nlohmann::json parse_json_text(const std::string& text, const std::string& where) {
+  using nlohmann::json;
+  std::vector<Frame> stack;
+  auto child_name = [&stack]() -> std::string {
+    if (stack.empty()) return "";
+    const Frame& parent = stack.back();
+    if (!parent.is_object) return parent.name + "[]";
+    return parent.name.empty() ? parent.last_key : parent.name + "." + parent.last_key;
+  };
+  json::parser_callback_t check = [&](int /*depth*/, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+        stack.push_back({true, child_name(), {}, {}});
+        break;
+      case json::parse_event_t::array_start:
+        stack.push_back({false, child_name(), {}, {}});
+        break;
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        stack.pop_back();
+        break;
+      case json::parse_event_t::key: {
+        Frame& f = stack.back();
+        const auto key = parsed.get<std::string>();
+        if (!f.keys.insert(key).second)
+          throw InputError(where, "duplicate key \"" + key + "\"" +
+                                      (f.name.empty() ? " at top level" : " in " + f.name));
+        f.last_key = key;
+        break;
+      }
+      case json::parse_event_t::value:
+        break;
+    }
+    return true;
+  };
   try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path, std::string("malformed JSON: ") + e.what());
+    return json::parse(text, check);
+  } catch (const json::parse_error& e) {
+    const auto [line, col] = line_col(text, e.byte);
+    const std::string l = std::to_string(line), c = std::to_string(col);
+    throw InputError(where + ":" + l + ":" + c, "malformed JSON at line " + l + ", column " + c +
+                                                    ": " + parse_reason(e.what()));
   }
+}
+
+nlohmann::json read_json_file(const std::string& path, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "cannot open " + what + " (" + std::strerror(errno) + ")");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) throw InputError(path, "cannot read " + what);
+  return parse_json_text(buffer.str(), path);
 }
 
 JsonReader::JsonReader(const nlohmann::json& j, std::string where)

@@ -8,8 +8,13 @@
 
 namespace vdvp {
 
-// Reads a JSON file; InputError names the file (and `what` it was wanted for) if it cannot be
-// opened or parsed.
+// Parses JSON text strictly; `where` (a file name) starts every message. Throws InputError with
+// what() = "<where>:<line>:<col>: malformed JSON at line <line>, column <col>: <reason>" (the
+// position of the last character read, i.e. the end of the offending token), or
+// "<where>: duplicate key \"k\" in a.b" (or "at top level") for a key given twice in one object.
+nlohmann::json parse_json_text(const std::string& text, const std::string& where);
+// Reads and parses a JSON file as parse_json_text does; "<path>: cannot open <what> (<reason>)"
+// when it cannot be read. Every JSON input of the project goes through this.
 nlohmann::json read_json_file(const std::string& path, const std::string& what);
 
 class JsonReader {

@@ -1,51 +1,15 @@
 #include "studies/json_io.hpp"
 
-#include <cerrno>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <set>
-#include <sstream>
-#include <vector>
 
 #include "common/error.hpp"
+#include "common/json.hpp"
 
 namespace vdvp::studies {
 namespace {
 
 using nlohmann::json;
-
-// 1-based line and column of the byte at 1-based offset `byte` (nlohmann's parse_error::byte).
-std::string line_col(const std::string& text, size_t byte) {
-  const size_t end = std::min(byte > 0 ? byte - 1 : 0, text.size());
-  size_t line = 1, line_start = 0;
-  for (size_t i = 0; i < end; ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      line_start = i + 1;
-    }
-  }
-  return std::to_string(line) + ":" + std::to_string(end - line_start + 1);
-}
-
-// nlohmann's what() is "[json.exception.parse_error.101] parse error at line L, column C: why";
-// keep only "why" since the location is reported in our own file:line:col form.
-std::string parse_reason(const std::string& what) {
-  const size_t column = what.find("column ");
-  if (column != std::string::npos) {
-    const size_t colon = what.find(": ", column);
-    if (colon != std::string::npos) return what.substr(colon + 2);
-  }
-  return what;
-}
-
-// One open object or array while parsing, for duplicate-key detection and messages.
-struct Frame {
-  bool is_object = false;
-  std::string name;  // where this container sits, e.g. "design" or "factors[]"
-  std::set<std::string> keys;
-  std::string last_key;
-};
 
 std::string join_keys(const std::set<std::string>& keys) {
   std::string out;
@@ -54,54 +18,6 @@ std::string join_keys(const std::set<std::string>& keys) {
 }
 
 }  // namespace
-
-json load_json_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, std::string("cannot open file (") + std::strerror(errno) + ")");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
-
-  std::vector<Frame> stack;
-  auto child_name = [&stack]() -> std::string {
-    if (stack.empty()) return "";
-    const Frame& parent = stack.back();
-    if (!parent.is_object) return parent.name + "[]";
-    return parent.name.empty() ? parent.last_key : parent.name + "." + parent.last_key;
-  };
-  json::parser_callback_t check = [&](int /*depth*/, json::parse_event_t event, json& parsed) {
-    switch (event) {
-      case json::parse_event_t::object_start:
-        stack.push_back({true, child_name(), {}, {}});
-        break;
-      case json::parse_event_t::array_start:
-        stack.push_back({false, child_name(), {}, {}});
-        break;
-      case json::parse_event_t::object_end:
-      case json::parse_event_t::array_end:
-        stack.pop_back();
-        break;
-      case json::parse_event_t::key: {
-        Frame& f = stack.back();
-        const auto key = parsed.get<std::string>();
-        if (!f.keys.insert(key).second) {
-          throw InputError(path, "duplicate key \"" + key + "\"" +
-                                     (f.name.empty() ? " at top level" : " in " + f.name));
-        }
-        f.last_key = key;
-        break;
-      }
-      case json::parse_event_t::value:
-        break;
-    }
-    return true;
-  };
-  try {
-    return json::parse(text, check);
-  } catch (const json::parse_error& e) {
-    throw InputError(path + ":" + line_col(text, e.byte), parse_reason(e.what()));
-  }
-}
 
 std::string resolve_path(const std::string& ref, const std::string& referring_file) {
   namespace fs = std::filesystem;
@@ -130,7 +46,7 @@ json resolve_case_object(const json& c, const std::string& file) {
   const json& pump = c["pump"];
   if (pump.is_string()) {
     const std::string pump_path = resolve_path(pump.get<std::string>(), file);
-    out["pump"] = load_json_file(pump_path);
+    out["pump"] = read_json_file(pump_path, "pump file");
     if (!out["pump"].is_object()) throw InputError(pump_path, "a pump file must hold an object");
   } else if (pump.is_object()) {
     out["pump"] = pump;
@@ -162,7 +78,7 @@ json resolve_case_object(const json& c, const std::string& file) {
 json resolve_case(const json& case_or_ref, const std::string& referring_file) {
   if (case_or_ref.is_string()) {
     const std::string path = resolve_path(case_or_ref.get<std::string>(), referring_file);
-    const json loaded = load_json_file(path);
+    const json loaded = read_json_file(path, "case file");
     if (!loaded.is_object()) throw InputError(path, "a case file must hold a JSON object");
     return resolve_case_object(loaded, path);
   }

@@ -1,17 +1,12 @@
 #pragma once
-// Reading the user's JSON inputs: parse errors carry file:line:col, duplicate keys are refused,
-// and file references ("pump", "base_case", CSV point files) resolve relative to the file that
-// names them, so a study directory can be moved as a whole.
+// Resolving the user's JSON inputs (files are read by vdvp::read_json_file, common/json.hpp, so
+// a file gives the same message whichever command reads it): file references ("pump", "base_case",
+// CSV point files) resolve relative to the file that names them, so a study directory can be moved
+// as a whole.
 #include <nlohmann/json.hpp>
 #include <string>
 
 namespace vdvp::studies {
-
-// Parses a JSON file. Throws vdvp::InputError with what() = "<path>:<line>:<col>: <reason>" for
-// malformed JSON (line and column of the last character read, i.e. the end of the offending
-// token), "<path>: duplicate key ..." for a key given twice in one object, and
-// "<path>: cannot open ..." for a missing file.
-nlohmann::json load_json_file(const std::string& path);
 
 // `ref` as written in `referring_file`: absolute paths stay, relative ones are taken from the
 // referring file's directory. Lexically normalised; the file need not exist.

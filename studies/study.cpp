@@ -6,6 +6,7 @@
 #include <set>
 
 #include "common/error.hpp"
+#include "common/json.hpp"
 #include "studies/canonical.hpp"
 #include "studies/design.hpp"
 #include "studies/json_io.hpp"
@@ -477,6 +478,8 @@ Study parse_study(const json& j, const std::string& path) {
   return study;
 }
 
-Study load_study(const std::string& path) { return parse_study(load_json_file(path), path); }
+Study load_study(const std::string& path) {
+  return parse_study(read_json_file(path, "study file"), path);
+}
 
 }  // namespace vdvp::studies

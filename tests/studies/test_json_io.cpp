@@ -36,46 +36,6 @@ class JsonIo : public ::testing::Test {
   fs::path dir_;
 };
 
-TEST_F(JsonIo, LoadsValidFile) {
-  const auto p = write("a.json", R"({"x": [1, 2], "y": {"z": "w"}})");
-  EXPECT_EQ(load_json_file(p), json::parse(R"({"x": [1, 2], "y": {"z": "w"}})"));
-}
-
-TEST_F(JsonIo, ParseErrorHasLineAndColumn) {
-  // The missing comma is detected on the token "b" (line 3, columns 3-5); like nlohmann, the
-  // position is that of the last character read, the token's closing quote.
-  const auto p = write("bad.json", "{\n  \"a\": 1\n  \"b\": 2\n}\n");
-  const std::string msg = error_of([&] { load_json_file(p); });
-  EXPECT_EQ(msg.rfind(p + ":3:5: ", 0), 0u) << msg;
-  EXPECT_NE(msg.find("syntax error"), std::string::npos) << msg;
-  EXPECT_EQ(msg.find("json.exception"), std::string::npos) << msg;
-}
-
-TEST_F(JsonIo, ParseErrorOnFirstLineAndAtEnd) {
-  const auto p1 = write("bad1.json", "{\"a\": tru}");
-  EXPECT_EQ(error_of([&] { load_json_file(p1); }).rfind(p1 + ":1:", 0), 0u);
-  const auto p2 = write("bad2.json", "{\"a\": [1, 2,\n");
-  const std::string msg = error_of([&] { load_json_file(p2); });
-  EXPECT_EQ(msg.rfind(p2 + ":2:", 0), 0u) << msg;
-  EXPECT_NE(msg.find("end of input"), std::string::npos) << msg;
-}
-
-TEST_F(JsonIo, MissingFileNamed) {
-  const std::string p = (dir_ / "nope.json").string();
-  const std::string msg = error_of([&] { load_json_file(p); });
-  EXPECT_NE(msg.find(p), std::string::npos);
-  EXPECT_NE(msg.find("cannot open"), std::string::npos);
-}
-
-TEST_F(JsonIo, DuplicateKeyRefused) {
-  const auto p = write("dup.json", R"({"design": {"seed": 1, "type": "random", "seed": 2}})");
-  const std::string msg = error_of([&] { load_json_file(p); });
-  EXPECT_NE(msg.find("duplicate key \"seed\" in design"), std::string::npos) << msg;
-  // The same key in sibling objects is fine.
-  const auto ok = write("ok.json", R"({"a": {"k": 1}, "b": [{"k": 1}, {"k": 2}], "k": 3})");
-  EXPECT_NO_THROW(load_json_file(ok));
-}
-
 TEST_F(JsonIo, ResolvePath) {
   EXPECT_EQ(resolve_path("../pumps/p.json", "/x/studies/cases/c.json"), "/x/studies/pumps/p.json");
   EXPECT_EQ(resolve_path("/abs/p.json", "/x/c.json"), "/abs/p.json");

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "common/error.hpp"
+#include "common/json.hpp"
 #include "studies/design.hpp"
 #include "studies/json_io.hpp"
 #include "studies/study.hpp"
@@ -350,7 +351,7 @@ const std::string kDoe = std::string(VDVP_SOURCE_DIR) + "/studies/doe/";
 class ShippedStudy : public StudyTest {
  protected:
   Study load(const std::string& file) {
-    json j = load_json_file(kDoe + file);
+    json j = read_json_file(kDoe + file, "study file");
     EXPECT_EQ(j["base_case"], "../cases/table2.json");
     j["base_case"] = (dir_ / "cases" / "c.json").string();
     return parse_study(j, kDoe + file);
