@@ -1,33 +1,18 @@
 #include "fits/dataset.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <optional>
 #include <sstream>
 
+#include "common/csv.hpp"
 #include "common/error.hpp"
 
 namespace vdvp::fits {
 
 namespace {
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return "";
-  const auto e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string field;
-  std::istringstream ss(line);
-  while (std::getline(ss, field, ',')) out.push_back(trim(field));
-  if (!line.empty() && line.back() == ',') out.push_back("");
-  return out;
-}
 
 std::string join(const std::vector<std::string>& v) {
   std::string s;
@@ -85,78 +70,56 @@ Dataset Dataset::subset(const std::vector<int>& idx) const {
   return out;
 }
 
+namespace {
+
+// A numeric field; NaN and infinities are kept so that require_finite reports them as what
+// they are.
+std::optional<double> field_number(const std::string& f) {
+  if (const auto v = parse_number(f)) return v;
+  std::string low = f;
+  std::transform(low.begin(), low.end(), low.begin(), ::tolower);
+  if (low == "+nan") return NAN;  // from_chars takes no leading '+'
+  if (low == "+inf" || low == "+infinity") return INFINITY;
+  return std::nullopt;
+}
+
+}  // namespace
+
 Dataset read_csv(const std::string& path, const std::vector<std::string>& text_columns) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open file");
+  const CsvTable table = read_csv_file(path, "file");
   Dataset d;
   d.source = path;
-  std::vector<std::string> header;
+  const std::vector<std::string>& header = table.header;
   std::vector<int> slot;  // per CSV column: index into columns (>= 0) or -1 - index into texts
-  std::string line;
-  int lineno = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    const std::string t = trim(line);
-    if (t.empty() || t[0] == '#') continue;
-    const auto fields = split(t);
-    const std::string where_line = path + ":" + std::to_string(lineno);
-    if (header.empty()) {
-      header = fields;
-      for (size_t c = 0; c < header.size(); ++c) {
-        if (header[c].empty())
-          throw InputError(where_line, "empty name for column " + std::to_string(c + 1));
-        if (std::count(header.begin(), header.end(), header[c]) > 1)
-          throw InputError(where_line, "duplicate column name '" + header[c] + "'");
-        if (std::find(text_columns.begin(), text_columns.end(), header[c]) != text_columns.end()) {
-          slot.push_back(-1 - static_cast<int>(d.text_names.size()));
-          d.text_names.push_back(header[c]);
-        } else {
-          slot.push_back(static_cast<int>(d.names.size()));
-          d.names.push_back(header[c]);
-          d.file_columns.push_back(static_cast<int>(c) + 1);
-        }
-      }
-      d.columns.assign(d.names.size(), {});
-      d.texts.assign(d.text_names.size(), {});
-      continue;
+  for (size_t c = 0; c < header.size(); ++c) {
+    if (std::find(text_columns.begin(), text_columns.end(), header[c]) != text_columns.end()) {
+      slot.push_back(-1 - static_cast<int>(d.text_names.size()));
+      d.text_names.push_back(header[c]);
+    } else {
+      slot.push_back(static_cast<int>(d.names.size()));
+      d.names.push_back(header[c]);
+      d.file_columns.push_back(static_cast<int>(c) + 1);
     }
-    if (fields.size() != header.size())
-      throw InputError(where_line, "expected " + std::to_string(header.size()) + " fields (" +
-                                       join(header) + "), found " + std::to_string(fields.size()));
-    for (size_t c = 0; c < fields.size(); ++c) {
+  }
+  d.columns.assign(d.names.size(), {});
+  d.texts.assign(d.text_names.size(), {});
+  for (const CsvRow& row : table.rows) {
+    const std::string where_line = table.where(row);
+    for (size_t c = 0; c < row.fields.size(); ++c) {
+      const std::string& f = row.fields[c];
       const std::string where_field =
           where_line + ", column " + std::to_string(c + 1) + " '" + header[c] + "'";
       if (slot[c] < 0) {
-        if (fields[c].empty()) throw InputError(where_field, "empty text field");
-        d.texts[-1 - slot[c]].push_back(fields[c]);
+        if (f.empty()) throw InputError(where_field, "empty text field");
+        d.texts[-1 - slot[c]].push_back(f);
         continue;
       }
-      double v = 0.0;
-      const std::string& f = fields[c];
-      const char* end = f.data() + f.size();
-      auto [p, ec] = std::from_chars(f.data(), end, v);
-      if (f.empty() || ec != std::errc() || p != end) {
-        // from_chars refuses "nan"/"inf" spelled differently; accept them so that
-        // require_finite reports them as what they are.
-        const std::string low = [&] {
-          std::string s = f;
-          std::transform(s.begin(), s.end(), s.begin(), ::tolower);
-          return s;
-        }();
-        if (low == "nan" || low == "-nan")
-          v = NAN;
-        else if (low == "inf" || low == "+inf" || low == "infinity")
-          v = INFINITY;
-        else if (low == "-inf" || low == "-infinity")
-          v = -INFINITY;
-        else
-          throw InputError(where_field, "'" + f + "' is not a number");
-      }
-      d.columns[slot[c]].push_back(v);
+      const auto v = field_number(f);
+      if (!v) throw InputError(where_field, "'" + f + "' is not a number");
+      d.columns[slot[c]].push_back(*v);
     }
     d.row_where.push_back(where_line);
   }
-  if (header.empty()) throw InputError(path, "no header line");
   if (d.rows() == 0) throw InputError(path, "no data rows after the header");
   return d;
 }
@@ -164,8 +127,11 @@ Dataset read_csv(const std::string& path, const std::vector<std::string>& text_c
 void write_csv(const Dataset& d, const std::string& path, const std::string& comment, int digits) {
   std::ofstream out(path);
   if (!out) throw InputError(path, "cannot write file");
-  std::istringstream cs(comment);
-  for (std::string l; std::getline(cs, l);) out << "# " << l << "\n";
+  for (size_t b = 0; b < comment.size();) {  // one '#' line per comment line
+    const size_t e = std::min(comment.find('\n', b), comment.size());
+    out << "# " << comment.substr(b, e - b) << "\n";
+    b = e + 1;
+  }
   std::vector<std::string> head = d.text_names;
   head.insert(head.end(), d.names.begin(), d.names.end());
   for (size_t c = 0; c < head.size(); ++c) out << (c ? "," : "") << head[c];

@@ -1,74 +1,14 @@
 #include "studies/design.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
-#include <fstream>
-#include <map>
 #include <numeric>
 
+#include "common/csv.hpp"
 #include "common/error.hpp"
+#include "common/random.hpp"
 
 namespace vdvp::studies {
-namespace {
-
-constexpr uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-
-std::string trim(const std::string& s) {
-  const size_t b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return "";
-  const size_t e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
-std::vector<std::string> split_fields(const std::string& line) {
-  std::vector<std::string> out;
-  size_t start = 0;
-  while (true) {
-    const size_t comma = line.find(',', start);
-    out.push_back(trim(line.substr(start, comma - start)));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
-
-}  // namespace
-
-uint64_t splitmix64(uint64_t& state) {
-  uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
-Rng::Rng(uint64_t seed) {
-  for (uint64_t& s : s_) s = splitmix64(seed);
-}
-
-uint64_t Rng::next() {
-  const uint64_t result = rotl(s_[1] * 5, 7) * 9;
-  const uint64_t t = s_[1] << 17;
-  s_[2] ^= s_[0];
-  s_[3] ^= s_[1];
-  s_[1] ^= s_[2];
-  s_[0] ^= s_[3];
-  s_[2] ^= t;
-  s_[3] = rotl(s_[3], 45);
-  return result;
-}
-
-double Rng::uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-
-uint64_t Rng::below(uint64_t n) {
-  // Reject the lowest 2^64 mod n outputs so every residue is equally likely.
-  const uint64_t threshold = (0 - n) % n;
-  while (true) {
-    const uint64_t r = next();
-    if (r >= threshold) return r % n;
-  }
-}
-
 std::vector<double> linspace(double min, double max, int count) {
   std::vector<double> out(static_cast<size_t>(count));
   for (int k = 0; k < count; ++k) out[k] = min + (max - min) * k / (count - 1);
@@ -145,68 +85,46 @@ OneAtATime one_at_a_time(const std::vector<double>& base,
 }
 
 CsvPoints read_points_csv(const std::string& path, const std::vector<std::string>& columns) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open points file");
-  CsvPoints out;
+  // Field counts are checked here, in this file's words, against the header.
+  const CsvTable table = read_csv_file(path, "points file", {.refuse_ragged = false});
+  const std::string header_where = path + ":" + std::to_string(table.header_line);
   std::vector<int> position;  // CSV field index -> factor index; -1 = label column
-  std::string line;
-  int line_no = 0;
-  bool have_header = false;
-  while (std::getline(in, line)) {
-    ++line_no;
-    const std::string where = path + ":" + std::to_string(line_no);
-    const std::string t = trim(line);
-    if (t.empty() || t[0] == '#') continue;
-    const std::vector<std::string> fields = split_fields(t);
-    if (!have_header) {
-      have_header = true;
-      std::map<std::string, int> seen;
-      for (const std::string& name : fields) {
-        if (seen.count(name)) throw InputError(where, "column \"" + name + "\" given twice");
-        seen[name] = 1;
-        if (name == "label") {
-          position.push_back(-1);
-          continue;
-        }
-        const auto it = std::find(columns.begin(), columns.end(), name);
-        if (it == columns.end()) {
-          std::string allowed;
-          for (const auto& c : columns) allowed += (allowed.empty() ? "" : ", ") + c;
-          throw InputError(where, "column \"" + name +
-                                      "\" is not a factor column; factor columns: " + allowed +
-                                      " (and optionally label)");
-        }
-        position.push_back(static_cast<int>(it - columns.begin()));
-      }
-      for (const auto& c : columns) {
-        if (!seen.count(c)) throw InputError(where, "header has no column \"" + c + "\"");
-      }
+  for (const std::string& name : table.header) {
+    if (name == "label") {
+      position.push_back(-1);
       continue;
     }
-    if (fields.size() != position.size()) {
-      throw InputError(where, std::to_string(fields.size()) + " fields, but the header has " +
-                                  std::to_string(position.size()));
+    const auto it = std::find(columns.begin(), columns.end(), name);
+    if (it == columns.end()) {
+      std::string allowed;
+      for (const auto& c : columns) allowed += (allowed.empty() ? "" : ", ") + c;
+      throw InputError(header_where, "column \"" + name +
+                                         "\" is not a factor column; factor columns: " + allowed +
+                                         " (and optionally label)");
     }
+    position.push_back(static_cast<int>(it - columns.begin()));
+  }
+  for (const auto& c : columns)
+    if (table.find(c) < 0) throw InputError(header_where, "header has no column \"" + c + "\"");
+  const bool labelled = table.find("label") >= 0;
+
+  CsvPoints out;
+  for (const CsvRow& row : table.rows) {
+    if (row.fields.size() != position.size())
+      throw InputError(table.where(row), std::to_string(row.fields.size()) +
+                                             " fields, but the header has " +
+                                             std::to_string(position.size()));
     std::vector<double> point(columns.size());
     std::string label;
-    for (size_t k = 0; k < fields.size(); ++k) {
-      if (position[k] < 0) {
-        label = fields[k];
-        continue;
-      }
-      const std::string& s = fields[k];
-      double v = 0;
-      const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-      if (s.empty() || ec != std::errc() || end != s.data() + s.size() || !std::isfinite(v)) {
-        throw InputError(
-            where, "column \"" + columns[position[k]] + "\": \"" + s + "\" is not a finite number");
-      }
-      point[position[k]] = v;
+    for (size_t k = 0; k < row.fields.size(); ++k) {
+      if (position[k] < 0)
+        label = row.fields[k];
+      else
+        point[position[k]] = csv_number(table, row, k);
     }
     out.points.push_back(std::move(point));
-    if (std::count(position.begin(), position.end(), -1) > 0) out.labels.push_back(label);
+    if (labelled) out.labels.push_back(label);
   }
-  if (!have_header) throw InputError(path, "points file is empty (expected a header line)");
   if (out.points.empty()) throw InputError(path, "points file has a header but no points");
   return out;
 }

@@ -1,9 +1,7 @@
 #pragma once
 // Design-of-experiments generators over plain numbers; study.cpp maps them onto cases.
-// A point is one value per factor, in factor order. Random designs use a PRNG implemented
-// here (xoshiro256** seeded by splitmix64) with our own integer and [0,1) mappings, so a seed
-// gives the same points on every platform, compiler and library version (std::*_distribution
-// output is implementation-defined).
+// A point is one value per factor, in factor order. Random designs draw from vdvp::Rng
+// (common/random.hpp), so a seed gives the same points on every platform.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -11,21 +9,6 @@
 namespace vdvp::studies {
 
 using Points = std::vector<std::vector<double>>;  // points[i][f]: point i, factor f
-
-// xoshiro256** 1.0 (Blackman & Vigna, 2018); the 256-bit state is filled from four successive
-// splitmix64 outputs of the seed, as the authors recommend.
-class Rng {
- public:
-  explicit Rng(uint64_t seed);
-  uint64_t next();
-  double uniform();            // [0, 1): the top 53 bits of next() times 2^-53
-  uint64_t below(uint64_t n);  // uniform integer in [0, n), n >= 1; unbiased by rejection
-
- private:
-  uint64_t s_[4];
-};
-
-uint64_t splitmix64(uint64_t& state);
 
 struct Range {
   double min;
@@ -60,10 +43,11 @@ struct OneAtATime {
 OneAtATime one_at_a_time(const std::vector<double>& base,
                          const std::vector<std::vector<double>>& levels);
 
-// Points from a CSV file: the header names the columns (any order; must be exactly `columns`,
-// plus an optional "label" column), one point per further line. Blank lines and lines starting
-// with '#' are skipped; numbers are parsed locale-independently. Throws vdvp::InputError naming
-// "<path>:<line>" and the column on any problem.
+// Points from a CSV file (read by vdvp::read_csv_file, common/csv.hpp): the header names the
+// columns (any order; must be exactly `columns`, plus an optional "label" column), one point per
+// further row. Blank lines and lines starting with '#' are skipped; numbers are parsed
+// locale-independently. Throws vdvp::InputError naming "<path>:<line>" and the column on any
+// problem.
 struct CsvPoints {
   Points points;                    // in `columns` order
   std::vector<std::string> labels;  // one per point if there is a label column, else empty

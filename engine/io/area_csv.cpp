@@ -6,9 +6,8 @@
 #include <cmath>
 #include <fstream>
 #include <numbers>
-#include <stdexcept>
-#include <string_view>
 
+#include "common/csv.hpp"
 #include "common/error.hpp"
 
 namespace vdvp::engine {
@@ -27,62 +26,44 @@ std::string fmt(double x) {
   return std::string(buf, r.ptr);
 }
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
-    s.remove_suffix(1);
-  return s;
-}
-
 struct Row {
   int line;
   int dc;  // 1-based
   double phi_deg, beta_deg, hp_mm2, lp_mm2;
 };
 
-class CsvReader {
+// Area-file messages read "<file>: line <n>: <what>".
+class AreaFile {
  public:
-  explicit CsvReader(const std::string& path) : path_(path) {}
-
+  explicit AreaFile(const std::string& path) : path_(path) {}
   [[noreturn]] void fail(int line, const std::string& what) const {
     throw InputError(path_, "line " + std::to_string(line) + ": " + what);
   }
   [[noreturn]] void fail(const std::string& what) const { throw InputError(path_, what); }
 
-  Row parse_row(std::string_view text, int line) const {
-    std::string_view cells[5];
-    int n = 0;
-    size_t start = 0;
-    while (true) {
-      const size_t comma = text.find(',', start);
-      if (n == 5) fail(line, "expected 5 cells (" + std::string(kHeader) + "), found more");
-      cells[n++] =
-          trim(text.substr(start, comma == std::string_view::npos ? text.npos : comma - start));
-      if (comma == std::string_view::npos) break;
-      start = comma + 1;
-    }
-    if (n != 5)
-      fail(line, "expected 5 cells (" + std::string(kHeader) + "), found " + std::to_string(n));
-    Row r{line, 0, 0, 0, 0, 0};
-    const auto [p, ec] = std::from_chars(cells[0].data(), cells[0].data() + cells[0].size(), r.dc);
-    if (ec != std::errc() || p != cells[0].data() + cells[0].size() || cells[0].empty())
-      fail(line, "dc: expected an integer, got \"" + std::string(cells[0]) + "\"");
-    r.phi_deg = number(cells[1], "phi_deg", line);
-    r.beta_deg = number(cells[2], "beta_deg", line);
-    r.hp_mm2 = number(cells[3], "A_HP_mm2", line);
-    r.lp_mm2 = number(cells[4], "A_LP_mm2", line);
+  Row parse_row(const CsvRow& row) const {
+    const auto& cells = row.fields;
+    if (cells.size() != 5)
+      fail(row.line, "expected 5 cells (" + std::string(kHeader) + "), found " +
+                         std::to_string(cells.size()));
+    Row r{row.line, 0, 0, 0, 0, 0};
+    const std::string& dc = cells[0];
+    const auto [p, ec] = std::from_chars(dc.data(), dc.data() + dc.size(), r.dc);
+    if (ec != std::errc() || p != dc.data() + dc.size() || dc.empty())
+      fail(row.line, "dc: expected an integer, got \"" + dc + "\"");
+    r.phi_deg = number(cells[1], "phi_deg", row.line);
+    r.beta_deg = number(cells[2], "beta_deg", row.line);
+    r.hp_mm2 = number(cells[3], "A_HP_mm2", row.line);
+    r.lp_mm2 = number(cells[4], "A_LP_mm2", row.line);
     return r;
   }
 
  private:
-  double number(std::string_view cell, const char* column, int line) const {
-    double x = 0.0;
-    const char* end = cell.data() + cell.size();
-    const auto [p, ec] = std::from_chars(cell.data(), end, x);
-    if (cell.empty() || ec != std::errc() || p != end || !std::isfinite(x))
-      fail(line,
-           std::string(column) + ": expected a finite number, got \"" + std::string(cell) + "\"");
-    return x;
+  double number(const std::string& cell, const char* column, int line) const {
+    const auto x = parse_number(cell);
+    if (!x || !std::isfinite(*x))
+      fail(line, std::string(column) + ": expected a finite number, got \"" + cell + "\"");
+    return *x;
   }
 
   std::string path_;
@@ -109,22 +90,18 @@ bool same_area(double a, double b) { return std::abs(a - b) <= 1e-9 * (1.0 + std
 
 AreaTable read_area_csv(const std::string& path, int expected_n_dc) {
   assert(expected_n_dc >= 1);
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open area file");
-  const CsvReader csv(path);
-
-  std::string text;
-  int line = 0;
-  if (!std::getline(in, text)) csv.fail("empty file, expected the header " + std::string(kHeader));
-  ++line;
-  if (trim(text) != kHeader)
-    csv.fail(1, "bad header \"" + std::string(trim(text)) + "\", expected exactly " + kHeader);
+  // The cell count is checked below, in this format's words.
+  const CsvTable table = read_csv_file(path, "area file", {.refuse_ragged = false});
+  const AreaFile csv(path);
+  std::string header;
+  for (const std::string& h : table.header) header += (header.empty() ? "" : ",") + h;
+  if (header != kHeader)
+    csv.fail(table.header_line, "bad header \"" + header + "\", expected exactly " + kHeader);
 
   std::vector<Row> rows;
-  while (std::getline(in, text)) {
-    ++line;
-    if (trim(text).empty()) continue;
-    Row r = csv.parse_row(text, line);
+  for (const CsvRow& row : table.rows) {
+    Row r = csv.parse_row(row);
+    const int line = r.line;
     if (r.dc < 1 || r.dc > expected_n_dc)
       csv.fail(line, "dc " + std::to_string(r.dc) + " out of range 1.." +
                          std::to_string(expected_n_dc) + " (wrong dc count)");

@@ -5,9 +5,9 @@
 #include <numbers>
 #include <sstream>
 
+#include "common/error.hpp"
 #include "engine/area_table.hpp"
 #include "engine/io/area_csv.hpp"
-#include "common/error.hpp"
 
 namespace vdvp::engine {
 namespace {
@@ -182,6 +182,17 @@ TEST(AreaCsv, ReadsGoodFileWithAndWithout360Row) {
     crlf += c;
   }
   EXPECT_NO_THROW(read_area_csv(write_text("crlf.csv", crlf + "\r\n"), 2));
+  // With a UTF-8 byte order mark as well, and a comment line above the header: same table.
+  const AreaTable plain = read_area_csv(write_text("plain.csv", good_csv()), 2);
+  const AreaTable bom = read_area_csv(write_text("bom.csv", "\xEF\xBB\xBF# areas\r\n" + crlf), 2);
+  ASSERT_EQ(bom.n_phi(), plain.n_phi());
+  ASSERT_EQ(bom.n_levels(), plain.n_levels());
+  for (int dc = 0; dc < 2; ++dc)
+    for (int lv = 0; lv < plain.n_levels(); ++lv)
+      for (int i = 0; i < plain.n_phi(); ++i) {
+        EXPECT_EQ(bom.hp(dc, lv, i), plain.hp(dc, lv, i));
+        EXPECT_EQ(bom.lp(dc, lv, i), plain.lp(dc, lv, i));
+      }
 }
 
 // Expects an InputError whose message contains the file name and every fragment.

@@ -5,8 +5,8 @@
 #include <fstream>
 #include <functional>
 
-#include "fits/dataset.hpp"
 #include "common/error.hpp"
+#include "fits/dataset.hpp"
 #include "tests/support.hpp"
 
 namespace vdvp::fits {
@@ -33,6 +33,19 @@ TEST(Dataset, ReadsCommentsTextColumnsAndNumbers) {
   EXPECT_DOUBLE_EQ(d.column("q_lpm")[1], 6.8);
   EXPECT_EQ(d.row_where[1], path + ":6");
   EXPECT_EQ(d.where(1, "q_lpm"), path + ":6, column 3 'q_lpm'");  // CSV column incl. text
+}
+
+TEST(Dataset, ReadsBomCrlfAndQuotedText) {
+  // As a spreadsheet saves it: UTF-8 BOM, CRLF, a quoted text field holding a comma.
+  const auto path = write("bom.csv",
+                          "\xEF\xBB\xBFpath,dp_bar,q_lpm\r\n# c\r\n\"pivot, new\",1.5,0.25\r\n"
+                          "case_drain,0.5,6.8\r\n");
+  const Dataset d = read_csv(path, {"path"});
+  ASSERT_EQ(d.rows(), 2);
+  EXPECT_EQ(d.text_names, (std::vector<std::string>{"path"}));
+  EXPECT_EQ(d.text("path")[0], "pivot, new");
+  EXPECT_EQ(d.column("q_lpm")[1], 6.8);
+  EXPECT_EQ(d.row_where[1], path + ":4");
 }
 
 TEST(Dataset, BadFieldsNameFileLineAndColumn) {

@@ -14,33 +14,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-TEST(Rng, PinnedOutputs) {
-  // splitmix64(0) is the published first output; the rest are from an independent Python
-  // transcription of the algorithms. A change here means a seed no longer reproduces a study.
-  uint64_t state = 0;
-  EXPECT_EQ(splitmix64(state), 0xe220a8397b1dcdafULL);
-  Rng r0(0);
-  EXPECT_EQ(r0.next(), 0x99ec5f36cb75f2b4ULL);
-  EXPECT_EQ(r0.next(), 0xbf6e1f784956452aULL);
-  EXPECT_EQ(r0.next(), 0x1a5f849d4933e6e0ULL);
-  Rng r42(42);
-  EXPECT_EQ(r42.uniform(), 0.08386297105988216);
-  EXPECT_EQ(r42.uniform(), 0.3789802506626686);
-  EXPECT_EQ(r42.uniform(), 0.6800434110281394);
-}
-
-TEST(Rng, BelowIsInRangeAndCoversIt) {
-  Rng r(1);
-  std::vector<int> count(7, 0);
-  for (int i = 0; i < 7000; ++i) {
-    const uint64_t k = r.below(7);
-    ASSERT_LT(k, 7u);
-    ++count[k];
-  }
-  for (int c : count) EXPECT_NEAR(c, 1000, 150);
-  EXPECT_EQ(r.below(1), 0u);
-}
-
 TEST(Linspace, EndsExactAndEquallySpaced) {
   const auto v = linspace(600, 5500, 4);
   ASSERT_EQ(v.size(), 4u);
@@ -155,6 +128,13 @@ TEST_F(Csv, ReadsColumnsInFactorOrder) {
   EXPECT_EQ(c.points[0], (std::vector<double>{1500, 5.2}));
   EXPECT_EQ(c.points[1], (std::vector<double>{3000, 10}));
   EXPECT_TRUE(c.labels.empty());
+}
+
+TEST_F(Csv, ReadsBomCrlfAndQuotedLabels) {
+  write("\xEF\xBB\xBFlabel,speed_rpm\r\n\"slow, cold\",600\r\n\r\nfast,5500\r\n");
+  const CsvPoints c = read_points_csv(path_, {"speed_rpm"});
+  EXPECT_EQ(c.labels, (std::vector<std::string>{"slow, cold", "fast"}));
+  EXPECT_EQ(c.points, (Points{{600}, {5500}}));
 }
 
 TEST_F(Csv, OptionalLabelColumn) {
