@@ -29,8 +29,9 @@ struct Dataset {
   Dataset subset(const std::vector<int>& rows) const;
 };
 
-// Reads a CSV: lines starting with '#' and blank lines are comments, the first other line is
-// the header, every later line one row. Columns named in `text_columns` are kept as text, all
+// Reads a CSV through vdvp::read_csv_file (common/csv.hpp: quoted fields, BOM, CRLF): lines
+// starting with '#' and blank lines are comments, the first other line is the header, every
+// later line one row. Columns named in `text_columns` are kept as text, all
 // others must be numbers. Throws InputError naming file, line and column on any bad field,
 // a ragged row, a duplicate or missing header name, or an empty table.
 Dataset read_csv(const std::string& path, const std::vector<std::string>& text_columns = {});
