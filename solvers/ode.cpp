@@ -23,6 +23,7 @@ std::string OdeOptions::IsValid(int n) const {
   if (!(initial_step >= 0.0)) return "initial_step must be >= 0";
   if (max_order < 1 || max_order > 5) return "max_order must be 1..5";
   if (max_steps < 1) return "max_steps must be >= 1";
+  if (max_event_log < 0) return "max_event_log must be >= 0";
   return "";
 }
 
@@ -38,6 +39,20 @@ struct CvodeIntegrator::Impl {
   SUNLinearSolver LS = nullptr;
   std::string last_error;
   bool initialised = false;
+  bool fresh = true;  // no step since the last (re)start: q holds the quadratures at t_
+  bool tstop_set = false;
+  double tstop = 0.0;
+  OdeStats base;  // counters of the segments before the last restart at an event or reinit()
+  // Events (all empty when the system has none).
+  std::vector<EventSpec> specs;
+  std::vector<int> roots;            // CVodeGetRootInfo
+  std::vector<EventRecord> pending;  // fired at the last stop, not yet applied
+  size_t pending_logged = 0;         // how many of them are the last entries of the log
+  std::vector<EventRecord> log;
+  long max_log = 0;
+  long dropped = 0;
+  bool stopped_at_event = false;
+  bool terminated = false;
 };
 
 namespace {
@@ -50,6 +65,11 @@ int rhs_cb(realtype t, N_Vector y, N_Vector ydot, void* user) {
 int quad_cb(realtype t, N_Vector y, N_Vector qdot, void* user) {
   auto* sys = static_cast<OdeSystem*>(user);
   return sys->quadrature_rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(qdot)) ? 0 : 1;
+}
+
+int root_cb(realtype t, N_Vector y, realtype* g, void* user) {
+  auto* sys = static_cast<OdeSystem*>(user);
+  return sys->event_functions(t, N_VGetArrayPointer(y), g) ? 0 : 1;
 }
 
 int jac_cb(realtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* user, N_Vector, N_Vector,
@@ -121,6 +141,24 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& system, const OdeOptions& o)
     }
   }
   check(CVodeSetMaxConvFails(impl_->mem, 50), "CVodeSetMaxConvFails");
+  impl_->max_log = o.max_event_log;
+  impl_->specs = system.event_specs();
+  const int ne = static_cast<int>(impl_->specs.size());
+  if (ne > 0) {  // no root finding at all otherwise: event-free systems run exactly as before
+    std::vector<int> dir(ne);
+    for (int k = 0; k < ne; ++k) {
+      dir[k] = impl_->specs[k].direction;
+      if (dir[k] < -1 || dir[k] > 1)
+        throw InputError("event specs",
+                         "event '" + impl_->specs[k].name + "': direction must be -1, 0 or +1");
+    }
+    check(CVodeRootInit(impl_->mem, ne, root_cb), "CVodeRootInit");
+    check(CVodeSetRootDirection(impl_->mem, dir.data()), "CVodeSetRootDirection");
+    // A g that is exactly zero at a (re)start is usual here (a reset onto the switching surface).
+    check(CVodeSetNoInactiveRootWarn(impl_->mem), "CVodeSetNoInactiveRootWarn");
+    impl_->roots.resize(ne);
+    impl_->pending.reserve(ne);
+  }
 }
 
 CvodeIntegrator::~CvodeIntegrator() {
@@ -147,15 +185,71 @@ void CvodeIntegrator::reset(double t0, const double* y0) {
   }
   t_ = t0;
   impl_->initialised = true;
+  impl_->fresh = true;
+  impl_->base = OdeStats{};
+  impl_->pending.clear();
+  impl_->pending_logged = 0;
+  impl_->log.clear();
+  impl_->dropped = 0;
+  impl_->stopped_at_event = false;
+  impl_->terminated = false;
+}
+
+// A new initial-value problem from (t, impl_->y) that continues the quadratures and counters.
+void CvodeIntegrator::restart(double t) {
+  if (impl_->q && !impl_->fresh) {  // else q already holds the values at the last (re)start
+    if (CVodeGetQuadDky(impl_->mem, t, 0, impl_->q) < 0)
+      throw SolverError("restart at t = " + std::to_string(t) + " s outside the last step");
+  }
+  const OdeStats now = stats();  // CVodeReInit zeroes CVODE's counters
+  impl_->base.steps = now.steps;
+  impl_->base.rhs_evals = now.rhs_evals;
+  impl_->base.jac_evals = now.jac_evals;
+  impl_->base.error_test_failures = now.error_test_failures;
+  impl_->base.nonlinear_failures = now.nonlinear_failures;
+  check(CVodeReInit(impl_->mem, t, impl_->y), "CVodeReInit");
+  if (impl_->q) check(CVodeQuadReInit(impl_->mem, impl_->q), "CVodeQuadReInit");
+  if (impl_->tstop_set && impl_->tstop > t)
+    check(CVodeSetStopTime(impl_->mem, impl_->tstop), "CVodeSetStopTime");
+  t_ = t;
+  impl_->fresh = true;
+  impl_->pending.clear();
+  impl_->pending_logged = 0;
+  impl_->stopped_at_event = false;
+  impl_->terminated = false;
+}
+
+void CvodeIntegrator::reinit(double t, const double* y) {
+  const int n = system_.size();
+  double* yv = N_VGetArrayPointer(impl_->y);
+  for (int i = 0; i < n; ++i) yv[i] = y[i];
+  restart(t);
 }
 
 void CvodeIntegrator::set_stop_time(double tstop) {
   check(CVodeSetStopTime(impl_->mem, tstop), "CVodeSetStopTime");
+  impl_->tstop_set = true;
+  impl_->tstop = tstop;
+}
+
+void CvodeIntegrator::apply_pending_events() {
+  if (system_.on_event(t_, N_VGetArrayPointer(impl_->y), impl_->pending)) {
+    for (size_t i = impl_->log.size() - impl_->pending_logged; i < impl_->log.size(); ++i)
+      impl_->log[i].reset = true;
+    restart(t_);
+  } else {
+    impl_->pending.clear();
+    impl_->pending_logged = 0;
+  }
 }
 
 double CvodeIntegrator::one_step(double tout) {
+  if (impl_->terminated) return t_;
+  if (!impl_->pending.empty()) apply_pending_events();
+  impl_->stopped_at_event = false;
   realtype t = t_;
   const int flag = CVode(impl_->mem, tout, impl_->y, &t, CV_ONE_STEP);
+  impl_->fresh = false;
   if (flag < 0) {
     std::ostringstream msg;
     msg.precision(9);
@@ -165,12 +259,39 @@ double CvodeIntegrator::one_step(double tout) {
     throw SolverError(msg.str());
   }
   t_ = t;
+  if (flag == CV_ROOT_RETURN) {
+    check(CVodeGetRootInfo(impl_->mem, impl_->roots.data()), "CVodeGetRootInfo");
+    for (size_t k = 0; k < impl_->roots.size(); ++k) {
+      if (impl_->roots[k] == 0) continue;
+      const EventSpec& spec = impl_->specs[k];
+      impl_->pending.push_back({t_, static_cast<int>(k), spec.name, impl_->roots[k], false});
+      if (static_cast<long>(impl_->log.size()) < impl_->max_log) {
+        impl_->log.push_back(impl_->pending.back());
+        ++impl_->pending_logged;
+      } else {
+        ++impl_->dropped;
+      }
+      if (spec.terminal) impl_->terminated = true;
+    }
+    impl_->stopped_at_event = true;
+  }
   return t_;
 }
 
 double CvodeIntegrator::step_to(double tout) {
-  while (t_ < tout) one_step(tout);
+  while (t_ < tout && !impl_->terminated) one_step(tout);
   return t_;
+}
+
+bool CvodeIntegrator::stopped_at_event() const { return impl_->stopped_at_event; }
+bool CvodeIntegrator::terminated() const { return impl_->terminated; }
+const std::vector<EventRecord>& CvodeIntegrator::event_log() const { return impl_->log; }
+long CvodeIntegrator::events_dropped() const { return impl_->dropped; }
+
+void CvodeIntegrator::clear_event_log() {
+  impl_->log.clear();
+  impl_->dropped = 0;
+  impl_->pending_logged = 0;
 }
 
 void CvodeIntegrator::interpolate(double t, double* y) const {
@@ -195,25 +316,34 @@ const double* CvodeIntegrator::state() const { return N_VGetArrayPointer(impl_->
 long CvodeIntegrator::steps() const {
   long v = 0;
   CVodeGetNumSteps(impl_->mem, &v);
-  return v;
+  return impl_->base.steps + v;
 }
 
 OdeStats CvodeIntegrator::stats() const {
   OdeStats s;
+  const OdeStats& b = impl_->base;
+  // Before the first step of a (re)start CVODE's linear-solver counters still hold the values of
+  // the previous segment (they are zeroed at the first step), which base already counts.
+  if (impl_->fresh) {
+    s = b;
+    s.last_order = 0;
+    s.last_step = 0.0;
+    return s;
+  }
   long v = 0;
   CVodeGetNumSteps(impl_->mem, &v);
-  s.steps = v;
+  s.steps = b.steps + v;
   CVodeGetNumRhsEvals(impl_->mem, &v);
-  s.rhs_evals = v;
+  s.rhs_evals = b.rhs_evals + v;
   long lin_rhs = 0;
   CVodeGetNumLinRhsEvals(impl_->mem, &lin_rhs);
   s.rhs_evals += lin_rhs;
   CVodeGetNumJacEvals(impl_->mem, &v);
-  s.jac_evals = v;
+  s.jac_evals = b.jac_evals + v;
   CVodeGetNumErrTestFails(impl_->mem, &v);
-  s.error_test_failures = v;
+  s.error_test_failures = b.error_test_failures + v;
   CVodeGetNumNonlinSolvConvFails(impl_->mem, &v);
-  s.nonlinear_failures = v;
+  s.nonlinear_failures = b.nonlinear_failures + v;
   int q = 0;
   CVodeGetLastOrder(impl_->mem, &q);
   s.last_order = q;

@@ -10,6 +10,21 @@
 
 namespace vdvp::solvers {
 
+// One event (root) function g_k of a system. CVODE locates its sign changes inside each step.
+struct EventSpec {
+  std::string name;
+  int direction = 0;      // +1: fires only when g rises through 0; -1: only when it falls; 0: both
+  bool terminal = false;  // the integration stops at this event
+};
+
+struct EventRecord {
+  double t = 0;
+  int index = -1;  // into event_specs()
+  std::string name;
+  int direction = 0;   // +1 rising, -1 falling (the actual crossing)
+  bool reset = false;  // the system changed the state at this event (known once applied)
+};
+
 class OdeSystem {
  public:
   virtual ~OdeSystem() = default;
@@ -28,6 +43,19 @@ class OdeSystem {
   virtual bool quadrature_rhs(double /*t*/, const double* /*y*/, double* /*qdot*/) { return false; }
   // Absolute tolerances of the quadratures; empty = quadratures stay out of the error test.
   virtual std::vector<double> quadrature_atol() const { return {}; }
+  // Event (root) functions g_k(t, y), k < event_specs().size(); CVODE locates sign changes.
+  // The specs are read once, when the integrator is built. Return false on failure: the
+  // integration then fails with a SolverError.
+  virtual std::vector<EventSpec> event_specs() const { return {}; }
+  virtual bool event_functions(double /*t*/, const double* /*y*/, double* /*g*/) { return true; }
+  // Called at a located event with the events that fired there (same t; their reset flags are
+  // still false). May change y in place (a state reset); returns true if it did -- and also when
+  // it switched something the right-hand side depends on, since that is a discontinuity too.
+  // The integrator then restarts from (t, y) as a new initial-value problem (CVodeReInit) with
+  // the quadratures keeping their values at t.
+  virtual bool on_event(double /*t*/, double* /*y*/, const std::vector<EventRecord>& /*fired*/) {
+    return false;
+  }
 };
 
 struct OdeOptions {
@@ -38,6 +66,7 @@ struct OdeOptions {
   int max_order = 5;                  // BDF order limit (1..5)
   long max_steps = 500000;            // per call to advance()
   bool use_analytic_jacobian = true;  // else CVODE's internal difference quotient
+  long max_event_log = 100000;        // events kept in the log; later ones are counted, not kept
   // "" when valid, else the name of the bad field and why.
   std::string IsValid(int n) const;
 };
@@ -60,13 +89,30 @@ class CvodeIntegrator {
   CvodeIntegrator(const CvodeIntegrator&) = delete;
   CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
 
-  // Starts (or restarts, e.g. after a discontinuity) the integration at t0 with state y0.
+  // Starts the integration afresh at t0 with state y0: quadratures zeroed, statistics zeroed,
+  // event log cleared, terminated() cleared.
   void reset(double t0, const double* y0);
+  // Restarts from (t, y) after a discontinuity the caller knows about, keeping the quadratures
+  // (their values at t, which must lie inside the last step), the statistics and the event log.
+  // Clears terminated(); events not yet applied are dropped (on_event is not called for them).
+  void reinit(double t, const double* y);
   // Takes internal steps until t >= tout (never beyond tstop when set); returns the time reached.
+  // Stops early, at the event time, when a terminal event fires.
   // Throws SolverError with the time and the state when CVODE fails.
   double step_to(double tout);
-  // One internal step towards tout.
+  // One internal step towards tout. Returns at the event time when an event fires: the event is
+  // logged at once but applied lazily, so the caller may still interpolate() up to the event time
+  // (the state just before any reset); the next one_step()/step_to() first calls
+  // system.on_event(...) and, if it reports a change, restarts from the event (reinit), then
+  // continues. After such a restart at t the interpolation history before t is gone.
+  // Events at a terminal stop are logged but never applied (nothing follows them).
   double one_step(double tout);
+  bool stopped_at_event() const;  // the last one_step() ended at an event
+  bool terminated()
+      const;  // a terminal event fired; one_step()/step_to() then return time() at once
+  const std::vector<EventRecord>& event_log() const;
+  long events_dropped() const;  // beyond max_event_log
+  void clear_event_log();
   // Dense output anywhere inside the last step: y(t) from CVODE's interpolating polynomial.
   void interpolate(double t, double* y) const;
   // Quadratures at t inside the last step (zero at reset).
@@ -74,11 +120,14 @@ class CvodeIntegrator {
   void set_stop_time(double tstop);
   double time() const { return t_; }
   const double* state() const;
+  // Counters since reset(), summed over the restarts at events and reinit().
   OdeStats stats() const;
   long steps() const;  // internal steps so far (cheap; stats() queries every counter)
 
  private:
   struct Impl;
+  void restart(double t);
+  void apply_pending_events();
   std::unique_ptr<Impl> impl_;
   OdeSystem& system_;
   double t_ = 0.0;
