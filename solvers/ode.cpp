@@ -5,6 +5,7 @@
 #include <sundials/sundials_context.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -53,6 +54,7 @@ struct CvodeIntegrator::Impl {
   long dropped = 0;
   bool stopped_at_event = false;
   bool terminated = false;
+  double event_restart_h = 0.0;  // > 0 after a restart at an event: the step size before it
 };
 
 namespace {
@@ -193,6 +195,7 @@ void CvodeIntegrator::reset(double t0, const double* y0) {
   impl_->dropped = 0;
   impl_->stopped_at_event = false;
   impl_->terminated = false;
+  impl_->event_restart_h = 0.0;
 }
 
 // A new initial-value problem from (t, impl_->y) that continues the quadratures and counters.
@@ -217,6 +220,7 @@ void CvodeIntegrator::restart(double t) {
   impl_->pending_logged = 0;
   impl_->stopped_at_event = false;
   impl_->terminated = false;
+  impl_->event_restart_h = 0.0;
 }
 
 void CvodeIntegrator::reinit(double t, const double* y) {
@@ -236,7 +240,10 @@ void CvodeIntegrator::apply_pending_events() {
   if (system_.on_event(t_, N_VGetArrayPointer(impl_->y), impl_->pending)) {
     for (size_t i = impl_->log.size() - impl_->pending_logged; i < impl_->log.size(); ++i)
       impl_->log[i].reset = true;
+    realtype h = 0;
+    CVodeGetLastStep(impl_->mem, &h);
     restart(t_);
+    impl_->event_restart_h = h;
   } else {
     impl_->pending.clear();
     impl_->pending_logged = 0;
@@ -247,6 +254,14 @@ double CvodeIntegrator::one_step(double tout) {
   if (impl_->terminated) return t_;
   if (!impl_->pending.empty()) apply_pending_events();
   impl_->stopped_at_event = false;
+  if (impl_->event_restart_h > 0) {
+    // CVODE sizes the first step of a restart by the distance to tout (at most a tenth of it)
+    // and refuses a tout within roundoff. An event just short of the caller's target (events
+    // at output times) would restart with a needlessly tiny step or not at all, so aim the
+    // first step at least one pre-event step ahead; one-step mode passes tout anyway.
+    tout = std::max(tout, t_ + impl_->event_restart_h);
+    impl_->event_restart_h = 0.0;
+  }
   realtype t = t_;
   const int flag = CVode(impl_->mem, tout, impl_->y, &t, CV_ONE_STEP);
   impl_->fresh = false;

@@ -473,5 +473,55 @@ TEST(CvodeEvents, NoEventsIsBitIdentical) {
   }
 }
 
+// A duty cycle: y' = u, u toggling between 1 and 2 at t = k/10 - 1e-13, just short of the
+// output times step_to() is asked for. From y(0.05) = 0 with u = 1:
+// y(k/10) = 0.05 + 0.1 (u_1 + ... + u_{k-1}), u_j = 2 for odd j, 1 for even j.
+class DutyCycle : public OdeSystem {
+ public:
+  double u = 1.0;
+  int size() const override { return 1; }
+  bool rhs(double, const double*, double* f) override {
+    f[0] = u;
+    return true;
+  }
+  std::vector<EventSpec> event_specs() const override { return {{"switch", 0, false}}; }
+  bool event_functions(double t, const double*, double* g) override {
+    g[0] = std::sin(10 * kPi * (t + 1e-13));
+    return true;
+  }
+  bool on_event(double, double*, const std::vector<EventRecord>&) override {
+    u = 3.0 - u;
+    return true;  // the right-hand side changed: restart
+  }
+};
+
+TEST(CvodeEvents, EventsJustShortOfOutputTimes) {
+  DutyCycle sys;
+  OdeOptions o = tight();
+  o.max_step = 0.05;  // CVODE sees sign changes between step ends: one root per step at most
+  CvodeIntegrator cv(sys, o);
+  const double y0[1] = {0.0};
+  cv.reset(0.05, y0);
+  const int n = 40;
+  double expected = 0.05;
+  for (int k = 1; k <= n; ++k) {
+    const double t = 0.1 * k;
+    cv.step_to(t);
+    double y = 0;
+    cv.interpolate(t, &y);
+    EXPECT_NEAR(y, expected, 1e-10) << "t = " << t;
+    expected += 0.1 * (k % 2 ? 2.0 : 1.0);
+  }
+  ASSERT_EQ(cv.event_log().size(), static_cast<size_t>(n));
+  for (int k = 1; k <= n; ++k) {
+    const double tk = cv.event_log()[k - 1].t;
+    EXPECT_LT(tk, 0.1 * k);  // so step_to(0.1 k) had to restart right at its target
+    EXPECT_NEAR(tk, 0.1 * k - 1e-13, 1e-12);
+  }
+  // A restart sized by the 1e-13 left to the target would crawl up from a 1e-14 step: about 12
+  // steps per interval (482 in all) instead of 4.
+  EXPECT_LT(cv.steps(), 8 * n);
+}
+
 }  // namespace
 }  // namespace vdvp::solvers
