@@ -41,9 +41,7 @@ struct CvodeIntegrator::Impl {
   std::string last_error;
   bool initialised = false;
   bool fresh = true;  // no step since the last (re)start: q holds the quadratures at t_
-  bool tstop_set = false;
-  double tstop = 0.0;
-  OdeStats base;  // counters of the segments before the last restart at an event or reinit()
+  OdeStats base;      // counters of the segments before the last restart at an event or reinit()
   // Events (all empty when the system has none).
   std::vector<EventSpec> specs;
   std::vector<int> roots;            // CVodeGetRootInfo
@@ -198,12 +196,14 @@ void CvodeIntegrator::reset(double t0, const double* y0) {
   impl_->event_restart_h = 0.0;
 }
 
-// A new initial-value problem from (t, impl_->y) that continues the quadratures and counters.
-void CvodeIntegrator::restart(double t) {
+// A new initial-value problem from (t, y) that continues the quadratures and counters;
+// y = nullptr restarts from impl_->y (changed in place by on_event).
+void CvodeIntegrator::restart(double t, const double* y) {
   if (impl_->q && !impl_->fresh) {  // else q already holds the values at the last (re)start
     if (CVodeGetQuadDky(impl_->mem, t, 0, impl_->q) < 0)
       throw SolverError("restart at t = " + std::to_string(t) + " s outside the last step");
   }
+  if (y != nullptr) std::copy(y, y + system_.size(), N_VGetArrayPointer(impl_->y));
   const OdeStats now = stats();  // CVodeReInit zeroes CVODE's counters
   impl_->base.steps = now.steps;
   impl_->base.rhs_evals = now.rhs_evals;
@@ -212,8 +212,6 @@ void CvodeIntegrator::restart(double t) {
   impl_->base.nonlinear_failures = now.nonlinear_failures;
   check(CVodeReInit(impl_->mem, t, impl_->y), "CVodeReInit");
   if (impl_->q) check(CVodeQuadReInit(impl_->mem, impl_->q), "CVodeQuadReInit");
-  if (impl_->tstop_set && impl_->tstop > t)
-    check(CVodeSetStopTime(impl_->mem, impl_->tstop), "CVodeSetStopTime");
   t_ = t;
   impl_->fresh = true;
   impl_->pending.clear();
@@ -223,17 +221,10 @@ void CvodeIntegrator::restart(double t) {
   impl_->event_restart_h = 0.0;
 }
 
-void CvodeIntegrator::reinit(double t, const double* y) {
-  const int n = system_.size();
-  double* yv = N_VGetArrayPointer(impl_->y);
-  for (int i = 0; i < n; ++i) yv[i] = y[i];
-  restart(t);
-}
+void CvodeIntegrator::reinit(double t, const double* y) { restart(t, y); }
 
 void CvodeIntegrator::set_stop_time(double tstop) {
-  check(CVodeSetStopTime(impl_->mem, tstop), "CVodeSetStopTime");
-  impl_->tstop_set = true;
-  impl_->tstop = tstop;
+  check(CVodeSetStopTime(impl_->mem, tstop), "CVodeSetStopTime");  // CVodeReInit keeps it
 }
 
 void CvodeIntegrator::apply_pending_events() {
@@ -242,7 +233,7 @@ void CvodeIntegrator::apply_pending_events() {
       impl_->log[i].reset = true;
     realtype h = 0;
     CVodeGetLastStep(impl_->mem, &h);
-    restart(t_);
+    restart(t_, nullptr);
     impl_->event_restart_h = h;
   } else {
     impl_->pending.clear();

@@ -45,7 +45,8 @@ class OdeSystem {
   virtual std::vector<double> quadrature_atol() const { return {}; }
   // Event (root) functions g_k(t, y), k < event_specs().size(); CVODE locates sign changes.
   // The specs are read once, when the integrator is built. Return false on failure: the
-  // integration then fails with a SolverError.
+  // integration then fails with a SolverError. CVODE compares g at the ends of each step, so
+  // two crossings inside one step cancel: keep max_step below the shortest time between events.
   virtual std::vector<EventSpec> event_specs() const { return {}; }
   virtual bool event_functions(double /*t*/, const double* /*y*/, double* /*g*/) { return true; }
   // Called at a located event with the events that fired there (same t; their reset flags are
@@ -93,8 +94,9 @@ class CvodeIntegrator {
   // event log cleared, terminated() cleared.
   void reset(double t0, const double* y0);
   // Restarts from (t, y) after a discontinuity the caller knows about, keeping the quadratures
-  // (their values at t, which must lie inside the last step), the statistics and the event log.
-  // Clears terminated(); events not yet applied are dropped (on_event is not called for them).
+  // (their values at t: with quadratures t must lie inside the last step, else SolverError and
+  // nothing changes), the statistics and the event log. Clears terminated(); events not yet
+  // applied are dropped (on_event is not called for them). History before t is gone.
   void reinit(double t, const double* y);
   // Takes internal steps until t >= tout (never beyond tstop when set); returns the time reached.
   // Stops early, at the event time, when a terminal event fires.
@@ -108,14 +110,14 @@ class CvodeIntegrator {
   // Events at a terminal stop are logged but never applied (nothing follows them).
   double one_step(double tout);
   bool stopped_at_event() const;  // the last one_step() ended at an event
-  bool terminated()
-      const;  // a terminal event fired; one_step()/step_to() then return time() at once
+  // A terminal event fired; one_step()/step_to() then return time() at once.
+  bool terminated() const;
   const std::vector<EventRecord>& event_log() const;
   long events_dropped() const;  // beyond max_event_log
   void clear_event_log();
   // Dense output anywhere inside the last step: y(t) from CVODE's interpolating polynomial.
   void interpolate(double t, double* y) const;
-  // Quadratures at t inside the last step (zero at reset).
+  // Quadratures at t inside the last step (zero at reset, continued through restarts).
   void interpolate_quadrature(double t, double* q) const;
   void set_stop_time(double tstop);
   double time() const { return t_; }
@@ -126,7 +128,7 @@ class CvodeIntegrator {
 
  private:
   struct Impl;
-  void restart(double t);
+  void restart(double t, const double* y);
   void apply_pending_events();
   std::unique_ptr<Impl> impl_;
   OdeSystem& system_;

@@ -204,7 +204,9 @@ TEST(CvodeEvents, RelayWithHysteresisSwitchesAtClosedFormTimes) {
   const double y0[2] = {0.0, 1.0};
   cv.reset(0, y0);
   const int n = 10;
-  cv.step_to(relay_switch_time(n) + 0.1);
+  const double t_end = relay_switch_time(n) + 0.1;
+  cv.set_stop_time(t_end);  // survives the restarts at the switches
+  EXPECT_EQ(cv.step_to(t_end), t_end);
   const auto& log = cv.event_log();
   ASSERT_EQ(log.size(), static_cast<size_t>(n));
   for (int k = 1; k <= n; ++k) {
@@ -419,6 +421,15 @@ TEST(CvodeEvents, ReinitKeepsQuadraturesAndCounters) {
   double y[2];
   cv.interpolate(2.0, y);
   EXPECT_NEAR(y[0], std::sin(1.0), 1e-8);
+  // The quadratures at t = 0 are no longer known: refused, and nothing changed.
+  const double t_now = cv.time(), y_now = cv.state()[0];
+  const double far[2] = {5.0, 5.0};
+  EXPECT_THROW(cv.reinit(0.0, far), SolverError);
+  EXPECT_EQ(cv.time(), t_now);
+  EXPECT_EQ(cv.state()[0], y_now);
+  cv.step_to(3.0);
+  cv.interpolate(3.0, y);
+  EXPECT_NEAR(y[0], std::sin(2.0), 1e-8);
 }
 
 // Event functions that would fail if ever called: an empty spec list must not set up root
