@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "common/error.hpp"
+#include "engine/spring.hpp"
 #include "solvers/ipopt_nls.hpp"
 
 namespace vdvp::fits {
@@ -15,6 +16,7 @@ namespace vdvp::fits {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr auto kProgressive = engine::SpringModel::Kind::kProgressive;
 
 void finish_stats(SpringFit* f) {
   f->n = static_cast<int>(f->residuals.size());
@@ -70,9 +72,12 @@ std::vector<double> progressive_start(const std::vector<double>& beta,
     const double c = 0.5 / span * std::pow(400.0, ic / 39.0);
     for (int ib = 0; ib <= 40; ++ib) {
       const double b0 = lo - 0.5 * span + 2.0 * span * ib / 40.0;
+      // The law with a = 0, b = 1 is the basis function -tanh(c beta - d), d = c beta0.
+      const double basis[4] = {0.0, 1.0, c, c * b0};
+      const auto t_of = engine::SpringModel::from_params(kProgressive, basis);
       double s1 = 0, st = 0, stt = 0, sk = 0, stk = 0;
       for (int i = 0; i < n; ++i) {
-        const double t = -std::tanh(c * (beta[i] - b0));
+        const double t = t_of.rate(beta[i]);
         s1 += 1;
         st += t;
         stt += t * t;
@@ -82,9 +87,11 @@ std::vector<double> progressive_start(const std::vector<double>& beta,
       const double det = s1 * stt - st * st;
       if (!(std::abs(det) > 1e-12 * s1 * stt)) continue;
       const double a = (stt * sk - st * stk) / det, b = (s1 * stk - st * sk) / det;
+      const double law[4] = {a, b, c, c * b0};
+      const auto k_of = engine::SpringModel::from_params(kProgressive, law);
       double rss = 0.0;
       for (int i = 0; i < n; ++i) {
-        const double e = a - b * std::tanh(c * (beta[i] - b0)) - k[i];
+        const double e = k_of.rate(beta[i]) - k[i];
         rss += e * e;
       }
       if (rss < best) {
@@ -159,29 +166,19 @@ SpringFit spring_fit_from_nls(SpringKind kind, const std::string& data,
 
 const char* to_string(SpringKind k) { return k == SpringKind::linear ? "linear" : "progressive"; }
 
-int spring_num_params(SpringKind k) { return k == SpringKind::linear ? 1 : 4; }
+// The law itself is engine::SpringModel's (6.7): written once, for the engine and the fits.
+int spring_num_params(SpringKind k) { return engine::SpringModel::num_params(engine_kind(k)); }
 
 double spring_rate(SpringKind k, const double* th, double beta) {
-  if (k == SpringKind::linear) return th[0];
-  return th[0] - th[1] * std::tanh(th[2] * beta - th[3]);
+  return engine::SpringModel::from_params(engine_kind(k), th).rate(beta);
 }
 
 double spring_rate_dbeta(SpringKind k, const double* th, double beta) {
-  if (k == SpringKind::linear) return 0.0;
-  const double t = std::tanh(th[2] * beta - th[3]);
-  return -th[1] * th[2] * (1.0 - t * t);
+  return engine::SpringModel::from_params(engine_kind(k), th).rate_dbeta(beta);
 }
 
 void spring_rate_dtheta(SpringKind k, const double* th, double beta, double* out) {
-  if (k == SpringKind::linear) {
-    out[0] = 1.0;
-    return;
-  }
-  const double t = std::tanh(th[2] * beta - th[3]), s = 1.0 - t * t;
-  out[0] = 1.0;
-  out[1] = -t;
-  out[2] = -th[1] * s * beta;
-  out[3] = th[1] * s;
+  engine::SpringModel::from_params(engine_kind(k), th).rate_dparams(beta, out);
 }
 
 void choose_spring_model(SpringComparison* c) {

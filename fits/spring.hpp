@@ -7,8 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "fits/dataset.hpp"
 #include "engine/io/pump_io.hpp"
+#include "engine/spring.hpp"
+#include "fits/dataset.hpp"
 #include "solvers/ipopt_nls.hpp"
 
 namespace vdvp::fits {
@@ -16,7 +17,13 @@ namespace vdvp::fits {
 enum class SpringKind { linear, progressive };
 const char* to_string(SpringKind k);
 
-// Parameters theta, SI: linear [k N/m]; progressive [a N/m, b N/m, c 1/rad, d -].
+inline engine::SpringModel::Kind engine_kind(SpringKind k) {
+  return k == SpringKind::linear ? engine::SpringModel::Kind::kLinear
+                                 : engine::SpringModel::Kind::kProgressive;
+}
+
+// Parameters theta, SI: linear [k N/m]; progressive [a N/m, b N/m, c 1/rad, d -]. Thin
+// wrappers of engine::SpringModel (from_params(kind, theta).rate(beta), ...), where the law is.
 int spring_num_params(SpringKind k);
 double spring_rate(SpringKind k, const double* theta, double beta);
 double spring_rate_dbeta(SpringKind k, const double* theta, double beta);

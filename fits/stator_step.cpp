@@ -8,61 +8,14 @@
 #include <limits>
 #include <numbers>
 
-#include "engine/adjustment.hpp"
 #include "common/error.hpp"
+#include "engine/adjustment.hpp"
 
 namespace vdvp::fits {
 
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-
-// Branches of the end-stop moment (6.2).
-enum Zone { kFree = 0, kDamped = 1, kAboveMax = 2, kBelowMin = 3 };
-
-Zone zone_of(const StatorParams& s, double beta) {
-  if (beta > s.beta_max) return kAboveMax;
-  if (beta > 0.97 * s.beta_max) return kDamped;
-  if (beta < s.beta_min) return kBelowMin;
-  return kFree;
-}
-
-StatorMoment moment_in_zone(const StatorParams& s, Zone z, SpringKind kind, const double* th,
-                            double beta, double omega, double p_D, double m1, double* dM_dth) {
-  const double comp = s.preload - s.b_L * std::sin(beta);
-  const double k = spring_rate(kind, th, beta);
-  StatorMoment m;
-  m.M = k * s.b_L * comp - s.C_S * omega + m1 + s.tau_RC * p_D;
-  m.dM_dbeta =
-      spring_rate_dbeta(kind, th, beta) * s.b_L * comp - k * s.b_L * s.b_L * std::cos(beta);
-  m.dM_domega = -s.C_S;
-  m.dM_dC_S = -omega;
-  switch (z) {
-    case kAboveMax:
-      m.M += s.k_stop * (s.beta_max - beta) - 3.0 * s.C_S * omega;
-      m.dM_dbeta -= s.k_stop;
-      m.dM_domega -= 3.0 * s.C_S;
-      m.dM_dC_S -= 3.0 * omega;
-      break;
-    case kDamped:
-      m.M -= 0.8 * s.C_S * omega;
-      m.dM_domega -= 0.8 * s.C_S;
-      m.dM_dC_S -= 0.8 * omega;
-      break;
-    case kBelowMin:
-      m.M += s.k_stop * (s.beta_min - beta);
-      m.dM_dbeta -= s.k_stop;
-      break;
-    case kFree:
-      break;
-  }
-  if (dM_dth != nullptr) {
-    double dk[4];
-    spring_rate_dtheta(kind, th, beta, dk);
-    for (int j = 0; j < spring_num_params(kind); ++j) dM_dth[j] = dk[j] * s.b_L * comp;
-  }
-  return m;
-}
 
 // Piecewise-linear inputs between the record's samples.
 struct Inputs {
@@ -78,13 +31,11 @@ struct Inputs {
 
 // Static balance M(beta, omega = 0) = 0 by bisection (M decreases with beta: the spring
 // relaxes and the stops push back), polished by Newton.
-double equilibrium(const StatorParams& s, SpringKind kind, const double* th, double p_D, double m1,
-                   double* dM_dbeta) {
-  auto g = [&](double b) {
-    return moment_in_zone(s, zone_of(s, b), kind, th, b, 0.0, p_D, m1, nullptr);
-  };
-  const double span = std::max(s.beta_max - s.beta_min, 1e-3);
-  double lo = s.beta_min - 0.5 * span, hi = s.beta_max + 0.5 * span;
+double equilibrium(const engine::AdjustmentSystem& a, const engine::StatorRange& r, double p_D,
+                   double m1, double* dM_dbeta) {
+  auto g = [&](double b) { return engine::stator_moment(a, r, b, 0.0, {m1, p_D, 0.0}); };
+  const double span = std::max(r.beta_max - r.beta_min, 1e-3);
+  double lo = r.beta_min - 0.5 * span, hi = r.beta_max + 0.5 * span;
   if (!(g(lo).M > 0.0 && g(hi).M < 0.0))
     throw InputError("stator", "no static equilibrium of (6.1) for the first sample (p_D = " +
                                    std::to_string(p_D * 1e-5) + " bar)");
@@ -101,12 +52,13 @@ double equilibrium(const StatorParams& s, SpringKind kind, const double* th, dou
 }  // namespace
 
 std::string StatorParams::IsValid() const {
-  if (!(I_S > 0)) return "I_S must be > 0";
-  if (!(C_S > 0)) return "C_S must be > 0";
-  if (!(b_L > 0)) return "b_L must be > 0";
-  if (!(preload > 0)) return "spring preload l_f - l_0 must be > 0";
-  if (!(tau_RC != 0)) return "tau_RC must not be 0 (the control pressure moves the stator)";
-  if (!(k_stop > 0)) return "k_stop must be > 0";
+  const engine::AdjustmentSystem& a = adjustment;
+  if (!(a.I_S > 0)) return "I_S must be > 0";
+  if (!(a.C_S > 0)) return "C_S must be > 0";
+  if (!(a.b_L > 0)) return "b_L must be > 0";
+  if (!(a.l_f - a.l_0 > 0)) return "spring preload l_f - l_0 must be > 0";
+  if (!(a.tau_rc != 0)) return "tau_RC must not be 0 (the control pressure moves the stator)";
+  if (!(a.k_stop > 0)) return "k_stop must be > 0";
   if (!(beta_max > beta_min)) return "beta_max must exceed beta_min";
   return "";
 }
@@ -114,20 +66,22 @@ std::string StatorParams::IsValid() const {
 StatorParams stator_params_from(const engine::AdjustmentSystem& a, double beta_min,
                                 double beta_max) {
   StatorParams s;
-  s.I_S = a.I_S;
-  s.C_S = a.C_S;
-  s.b_L = a.b_L;
-  s.preload = a.l_f - a.l_0;
-  s.tau_RC = a.tau_rc;
-  s.k_stop = a.k_stop;
+  s.adjustment = a;
   s.beta_min = beta_min;
   s.beta_max = beta_max;
   return s;
 }
 
+engine::AdjustmentSystem with_spring(const StatorParams& s, SpringKind kind, const double* theta) {
+  engine::AdjustmentSystem a = s.adjustment;
+  a.spring = engine::SpringModel::from_params(engine_kind(kind), theta);
+  return a;
+}
+
 StatorMoment stator_moment(const StatorParams& s, SpringKind kind, const double* theta, double beta,
                            double omega, double p_D_Pa, double m1_Nm, double* dM_dtheta) {
-  return moment_in_zone(s, zone_of(s, beta), kind, theta, beta, omega, p_D_Pa, m1_Nm, dM_dtheta);
+  return engine::stator_moment(with_spring(s, kind, theta), s, beta, omega, {m1_Nm, p_D_Pa, 0.0},
+                               dM_dtheta);
 }
 
 StepRecord step_record_from(const Dataset& d, double m1_const_Nm) {
@@ -160,8 +114,10 @@ StatorSimulation simulate_stator(const StatorParams& s0, SpringKind kind, const 
                                  bool sensitivities, bool fit_damping) {
   const int ns = spring_num_params(kind);
   const int np = ns + (fit_damping ? 1 : 0);
-  StatorParams s = s0;
-  if (fit_damping) s.C_S = theta[ns];
+  // The stator equation is engine::stator_moment's, with the candidate spring (and damping).
+  engine::AdjustmentSystem a = with_spring(s0, kind, theta);
+  if (fit_damping) a.C_S = theta[ns];
+  const engine::StatorRange& range = s0;
   const Inputs in{rec};
   const size_t N = rec.t.size();
   StatorSimulation out;
@@ -177,10 +133,9 @@ StatorSimulation simulate_stator(const StatorParams& s0, SpringKind kind, const 
 
   if (o.start_at_equilibrium) {
     double gb = 0.0;
-    y[0] = equilibrium(s, kind, theta, rec.p_D[0], in.m1(0, rec.t[0]), &gb);
+    y[0] = equilibrium(a, range, rec.p_D[0], in.m1(0, rec.t[0]), &gb);
     if (sensitivities) {
-      moment_in_zone(s, zone_of(s, y[0]), kind, theta, y[0], 0.0, rec.p_D[0], in.m1(0, rec.t[0]),
-                     dth.data());
+      engine::stator_moment(a, range, y[0], 0.0, {in.m1(0, rec.t[0]), rec.p_D[0], 0.0}, dth.data());
       for (int j = 0; j < ns; ++j) S[j] = -dth[j] / gb;  // dbeta0/dtheta = -g_theta / g_beta
     }
   } else {
@@ -210,21 +165,22 @@ StatorSimulation simulate_stator(const StatorParams& s0, SpringKind kind, const 
     }
     // The stop moment (6.2) switches with beta; Newton runs on one branch and the branch is
     // re-chosen from the converged state, so f is smooth inside each Newton solve.
-    Zone z = zone_of(s, g[0]);
+    engine::StopZone z = engine::stop_zone(range, g[0]);
+    const engine::StatorLoad load{m1, p, 0.0};
     StatorMoment m{};
     double A[2][2] = {};
     for (int attempt = 0; attempt < 4; ++attempt) {
       bool converged = false;
       for (int it = 0; it < 30 && !converged; ++it) {
         ++out.newton_iterations;
-        m = moment_in_zone(s, z, kind, theta, g[0], g[1], p, m1, nullptr);
-        const double f0 = g[1], f1 = m.M / s.I_S;
+        m = engine::stator_moment(a, range, z, g[0], g[1], load);
+        const double f0 = g[1], f1 = m.M / a.I_S;
         const double G0 = a0 * g[0] + a1 * y[0] + a2 * yp[0] - h * f0;
         const double G1 = a0 * g[1] + a1 * y[1] + a2 * yp[1] - h * f1;
         A[0][0] = a0;
         A[0][1] = -h;
-        A[1][0] = -h * m.dM_dbeta / s.I_S;
-        A[1][1] = a0 - h * m.dM_domega / s.I_S;
+        A[1][0] = -h * m.dM_dbeta / a.I_S;
+        A[1][1] = a0 - h * m.dM_dbeta_dot / a.I_S;
         const double det = A[0][0] * A[1][1] - A[0][1] * A[1][0];
         if (!(std::abs(det) > 0.0) || !std::isfinite(det)) return false;
         const double d0 = (A[1][1] * G0 - A[0][1] * G1) / det;
@@ -236,13 +192,13 @@ StatorSimulation simulate_stator(const StatorParams& s0, SpringKind kind, const 
                     std::abs(d1) <= 1e-11 + 1e-11 * std::abs(g[1]);
       }
       if (!converged) return false;
-      const Zone z2 = zone_of(s, g[0]);
+      const engine::StopZone z2 = engine::stop_zone(range, g[0]);
       if (z2 == z) break;
       z = z2;  // crossed a switching surface: solve again on the new branch
     }
-    m = moment_in_zone(s, z, kind, theta, g[0], g[1], p, m1, sensitivities ? dth.data() : nullptr);
-    A[1][0] = -h * m.dM_dbeta / s.I_S;
-    A[1][1] = a0 - h * m.dM_domega / s.I_S;
+    m = engine::stator_moment(a, range, z, g[0], g[1], load, sensitivities ? dth.data() : nullptr);
+    A[1][0] = -h * m.dM_dbeta / a.I_S;
+    A[1][1] = a0 - h * m.dM_dbeta_dot / a.I_S;
     if (sensitivities) {
       // (a0 I - h J) S_new = -a1 S - a2 S_prev + h df/dtheta: the derivative of the discrete
       // scheme itself, so Ipopt sees the exact Jacobian of what is simulated.
@@ -250,7 +206,7 @@ StatorSimulation simulate_stator(const StatorParams& s0, SpringKind kind, const 
       const double det = A[0][0] * A[1][1] - A[0][1] * A[1][0];
       for (int j = 0; j < np; ++j) {
         const double r0 = -a1 * S[j] - a2 * Sp[j];
-        const double r1 = -a1 * S[np + j] - a2 * Sp[np + j] + h * dth[j] / s.I_S;
+        const double r1 = -a1 * S[np + j] - a2 * Sp[np + j] + h * dth[j] / a.I_S;
         Sn[j] = (A[1][1] * r0 - A[0][1] * r1) / det;
         Sn[np + j] = (A[0][0] * r1 - A[1][0] * r0) / det;
       }
@@ -315,10 +271,13 @@ void quasi_static_points(const std::vector<StepRecord>& records, const StatorPar
           p += r.p_D[q] / cnt;
           m += (r.m1.empty() ? r.m1_const : r.m1[q]) / cnt;
         }
-        const double comp = s.preload - s.b_L * std::sin(b);
-        if (b < 0.97 * s.beta_max && b > s.beta_min + 0.01 * span && comp > 0) {
+        // Where the stops do not act, (6.1) at rest: k b_L comp = -(M_1 + tau_RC p_D).
+        const engine::AdjustmentSystem& a = s.adjustment;
+        const double comp = engine::spring_compression(a, b);
+        if (engine::stop_zone(s, b) == engine::StopZone::kFree && b > s.beta_min + 0.01 * span &&
+            comp > 0) {
           beta->push_back(b);
-          k->push_back(-(m + s.tau_RC * p) / (s.b_L * comp));
+          k->push_back(-(m + a.tau_rc * p) / (a.b_L * comp));
         }
       }
       start = i;
@@ -363,7 +322,7 @@ SpringComparison fit_spring_steps(const std::vector<StepRecord>& records, const 
   auto run = [&](SpringKind kind, std::vector<double> x0) {
     const int ns = spring_num_params(kind);
     const int np = ns + (o.fit_damping ? 1 : 0);
-    if (o.fit_damping) x0.push_back(s.C_S);
+    if (o.fit_damping) x0.push_back(s.adjustment.C_S);
     solvers::NlsProblem p;
     p.num_params = np;
     p.num_residuals = static_cast<int>(m);
@@ -417,9 +376,9 @@ SpringComparison fit_spring_steps(const std::vector<StepRecord>& records, const 
                    std::max(std::abs(x0[3]), 1.0)};
     }
     if (o.fit_damping) {
-      p.lower.push_back(1e-3 * s.C_S);
-      p.upper.push_back(1e3 * s.C_S);
-      p.typical.push_back(s.C_S);
+      p.lower.push_back(1e-3 * s.adjustment.C_S);
+      p.upper.push_back(1e3 * s.adjustment.C_S);
+      p.typical.push_back(s.adjustment.C_S);
     }
     for (int j = 0; j < np; ++j) x0[j] = std::clamp(x0[j], p.lower[j], p.upper[j]);
     p.x0 = x0;

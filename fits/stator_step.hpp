@@ -12,36 +12,31 @@
 #include <string>
 #include <vector>
 
+#include "engine/adjustment.hpp"
+#include "engine/stator.hpp"
 #include "fits/dataset.hpp"
 #include "fits/spring.hpp"
 #include "solvers/ipopt_nls.hpp"
 
-namespace vdvp::engine {
-struct AdjustmentSystem;
-}
-
 namespace vdvp::fits {
 
-// Eq. (6.1)-(6.2) in SI. Defaults: the reference pump.
-struct StatorParams {
-  double I_S = 1.03e-3;     // stator inertia [kg m^2]
-  double C_S = 7.66;        // lumped damping (6.3) [kg m^2/s]
-  double b_L = 0.090;       // spring arm [m]
-  double preload = 0.0128;  // l_f - l_0 [m]: spring compression at beta = 0
-  double tau_RC = -1.0e-4;  // control chamber moment factor [m^3]; < 0: p_D decreases beta
-  double k_stop = 1e5;      // end-stop stiffness [N m/rad]
-  double beta_min = 0.0;    // [rad]
-  double beta_max = 5.6 * std::numbers::pi / 180.0;  // [rad]
+// The stator of Eq. (6.1)-(6.2) as the fit sees it: the engine's adjustment system (I_S, C_S,
+// b_L, l_f, l_0, tau_RC, k_stop) and the travel between the stops. The adjustment system's own
+// spring is not used: the fitted theta replaces it. Defaults: the reference pump.
+struct StatorParams : engine::StatorRange {
+  StatorParams() : engine::StatorRange{0.0, 5.6 * std::numbers::pi / 180.0} {}
+  engine::AdjustmentSystem adjustment;
   std::string IsValid() const;
 };
 StatorParams stator_params_from(const engine::AdjustmentSystem& a, double beta_min,
                                 double beta_max);
+// The adjustment system with its spring replaced by the law `kind` at theta (SI).
+engine::AdjustmentSystem with_spring(const StatorParams& s, SpringKind kind, const double* theta);
 
 // Moment on the stator (6.1) with p_SC = 0, positive when it increases beta, and its partial
-// derivatives. theta: the spring parameters of `kind` (SI).
-struct StatorMoment {
-  double M, dM_dbeta, dM_domega, dM_dC_S;
-};
+// derivatives: engine::stator_moment (the one place the equation is written) with the spring
+// of `kind` at theta (SI); dM_dtheta, when given, receives dM/dtheta.
+using StatorMoment = engine::StatorMoment;
 StatorMoment stator_moment(const StatorParams& s, SpringKind kind, const double* theta, double beta,
                            double omega, double p_D_Pa, double m1_Nm, double* dM_dtheta);
 

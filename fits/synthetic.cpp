@@ -37,42 +37,41 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-// Eq. (6.1) as an ODE for CVODE, inputs interpolated linearly between the record's samples
-// exactly as the fit's integrator does.
+// Eq. (6.1) as an ODE for CVODE: engine::stator_moment with the record's spring, inputs
+// interpolated linearly between the record's samples exactly as the fit's integrator does.
 class StatorOde : public solvers::OdeSystem {
  public:
   StatorOde(const StatorParams& s, SpringKind kind, const std::vector<double>& th,
             const StepRecord& r)
-      : s_(s), kind_(kind), th_(th), r_(r) {}
+      : a_(with_spring(s, kind, th.data())), range_(s), r_(r) {}
   int size() const override { return 2; }
   bool rhs(double t, const double* y, double* yd) override {
     yd[0] = y[1];
-    yd[1] =
-        stator_moment(s_, kind_, th_.data(), y[0], y[1], input(r_.p_D, t), r_.m1_const, nullptr).M /
-        s_.I_S;
+    yd[1] = moment(t, y).M / a_.I_S;
     return std::isfinite(yd[1]);
   }
   bool has_jacobian() const override { return true; }
   bool jacobian(double t, const double* y, const double*, Eigen::Ref<Eigen::MatrixXd> J) override {
-    const auto m =
-        stator_moment(s_, kind_, th_.data(), y[0], y[1], input(r_.p_D, t), r_.m1_const, nullptr);
+    const auto m = moment(t, y);
     J(0, 0) = 0.0;
     J(0, 1) = 1.0;
-    J(1, 0) = m.dM_dbeta / s_.I_S;
-    J(1, 1) = m.dM_domega / s_.I_S;
+    J(1, 0) = m.dM_dbeta / a_.I_S;
+    J(1, 1) = m.dM_dbeta_dot / a_.I_S;
     return true;
   }
   size_t k = 0;  // current sample interval
 
  private:
+  engine::StatorMoment moment(double t, const double* y) const {
+    return engine::stator_moment(a_, range_, y[0], y[1], {r_.m1_const, input(r_.p_D, t), 0.0});
+  }
   double input(const std::vector<double>& v, double t) const {
     if (k + 1 >= r_.t.size()) return v.back();
     const double w = (t - r_.t[k]) / (r_.t[k + 1] - r_.t[k]);
     return v[k] + w * (v[k + 1] - v[k]);
   }
-  const StatorParams& s_;
-  SpringKind kind_;
-  const std::vector<double>& th_;
+  const engine::AdjustmentSystem a_;
+  const engine::StatorRange range_;
   const StepRecord& r_;
 };
 

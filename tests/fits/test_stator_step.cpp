@@ -48,7 +48,7 @@ TEST(StatorStep, MomentMatchesEngineAndFiniteDifferences) {
         EXPECT_NEAR(m.dM_dbeta, (M(beta + hb, omega) - M(beta - hb, omega)) / (2 * hb),
                     1e-4 * (1.0 + std::abs(m.dM_dbeta)));
       }
-      EXPECT_NEAR(m.dM_domega, (M(beta, omega + hw) - M(beta, omega - hw)) / (2 * hw), 1e-6);
+      EXPECT_NEAR(m.dM_dbeta_dot, (M(beta, omega + hw) - M(beta, omega - hw)) / (2 * hw), 1e-6);
     }
   }
 }
@@ -73,7 +73,7 @@ TEST(StatorStep, SensitivitiesMatchFiniteDifferences) {
   pr.hold_s = 0.05;
   const auto rec = synthetic_step_record(s, SpringKind::progressive, kEq67, pr, 1);
   std::vector<double> th = kEq67;
-  th.push_back(s.C_S);
+  th.push_back(s.adjustment.C_S);
   const auto sim = simulate_stator(s, SpringKind::progressive, th.data(), rec, {}, true, true);
   for (int j = 0; j < 5; ++j) {
     std::vector<double> tp = th, tm = th;
