@@ -19,3 +19,5 @@ vdvp_add_test_dir(cli vdvp_studies)
 
 # The layering of DESIGN.md, checked on the sources.
 add_test(NAME IncludeDirection COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-includes.sh)
+# No physics equation written twice: the spring law and the stator moment live in engine/.
+add_test(NAME PhysicsWrittenOnce COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-physics-once.sh)
