@@ -4,8 +4,8 @@
 #include <iomanip>
 #include <sstream>
 
-#include "fits/surrogate_file.hpp"
 #include "common/error.hpp"
+#include "engine/io/surrogate_io.hpp"
 
 namespace vdvp::fits {
 
@@ -111,7 +111,7 @@ nlohmann::json surrogate_file_json(const std::vector<SurrogateFit>& fits,
                                    const SurrogateProvenance& prov) {
   nlohmann::json models = nlohmann::json::object();
   for (const auto& f : fits) {
-    nlohmann::json m = to_json(f.fit.model);
+    nlohmann::json m = engine::to_json(f.fit.model);
     m["rank"] = f.fit.rank;
     m["condition"] = f.fit.condition;
     m["metrics"] = {{"train", to_json(f.fit.train)},
@@ -120,8 +120,8 @@ nlohmann::json surrogate_file_json(const std::vector<SurrogateFit>& fits,
     m["warnings"] = f.warnings;
     models[f.fit.model.spec().name] = m;
   }
-  return {{"format", kSurrogateFormat},
-          {"version", kSurrogateFormatVersion},
+  return {{"format", engine::kSurrogateFormat},
+          {"version", engine::kSurrogateFormatVersion},
           {"description",
            "Surrogates of the simplified plant (Sec. 8.2.2, Eq. 8.17-8.19). Evaluate a model as "
            "y = sum_t coefficient_t * prod_v z_v^exponents_t[v] with z_v = (x_v - centre_v) / "

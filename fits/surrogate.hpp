@@ -1,8 +1,8 @@
 #pragma once
 // Surrogates of the simplified plant (Sec. 8.2.2): M_1M (8.17), M_1A (8.18) and Q_A* (8.19)
 // fitted to the full model's DOE results, checked against a validation study, and written as
-// the coefficient file of fits/surrogate_file.hpp. Works on Datasets: the database is the CLI's
-// business.
+// the coefficient file that engine/io/surrogate_io.hpp reads. Works on Datasets (a study's
+// stored runs become one in fits/study_dataset.hpp).
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -42,7 +42,7 @@ struct SurrogateProvenance {
   std::vector<int64_t> train_case_ids, validate_case_ids;
 };
 
-// The whole coefficient file (loadable by load_surrogates).
+// The whole coefficient file (loadable by engine::load_surrogates).
 nlohmann::json surrogate_file_json(const std::vector<SurrogateFit>& fits,
                                    const SurrogateProvenance& prov);
 // The --json summary (DESIGN.md contract): {name: {train: {n, r2, rmse, mean_rel_error,

@@ -4,10 +4,10 @@
 #include <filesystem>
 #include <fstream>
 
-#include "fits/surrogate.hpp"
-#include "fits/surrogate_file.hpp"
-#include "fits/synthetic.hpp"
 #include "common/error.hpp"
+#include "engine/io/surrogate_io.hpp"
+#include "fits/surrogate.hpp"
+#include "fits/synthetic.hpp"
 
 namespace vdvp::fits {
 namespace {
@@ -103,7 +103,7 @@ TEST(Surrogate, CoefficientFileRoundTripAndParityCsv) {
   const std::string path = (dir / "coeffs.json").string();
   std::ofstream(path) << file.dump(2);
 
-  const SurrogateModel loaded = load_surrogates(path);
+  const engine::SurrogateFile loaded = engine::load_surrogates(path);
   EXPECT_EQ(loaded.names(), (std::vector<std::string>{"m1_amplitude", "m1_mean", "q_a"}));
   const double x[3] = {2500.0, 9.0, 3.1};
   for (const auto& f : fits) {
@@ -133,13 +133,14 @@ TEST(Surrogate, MalformedCoefficientFile) {
   auto expect_error = [&](const std::string& text, const std::string& needle) {
     std::ofstream(path) << text;
     try {
-      load_surrogates(path);
+      engine::load_surrogates(path);
       ADD_FAILURE() << "no error for " << text;
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
     }
   };
-  expect_error("{", "not valid JSON");
+  // The one strict JSON reader (common/json.hpp) words a parse failure so.
+  expect_error("{", "malformed JSON");
   expect_error(R"({"format":"other","version":1,"models":{}})", "expected \"vdvp-surrogates\"");
   expect_error(R"({"format":"vdvp-surrogates","version":9,"models":{}})", "reads version 1");
   expect_error(

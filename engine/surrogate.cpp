@@ -1,0 +1,408 @@
+#include "engine/surrogate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <set>
+
+#include "common/error.hpp"
+#include "common/units.hpp"
+
+namespace vdvp::engine {
+
+namespace {
+
+int index_of(const PolynomialSpec& s, const std::string& name) {
+  for (size_t v = 0; v < s.variables.size(); ++v)
+    if (s.variables[v].name == name) return static_cast<int>(v);
+  return -1;
+}
+
+std::vector<int> nesting_index(const PolynomialSpec& s) {
+  std::vector<int> out;
+  if (s.nesting.empty()) {
+    for (size_t v = 0; v < s.variables.size(); ++v) out.push_back(static_cast<int>(v));
+  } else {
+    for (const auto& n : s.nesting) out.push_back(index_of(s, n));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string PolynomialSpec::IsValid() const {
+  if (name.empty()) return "name is empty";
+  if (response.empty()) return "response is empty";
+  if (variables.empty()) return "no variables";
+  if (static_cast<int>(variables.size()) > kMaxVariables)
+    return "at most " + std::to_string(kMaxVariables) + " variables";
+  std::set<std::string> seen;
+  for (const auto& v : variables) {
+    if (v.name.empty()) return "a variable has no name";
+    if (!seen.insert(v.name).second) return "variable '" + v.name + "' listed twice";
+    if (v.max_order < 0 || v.max_order > kMaxOrder)
+      return "variable '" + v.name + "': max_order must be 0.." + std::to_string(kMaxOrder);
+    if (v.name == response) return "variable '" + v.name + "' is also the response";
+  }
+  if (!nesting.empty()) {
+    if (nesting.size() != variables.size()) return "nesting must list every variable once";
+    std::set<std::string> ns(nesting.begin(), nesting.end());
+    if (ns != seen) return "nesting must be a permutation of the variables";
+  }
+  if (total_order) {
+    if (total_order->variables.empty()) return "total_order.variables is empty";
+    for (const auto& n : total_order->variables)
+      if (!seen.count(n)) return "total_order names unknown variable '" + n + "'";
+    if (total_order->max_total < 0) return "total_order.max_total must be >= 0";
+  }
+  return "";
+}
+
+std::vector<std::vector<int>> PolynomialSpec::terms() const {
+  const std::vector<int> nest = nesting_index(*this);
+  const size_t nv = variables.size();
+  std::vector<int> tv;  // variable indices under the total-order rule
+  if (total_order)
+    for (const auto& n : total_order->variables) tv.push_back(index_of(*this, n));
+  std::vector<std::vector<int>> out;
+  std::vector<int> e(nv, 0);
+  // Odometer over the nesting order, innermost (last) fastest: lexicographic in nesting order.
+  std::function<void(size_t)> rec = [&](size_t level) {
+    if (level == nv) {
+      if (total_order) {
+        int sum = 0;
+        for (int v : tv) sum += e[v];
+        if (sum > total_order->max_total) return;
+      }
+      out.push_back(e);
+      return;
+    }
+    const int v = nest[level];
+    for (int k = 0; k <= variables[v].max_order; ++k) {
+      e[v] = k;
+      rec(level + 1);
+    }
+    e[v] = 0;
+  };
+  rec(0);
+  return out;
+}
+
+std::string PolynomialSpec::describe() const {
+  std::string s;
+  for (const auto& v : variables)
+    s += (s.empty() ? "" : ", ") + v.name + " order " + std::to_string(v.max_order);
+  if (total_order) {
+    std::string t;
+    for (const auto& n : total_order->variables) t += (t.empty() ? "" : " + ") + n;
+    s += "; orders of " + t + " <= " + std::to_string(total_order->max_total);
+  }
+  return s + " (" + std::to_string(terms().size()) + " terms)";
+}
+
+PolynomialModel::PolynomialModel(PolynomialSpec spec, std::vector<std::vector<int>> terms,
+                                 std::vector<double> centre, std::vector<double> scale,
+                                 std::vector<double> coefficients, const std::string& where)
+    : spec_(std::move(spec)),
+      terms_(std::move(terms)),
+      centre_(std::move(centre)),
+      scale_(std::move(scale)),
+      coef_(std::move(coefficients)) {
+  if (const auto e = spec_.IsValid(); !e.empty()) throw InputError(where, e);
+  const size_t nv = spec_.variables.size();
+  if (centre_.size() != nv || scale_.size() != nv)
+    throw InputError(where, "centre and scale need one entry per variable");
+  if (coef_.size() != terms_.size())
+    throw InputError(where, std::to_string(terms_.size()) + " terms but " +
+                                std::to_string(coef_.size()) + " coefficients");
+  for (size_t v = 0; v < nv; ++v)
+    if (!(scale_[v] > 0.0 && std::isfinite(scale_[v]) && std::isfinite(centre_[v])))
+      throw InputError(where, "variable '" + spec_.variables[v].name +
+                                  "': scale must be positive and centre finite");
+  for (double c : coef_)
+    if (!std::isfinite(c)) throw InputError(where, "a coefficient is not finite");
+  exps_.reserve(terms_.size() * nv);
+  for (const auto& t : terms_) {
+    if (t.size() != nv) throw InputError(where, "a term has the wrong number of exponents");
+    for (int k : t) {
+      if (k < 0 || k > PolynomialSpec::kMaxOrder)
+        throw InputError(where,
+                         "exponent out of range 0.." + std::to_string(PolynomialSpec::kMaxOrder));
+      max_order_ = std::max(max_order_, k);
+      exps_.push_back(static_cast<uint8_t>(k));
+    }
+  }
+  has_si_ = true;
+  for (size_t v = 0; v < nv; ++v) {
+    inv_scale_.push_back(1.0 / scale_[v]);
+    const auto f = units::si_per_unit(spec_.variables[v].unit);
+    si_factor_.push_back(f ? *f : 1.0);
+    has_si_ = has_si_ && f.has_value();
+  }
+  const auto fr = units::si_per_unit(spec_.response_unit);
+  response_si_ = fr ? *fr : 1.0;
+  has_si_ = has_si_ && fr.has_value();
+}
+
+void PolynomialModel::powers(const double* x, PowerTable& pw) const noexcept {
+  for (int v = 0; v < num_variables(); ++v) {
+    const double z = (x[v] - centre_[v]) * inv_scale_[v];
+    pw[v][0] = 1.0;
+    for (int k = 1; k <= max_order_; ++k) pw[v][k] = pw[v][k - 1] * z;
+  }
+}
+
+double PolynomialModel::evaluate(const double* x) const noexcept {
+  PowerTable pw;
+  powers(x, pw);
+  const int nv = num_variables();
+  double sum = 0.0;
+  const uint8_t* e = exps_.data();
+  for (size_t t = 0; t < coef_.size(); ++t, e += nv) {
+    double term = coef_[t];
+    for (int v = 0; v < nv; ++v) term *= pw[v][e[v]];
+    sum += term;
+  }
+  return sum;
+}
+
+double PolynomialModel::evaluate_with_gradient(const double* x, double* grad) const noexcept {
+  PowerTable pw;
+  powers(x, pw);
+  const int nv = num_variables();
+  for (int v = 0; v < nv; ++v) grad[v] = 0.0;
+  double sum = 0.0;
+  const uint8_t* e = exps_.data();
+  for (size_t t = 0; t < coef_.size(); ++t, e += nv) {
+    double term = coef_[t];
+    for (int v = 0; v < nv; ++v) term *= pw[v][e[v]];
+    sum += term;
+    for (int v = 0; v < nv; ++v) {
+      if (e[v] == 0) continue;
+      double d = coef_[t] * e[v] * pw[v][e[v] - 1] * inv_scale_[v];
+      for (int w = 0; w < nv; ++w)
+        if (w != v) d *= pw[w][e[w]];
+      grad[v] += d;
+    }
+  }
+  return sum;
+}
+
+double PolynomialModel::evaluate_si(const double* x_si) const noexcept {
+  double x[PolynomialSpec::kMaxVariables];
+  for (int v = 0; v < num_variables(); ++v) x[v] = x_si[v] / si_factor_[v];
+  return evaluate(x) * response_si_;
+}
+
+double PolynomialModel::evaluate_si_with_gradient(const double* x_si,
+                                                  double* grad_si) const noexcept {
+  double x[PolynomialSpec::kMaxVariables];
+  for (int v = 0; v < num_variables(); ++v) x[v] = x_si[v] / si_factor_[v];
+  const double y = evaluate_with_gradient(x, grad_si);
+  // dy_SI/dx_SI = (response factor / variable factor) dy/dx.
+  for (int v = 0; v < num_variables(); ++v) grad_si[v] *= response_si_ / si_factor_[v];
+  return y * response_si_;
+}
+
+std::vector<double> PolynomialModel::unscaled_coefficients() const {
+  std::map<std::vector<int>, int> where;
+  for (size_t t = 0; t < terms_.size(); ++t) where[terms_[t]] = static_cast<int>(t);
+  std::vector<double> out(terms_.size(), 0.0);
+  const int nv = num_variables();
+  auto binom = [](int n, int k) {
+    double r = 1.0;
+    for (int i = 1; i <= k; ++i) r = r * (n - k + i) / i;
+    return r;
+  };
+  // prod_v ((x_v - c_v) / s_v)^e_v = prod_v sum_q C(e_v, q) x_v^q (-c_v)^(e_v - q) / s_v^e_v.
+  for (size_t t = 0; t < terms_.size(); ++t) {
+    const auto& e = terms_[t];
+    std::vector<int> q(nv, 0);
+    std::function<bool(int, double)> rec = [&](int v, double factor) -> bool {
+      if (v == nv) {
+        const auto it = where.find(q);
+        if (it == where.end()) return false;  // term set not closed under lowering an order
+        out[it->second] += coef_[t] * factor;
+        return true;
+      }
+      for (int k = 0; k <= e[v]; ++k) {
+        q[v] = k;
+        const double f =
+            binom(e[v], k) * std::pow(-centre_[v], e[v] - k) / std::pow(scale_[v], e[v]);
+        if (!rec(v + 1, factor * f)) return false;
+      }
+      q[v] = 0;
+      return true;
+    };
+    if (!rec(0, 1.0)) return {};
+  }
+  return out;
+}
+
+std::string PolynomialModel::term_label(int t) const {
+  const std::vector<int> nest = nesting_index(spec_);
+  bool wide = false;
+  for (int v : nest) wide = wide || terms_[t][v] > 9;
+  std::string s = spec_.symbol + "_";
+  for (size_t i = 0; i < nest.size(); ++i) {
+    if (wide && i > 0) s += ",";
+    s += std::to_string(terms_[t][nest[i]]);
+  }
+  return s;
+}
+
+// --- SurrogateModel ---------------------------------------------------------------------------
+
+const PolynomialModel& SurrogateModel::model(const std::string& name) const {
+  const auto it = models_.find(name);
+  if (it == models_.end()) {
+    std::string have;
+    for (const auto& [n, m] : models_) have += (have.empty() ? "" : ", ") + n;
+    throw InputError(source_, "no surrogate '" + name + "' (file has: " + have + ")");
+  }
+  return it->second;
+}
+
+std::vector<std::string> SurrogateModel::names() const {
+  std::vector<std::string> out;
+  for (const auto& [n, m] : models_) out.push_back(n);
+  return out;
+}
+
+double SurrogateModel::evaluate(const std::string& name, std::span<const double> x) const {
+  const auto& m = model(name);
+  if (static_cast<int>(x.size()) != m.num_variables())
+    throw InputError(source_, "surrogate '" + name + "' takes " +
+                                  std::to_string(m.num_variables()) + " variables, got " +
+                                  std::to_string(x.size()));
+  return m.evaluate(x);
+}
+
+// --- PlantSurrogates --------------------------------------------------------------------------
+
+namespace {
+
+bool one_of(const std::string& u, std::initializer_list<const char*> allowed) {
+  for (const char* a : allowed)
+    if (u == a) return true;
+  return false;
+}
+
+std::string list(std::initializer_list<const char*> allowed) {
+  std::string s;
+  for (const char* a : allowed) s += (s.empty() ? "" : ", ") + std::string(a);
+  return s;
+}
+
+}  // namespace
+
+PlantSurrogates::PlantSurrogates(const SurrogateModel& s) {
+  const char* names[3] = {"m1_mean", "m1_amplitude", "q_a"};
+  // Plant argument k is (omega, p_A,g, beta); its file variable and the units it may carry.
+  const char* vars[3] = {"speed_rpm", "p_out_bar", "beta_deg"};
+  const std::initializer_list<const char*> var_units[3] = {
+      {"rpm", "rad/s"}, {"bar", "Pa"}, {"deg", "rad"}};
+  const std::initializer_list<const char*> resp_units[3] = {{"N m"}, {"N m"}, {"L/min", "m^3/s"}};
+  for (int k = 0; k < 3; ++k) {
+    lo_[k] = -std::numeric_limits<double>::infinity();
+    hi_[k] = std::numeric_limits<double>::infinity();
+  }
+  for (int w = 0; w < 3; ++w) {
+    const std::string where = "surrogate '" + std::string(names[w]) + "'";
+    if (!s.has(names[w]))
+      throw InputError(s.source(),
+                       "the simplified plant needs surrogates m1_mean, m1_amplitude "
+                       "and q_a; " +
+                           where + " is missing");
+    const PolynomialModel& m = s.model(names[w]);
+    const auto& sv = m.spec().variables;
+    if (sv.size() != 3)
+      throw InputError(s.source(), where + " takes " + std::to_string(sv.size()) +
+                                       " variables; the plant passes speed_rpm, p_out_bar, "
+                                       "beta_deg");
+    for (int k = 0; k < 3; ++k) {
+      const int v = index_of(m.spec(), vars[k]);
+      if (v < 0)
+        throw InputError(s.source(), where + " has no variable '" + std::string(vars[k]) +
+                                         "' (the plant passes speed_rpm, p_out_bar, beta_deg)");
+      if (!one_of(sv[v].unit, var_units[k]))
+        throw InputError(s.source(), where + ": variable '" + std::string(vars[k]) +
+                                         "' has unit '" + sv[v].unit + "', expected one of " +
+                                         list(var_units[k]));
+      slot_[w][k] = v;
+    }
+    if (!one_of(m.spec().response_unit, resp_units[w]))
+      throw InputError(s.source(), where + ": response unit '" + m.spec().response_unit +
+                                       "', expected one of " + list(resp_units[w]));
+    models_[w] = m;
+    // The common training box in SI: the intersection of the models' boxes.
+    if (static_cast<int>(m.box_min.size()) == 3 && static_cast<int>(m.box_max.size()) == 3)
+      for (int k = 0; k < 3; ++k) {
+        const int v = slot_[w][k];
+        const double tol = 1e-9 * std::max(m.box_max[v] - m.box_min[v], 1e-300);
+        lo_[k] = std::max(lo_[k], (m.box_min[v] - tol) * m.si_factor(v));
+        hi_[k] = std::min(hi_[k], (m.box_max[v] + tol) * m.si_factor(v));
+      }
+  }
+}
+
+double PlantSurrogates::value(Which w, double omega, double p, double beta) const noexcept {
+  double x[3];
+  x[slot_[w][0]] = omega;
+  x[slot_[w][1]] = p;
+  x[slot_[w][2]] = beta;
+  return models_[w].evaluate_si(x);
+}
+
+PlantSurrogates::Eval PlantSurrogates::grad(Which w, double omega, double p,
+                                            double beta) const noexcept {
+  double x[3], g[3];
+  x[slot_[w][0]] = omega;
+  x[slot_[w][1]] = p;
+  x[slot_[w][2]] = beta;
+  Eval e;
+  e.value = models_[w].evaluate_si_with_gradient(x, g);
+  e.d_omega = g[slot_[w][0]];
+  e.d_p = g[slot_[w][1]];
+  e.d_beta = g[slot_[w][2]];
+  return e;
+}
+
+double PlantSurrogates::m1_mean(double omega, double p, double beta) const noexcept {
+  return value(kM1Mean, omega, p, beta);
+}
+double PlantSurrogates::m1_amplitude(double omega, double p, double beta) const noexcept {
+  return value(kM1Amplitude, omega, p, beta);
+}
+double PlantSurrogates::q_a(double omega, double p, double beta) const noexcept {
+  return value(kQa, omega, p, beta);
+}
+PlantSurrogates::Eval PlantSurrogates::m1_mean_grad(double omega, double p,
+                                                    double beta) const noexcept {
+  return grad(kM1Mean, omega, p, beta);
+}
+PlantSurrogates::Eval PlantSurrogates::m1_amplitude_grad(double omega, double p,
+                                                         double beta) const noexcept {
+  return grad(kM1Amplitude, omega, p, beta);
+}
+PlantSurrogates::Eval PlantSurrogates::q_a_grad(double omega, double p,
+                                                double beta) const noexcept {
+  return grad(kQa, omega, p, beta);
+}
+
+double PlantSurrogates::m1_star(double omega, double p, double beta, double t,
+                                int n_dc) const noexcept {
+  // (8.16): 7 pi n t / 30 = 7 (2 pi n / 60) t = n_dc omega t.
+  return m1_mean(omega, p, beta) + m1_amplitude(omega, p, beta) * std::sin(n_dc * omega * t);
+}
+
+bool PlantSurrogates::inside_box(double omega, double p, double beta) const noexcept {
+  const double x[3] = {omega, p, beta};
+  for (int k = 0; k < 3; ++k)
+    if (!(x[k] >= lo_[k] && x[k] <= hi_[k])) return false;
+  return true;
+}
+
+}  // namespace vdvp::engine
