@@ -9,15 +9,16 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
+#include "common/error.hpp"
 #include "engine/io/pump_io.hpp"
 #include "engine/pump.hpp"
 #include "fits/leakage.hpp"
 #include "fits/spring.hpp"
 #include "fits/stator_step.hpp"
+#include "fits/study_dataset.hpp"
 #include "fits/surrogate.hpp"
 #include "fits/synthetic.hpp"
 #include "results/store.hpp"
-#include "common/error.hpp"
 
 namespace vdvp::cli {
 namespace {
@@ -42,41 +43,13 @@ struct SurrogateArgs {
   bool json = false, no_store = false;
 };
 
-fits::Dataset study_dataset(const results::Store& store, const std::string& study,
-                            std::vector<std::string>* warnings) {
-  const auto info = store.study(study);  // InputError when absent
-  const auto names = fits::surrogate_columns();
-  const auto rows = store.select_scalars(study, names);
-  fits::Dataset d;
-  d.source = store.path() + ": study '" + study + "'";
-  d.names = names;
-  d.columns.assign(names.size(), {});
-  for (const auto& r : rows) {
-    for (size_t c = 0; c < names.size(); ++c) d.columns[c].push_back(r.values.at(names[c]));
-    d.case_ids.push_back(r.case_id);
-    d.row_where.push_back("study '" + study + "' case " + std::to_string(r.case_id) + " (key " +
-                          r.key.substr(0, 12) + ")");
-  }
-  const auto done = info.status_counts.count("done") ? info.status_counts.at("done") : 0;
-  if (static_cast<int64_t>(rows.size()) < info.n_cases)
-    warnings->push_back("study '" + study + "': " + std::to_string(rows.size()) + " of " +
-                        std::to_string(info.n_cases) + " cases usable (" + std::to_string(done) +
-                        " done; the others failed, are pending or lack an output)");
-  if (rows.empty())
-    throw InputError(d.source, "no done cases with " + std::string("speed_rpm, p_out_bar, "
-                                                                   "beta_deg, m1_mean_nm, "
-                                                                   "m1_amplitude_nm, "
-                                                                   "q_a_mean_lpm"));
-  return d;
-}
-
 int run_surrogate(const SurrogateArgs& a) {
   std::vector<std::string> notes;
   results::Store store(a.db);
-  const fits::Dataset train = study_dataset(store, a.train, &notes);
+  const fits::Dataset train = fits::study_dataset(store, a.train, &notes);
   std::unique_ptr<fits::Dataset> val;
   if (!a.validate.empty())
-    val = std::make_unique<fits::Dataset>(study_dataset(store, a.validate, &notes));
+    val = std::make_unique<fits::Dataset>(fits::study_dataset(store, a.validate, &notes));
   else
     notes.push_back("no --validate study: the exactly determined M1M fit cannot be judged");
   for (const auto& n : notes) std::cerr << "vdvp fit: warning: " << n << "\n";
