@@ -21,7 +21,4 @@ struct Registrar {
   explicit Registrar(Command c) { registry().push_back(std::move(c)); }
 };
 
-// True when stdout/stderr are terminals and CI is not set: decides live progress display.
-bool interactive_terminal();
-
 }  // namespace vdvp::cli

@@ -1,7 +1,4 @@
 // vdvp: parameter-study and optimisation engine for variable displacement vane pumps.
-#include <unistd.h>
-
-#include <cstdlib>
 #include <iostream>
 
 #include "cli/commands.hpp"
@@ -12,13 +9,6 @@ namespace vdvp::cli {
 std::vector<Command>& registry() {
   static std::vector<Command> commands;
   return commands;
-}
-
-bool interactive_terminal() {
-  const char* ci = std::getenv("CI");
-  if (ci != nullptr && std::string(ci) != "" && std::string(ci) != "0" && std::string(ci) != "false")
-    return false;
-  return isatty(STDERR_FILENO) != 0;
 }
 
 }  // namespace vdvp::cli
