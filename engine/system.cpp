@@ -277,6 +277,12 @@ bool System::observe(double t, const double* y) const {
   return true;
 }
 
+std::string System::non_finite_signal() const {
+  for (int i = 0; i < n_signals_; ++i)
+    if (!std::isfinite(obs_->values[i])) return signal_names_[i];
+  return "";
+}
+
 double System::value(int signal) const { return obs_->values[signal]; }
 
 const Scratch* System::scratch(const std::string& component) const {

@@ -76,6 +76,8 @@ class System final : public solvers::OdeSystem {
   // returns false on a non-finite value; value() and scratch() then read that evaluation.
   bool observe(double t, const double* y) const;
   double value(int signal) const;
+  // The first signal of the last observation that is not finite ("" if none), for messages.
+  std::string non_finite_signal() const;
   const Scratch* scratch(const std::string& component) const;
 
  private:
