@@ -93,6 +93,8 @@ class Component {
   int state_index(const std::string& n) const;
 
   virtual std::unique_ptr<Scratch> make_scratch() const { return nullptr; }
+  // Outputs that depend on nothing (no states, inputs or time): evaluated once, at build.
+  virtual bool constant() const { return false; }
   virtual void initial_state(double* /*x*/) const {}
   // y = g(t, x, u). Reads only feedthrough inputs. False on a non-finite or unusable value (the
   // integrator then retries with a smaller step).

@@ -88,6 +88,7 @@ class Outlet final : public Component {
 class FixedStator final : public Component {
  public:
   FixedStator(std::string name, double beta);
+  bool constant() const override { return true; }
   bool evaluate_outputs(const Context& c, Scratch* s, double* y) const override;
 
  private:

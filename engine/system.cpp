@@ -192,6 +192,25 @@ std::unique_ptr<System> SystemBuilder::build() {
     for (int i = 0; i < nd.ny; ++i) s->signal_active_[nd.out_offset + i] = active;
   }
 
+  // Components whose outputs reach some derivative, directly or through feedthrough: the
+  // Jacobian needs their sensitivities; the others (observers) it skips.
+  s->node_needed_.assign(nc, 0);
+  for (auto it = s->order_.rbegin(); it != s->order_.rend(); ++it) {
+    const int c = *it;
+    const auto& nd = *s->nodes_[c];
+    for (int d = 0; d < nc && !s->node_needed_[c]; ++d) {
+      const auto& nd2 = *s->nodes_[d];
+      if (nd2.nx == 0 && !s->node_needed_[d]) continue;
+      for (int k = 0; k < nd2.nu; ++k) {
+        const int src = nd2.source[k];
+        // A state-free consumer passes sensitivities on through its feedthrough inputs only.
+        if (src >= nd.out_offset && src < nd.out_offset + nd.ny &&
+            (nd2.nx > 0 || nd2.feedthrough[k]))
+          s->node_needed_[c] = 1;
+      }
+    }
+  }
+
   // Events, named component.event.
   for (int c = 0; c < nc; ++c) {
     s->nodes_[c]->event_offset = static_cast<int>(s->event_specs_.size());
@@ -204,6 +223,16 @@ std::unique_ptr<System> SystemBuilder::build() {
   }
 
   s->components_ = std::move(components_);
+  std::vector<int> all = s->order_, consts;
+  s->order_.clear();
+  for (int c : all) {
+    if (s->components_[c]->constant() && s->nodes_[c]->nu == 0 && s->nodes_[c]->nx == 0) {
+      consts.push_back(c);
+      continue;
+    }
+    s->order_.push_back(c);
+    if (s->nodes_[c]->nx > 0 || s->node_needed_[c]) s->rhs_order_.push_back(c);
+  }
   auto make_ws = [&] {
     auto w = std::make_unique<System::Workspace>();
     w->values.assign(m, 0.0);
@@ -220,6 +249,13 @@ std::unique_ptr<System> SystemBuilder::build() {
       w->blocks.push_back(std::move(b));
     }
     w->S.resize(m, n);
+    for (int c : consts) {
+      const Context ctx{0.0, nullptr, nullptr};
+      if (!s->components_[c]->evaluate_outputs(ctx, w->scratch[c].get(),
+                                               &w->values[s->nodes_[c]->out_offset]))
+        throw InputError(s->where_, "component '" + s->components_[c]->name() +
+                                        "' has no finite constant outputs");
+    }
     return w;
   };
   s->ws_ = make_ws();
@@ -233,7 +269,7 @@ std::unique_ptr<System> SystemBuilder::build() {
 bool System::evaluate(double t, const double* y, Workspace& w, bool derivatives,
                       double* ydot) const {
   std::copy(y, y + n_, w.values.begin());
-  for (int c : order_) {
+  for (int c : derivatives ? rhs_order_ : order_) {
     const Node& nd = *nodes_[c];
     double* u = w.u[c].data();
     for (int k = 0; k < nd.nu; ++k)
@@ -345,6 +381,7 @@ bool System::jacobian(double t, const double* y, const double* /*fy*/,
   std::vector<char> want;
   for (int c : order_) {
     const Node& nd = *nodes_[c];
+    if (nd.nx == 0 && !node_needed_[c]) continue;  // an observer: nothing depends on it
     JacobianBlocks& b = w.blocks[c];
     b.fx.setZero();
     b.fu.setZero();

@@ -85,6 +85,8 @@ class System final : public solvers::OdeSystem {
   struct Workspace;
   struct Node;
   System();
+  // Outputs of every component (derivatives = false) or of those the derivatives need, then
+  // the derivatives.
   bool evaluate(double t, const double* y, Workspace& w, bool derivatives, double* ydot) const;
   void finite_difference(const Node& nd, double t, const double* y, Workspace& base,
                          JacobianBlocks& b, bool states, const std::vector<char>& want_u) const;
@@ -92,10 +94,12 @@ class System final : public solvers::OdeSystem {
   std::string where_;
   std::vector<std::unique_ptr<Component>> components_;
   std::vector<std::unique_ptr<Node>> nodes_;
-  std::vector<int> order_;  // components in feedthrough order
+  std::vector<int> order_;      // components in feedthrough order, constant ones left out
+  std::vector<int> rhs_order_;  // the same without observers (nothing with states reads them)
   int n_ = 0, n_signals_ = 0;
   std::vector<std::string> signal_names_;
   std::vector<char> signal_active_;  // depends on some state (else its sensitivity is zero)
+  std::vector<char> node_needed_;    // its outputs reach a derivative (else the Jacobian skips it)
   std::vector<int> quad_signals_;
   std::vector<double> quad_atol_;
   std::vector<solvers::EventSpec> event_specs_;
