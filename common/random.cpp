@@ -55,10 +55,28 @@ double Rng::normal() {
   }
   // 1 - uniform() lies in (0, 1], so the logarithm is finite.
   const double u1 = 1.0 - uniform(), u2 = uniform();
-  const double r = std::sqrt(-2.0 * std::log(u1));
-  spare_ = r * std::sin(2.0 * std::numbers::pi * u2);
   have_spare_ = true;
+  return box_muller(u1, u2, &spare_);
+}
+
+double box_muller(double u1, double u2, double* second) {
+  const double r = std::sqrt(-2.0 * std::log(u1));
+  *second = r * std::sin(2.0 * std::numbers::pi * u2);
   return r * std::cos(2.0 * std::numbers::pi * u2);
+}
+
+double SplitMix64Stream::uniform() { return (static_cast<double>(next() >> 11) + 0.5) * 0x1.0p-53; }
+
+double SplitMix64Stream::uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
+
+double SplitMix64Stream::normal() {
+  if (have_spare_) {
+    have_spare_ = false;
+    return spare_;
+  }
+  const double u1 = uniform(), u2 = uniform();
+  have_spare_ = true;
+  return box_muller(u1, u2, &spare_);
 }
 
 }  // namespace vdvp

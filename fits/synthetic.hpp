@@ -1,10 +1,11 @@
 #pragma once
-// Deterministic pseudo-random numbers for synthetic data and tests (SplitMix64 with a
-// Box-Muller normal): the same seed gives the same stream on every platform and library,
-// which std::normal_distribution does not promise.
+// Synthetic data sets for the fits, drawn from common/random.hpp's generators: the same seed
+// gives the same stream on every platform and library, which std::normal_distribution does not
+// promise.
 #include <cstdint>
 #include <vector>
 
+#include "common/random.hpp"
 #include "fits/dataset.hpp"
 #include "fits/leakage.hpp"
 #include "fits/spring.hpp"
@@ -12,19 +13,8 @@
 
 namespace vdvp::fits {
 
-class Prng {
- public:
-  explicit Prng(uint64_t seed) : state_(seed) {}
-  uint64_t next();
-  double uniform();                      // (0, 1), never 0
-  double uniform(double lo, double hi);  // (lo, hi)
-  double normal();                       // standard normal
-
- private:
-  uint64_t state_;
-  bool have_spare_ = false;
-  double spare_ = 0.0;
-};
+// The stream the shipped synthetic data were drawn from (common/random.hpp).
+using Prng = SplitMix64Stream;
 
 // (beta_deg, k_N_per_mm) points of a spring law at n beta values evenly spread over
 // [beta_min, beta_max] (rad), with N(0, noise_N_per_mm) added to k.

@@ -81,3 +81,28 @@ TEST(Rng, NormalHasUnitMomentsAndIsBoxMuller) {
 
 }  // namespace
 }  // namespace vdvp
+
+namespace vdvp {
+namespace {
+
+// The raw SplitMix64 stream of the shipped synthetic data: its outputs are splitmix64 of the
+// seed, its uniforms never 0 or 1, and its normals Box-Muller pairs of those uniforms.
+TEST(SplitMix64Stream, IsTheRawSplitMix64SequenceWithOpenUniforms) {
+  uint64_t state = 54;
+  SplitMix64Stream s(54);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(s.next(), splitmix64(state));
+  SplitMix64Stream u(1), v(1);
+  for (int i = 0; i < 1000; ++i) {
+    const double x = u.uniform();
+    EXPECT_GT(x, 0.0);
+    EXPECT_LT(x, 1.0);
+  }
+  const double u1 = v.uniform(), u2 = v.uniform();
+  SplitMix64Stream w(1);
+  double second = 0;
+  EXPECT_EQ(w.normal(), box_muller(u1, u2, &second));
+  EXPECT_EQ(w.normal(), second);
+}
+
+}  // namespace
+}  // namespace vdvp
