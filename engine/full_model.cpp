@@ -8,6 +8,7 @@
 namespace vdvp::engine {
 
 struct FullPumpModel::Probes {
+  const Scratch* dc = nullptr;  // the chambers' observer scratch: per-DC values
   int p_hp, p_lp, p_a, q_a, q_in, q_delivery, q_suction, q_floor, q_kin, m_dc, m_vo, m_1, m_p,
       m_p_energy, beta, beta_dot, p_d, p_sc = -1, q_se = -1, q_case = -1, q_d = -1;
 };
@@ -85,6 +86,7 @@ FullPumpModel::FullPumpModel(const Case& c, std::shared_ptr<const GeometryTables
       }());
   Probes& p = *probes_;
   const System& s = *sys_;
+  p.dc = s.scratch("dc");
   p.p_hp = s.signal("dc.p_hp");
   p.p_lp = s.signal("dc.p_lp");
   p.p_a = s.signal("outlet.p_a");
@@ -116,7 +118,7 @@ void FullPumpModel::observe(double t, const double* y, Observables& o) const {
   const System& s = *sys_;
   s.observe(t, y);
   const Probes& p = *probes_;
-  const Scratch* dc = s.scratch("dc");
+  const Scratch* dc = p.dc;
   o.t = t;
   o.phi = c_.op.omega * t;
   o.p_dc = DisplacementChambers::p(dc);

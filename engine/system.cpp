@@ -10,6 +10,7 @@
 namespace vdvp::engine {
 
 struct System::Node {
+  int index = 0;  // of the component
   int x_offset = 0, nx = 0, nu = 0, ny = 0, out_offset = 0;
   std::vector<int> source;  // signal per input
   std::vector<char> feedthrough;
@@ -65,6 +66,7 @@ std::unique_ptr<System> SystemBuilder::build() {
   int n = 0;
   for (int c = 0; c < nc; ++c) {
     auto nd = std::make_unique<System::Node>();
+    nd->index = c;
     const Component& k = *components_[c];
     nd->x_offset = n;
     nd->nx = k.num_states();
@@ -330,10 +332,7 @@ const Scratch* System::scratch(const std::string& component) const {
 void System::finite_difference(const Node& nd, double t, const double* y, Workspace& base,
                                JacobianBlocks& b, bool states,
                                const std::vector<char>& want_u) const {
-  const int c = static_cast<int>(&nd - nodes_[0].get());
-  (void)c;
-  int ci = 0;
-  while (nodes_[ci].get() != &nd) ++ci;
+  const int ci = nd.index;
   const Component& k = *components_[ci];
   Workspace& w = *fd_;
   w.xp.assign(y + nd.x_offset, y + nd.x_offset + nd.nx);

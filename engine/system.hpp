@@ -78,6 +78,7 @@ class System final : public solvers::OdeSystem {
   double value(int signal) const;
   // The first signal of the last observation that is not finite ("" if none), for messages.
   std::string non_finite_signal() const;
+  // The observer workspace's scratch of a component (stable for the system's life).
   const Scratch* scratch(const std::string& component) const;
 
  private:
