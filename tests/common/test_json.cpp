@@ -19,21 +19,14 @@ using test_support::error_of;
 // A fresh directory per test, removed afterwards.
 class JsonFile : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("vdvp_json_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
+    const fs::path p = tmp_.path() / name;
     fs::create_directories(p.parent_path());
-    std::ofstream(p) << text;
+    test_support::write_text(p.string(), text);
     return p.string();
   }
-  fs::path dir_;
+  test_support::TempDir tmp_;
+  const fs::path& dir_ = tmp_.path();
 };
 
 TEST_F(JsonFile, LoadsValidFile) {
