@@ -58,8 +58,9 @@ TEST(LineLoad, BehindAFixedPressureLoadBelowCrackingResultsEqualTodays) {
   const SimulationResult line = simulate(lc);
   const auto a = plain.scalars(lc), b = line.scalars(lc);
   ASSERT_EQ(a.size(), b.size());
-  for (size_t i = 0; i < a.size(); ++i)
+  for (size_t i = 0; i < a.size(); ++i) {
     if (a[i].first != "wall_time_s") EXPECT_EQ(a[i].second, b[i].second) << a[i].first;
+  }
 }
 
 TEST(LineLoad, SmallLineInFrontOfAnImpedanceConvergesToTheDirectLoad) {
