@@ -2,11 +2,13 @@
 
 #include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <set>
 
 #include "common/error.hpp"
 #include "common/json.hpp"
+#include "engine/io/case_io.hpp"
 #include "studies/canonical.hpp"
 #include "studies/design.hpp"
 #include "studies/json_io.hpp"
@@ -300,9 +302,30 @@ Points list_points(const json& design, const std::vector<Factor>& factors,
   return points;
 }
 
+std::string point_factors(const DesignPoint& p) {
+  std::string out;
+  for (const auto& [column, value] : p.factors)
+    out += (out.empty() ? "" : ", ") + column + "=" + canonical_json(value);
+  return out;
+}
+
+// Every point through the engine's own reader. Relative paths inside an inlined pump resolve
+// from the working directory, as in the evaluator (studies/evaluate.cpp).
+void check_cases(const Study& study, const std::string& path) {
+  const std::string cwd = std::filesystem::current_path().string();
+  for (const DesignPoint& p : study.points) {
+    try {
+      engine::parse_case(p.resolved_case, "case", cwd);
+    } catch (const InputError& e) {
+      throw InputError(path, "design point " + std::to_string(p.index) + " (" + point_factors(p) +
+                                 "): " + e.what());
+    }
+  }
+}
+
 }  // namespace
 
-Study parse_study(const json& j, const std::string& path) {
+Study parse_study(const json& j, const std::string& path, CaseCheck check) {
   if (!j.is_object()) throw InputError(path, "a study must be a JSON object");
   check_keys(j, {"name", "description", "base_case", "factors", "design", "record"}, path, "study");
   Study study;
@@ -475,11 +498,12 @@ Study parse_study(const json& j, const std::string& path) {
     if (!labels.empty() && !labels[i].empty()) p.resolved_case["label"] = labels[i];
     study.points.push_back(std::move(p));
   }
+  if (check == CaseCheck::engine) check_cases(study, path);
   return study;
 }
 
-Study load_study(const std::string& path) {
-  return parse_study(read_json_file(path, "study file"), path);
+Study load_study(const std::string& path, CaseCheck check) {
+  return parse_study(read_json_file(path, "study file"), path, check);
 }
 
 }  // namespace vdvp::studies

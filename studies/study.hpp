@@ -24,11 +24,19 @@ struct Study {
   std::vector<DesignPoint> points;  // expanded design
 };
 
+// What loading checks beyond the schema. `engine` (the default) parses every expanded point's
+// resolved case with engine::parse_case, the check `vdvp simulate` applies, so a study holding an
+// impossible case is refused before anything is registered. `schema_only` skips that, for tests
+// of the schema on placeholder pumps.
+enum class CaseCheck { engine, schema_only };
+
 // Loads and expands a study file. Throws vdvp::InputError: "<file>:<line>:<col>: ..." for
-// malformed JSON, "<file>: <key or factor>: why" for a schema violation.
-Study load_study(const std::string& path);
+// malformed JSON, "<file>: <key or factor>: why" for a schema violation, "<file>: design point
+// <i> (<column>=<value>, ...): <engine's message>" for a point the engine refuses.
+Study load_study(const std::string& path, CaseCheck check = CaseCheck::engine);
 
 // Same from an in-memory object; relative file references resolve against `path`'s directory.
-Study parse_study(const nlohmann::json& j, const std::string& path);
+Study parse_study(const nlohmann::json& j, const std::string& path,
+                  CaseCheck check = CaseCheck::engine);
 
 }  // namespace vdvp::studies

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -20,6 +22,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using test_support::error_of;
+
+// The fixture's pump is a placeholder the engine would refuse; schema tests skip the engine check.
+constexpr CaseCheck kSchema = CaseCheck::schema_only;
 
 // A temporary study tree: pumps/p.json, cases/c.json and the study under doe/.
 class StudyTest : public ::testing::Test {
@@ -45,7 +50,7 @@ class StudyTest : public ::testing::Test {
   }
   // A study around the temporary case with the given factors and design.
   Study parse(const std::string& factors, const std::string& design) {
-    return parse_study(study_json(factors, design), study_path_);
+    return parse_study(study_json(factors, design), study_path_, kSchema);
   }
   json study_json(const std::string& factors, const std::string& design) {
     return json::parse(R"({"name": "t", "base_case": "../cases/c.json", "factors": )" + factors +
@@ -192,7 +197,7 @@ TEST_F(StudyTest, DisplacementFractionAndBetaReplaceEachOther) {
   json j = json::parse(R"({"name": "t", "base_case": "../cases/beta.json", "factors": [
       {"path": "operating_point.displacement_fraction", "levels": [0.5]}],
       "design": {"type": "full_factorial"}})");
-  s = parse_study(j, study_path_);
+  s = parse_study(j, study_path_, kSchema);
   op = s.points[0].resolved_case["operating_point"];
   EXPECT_EQ(op["displacement_fraction"].get<double>(), 0.5);
   EXPECT_FALSE(op.contains("beta_deg"));
@@ -214,7 +219,7 @@ TEST_F(StudyTest, RecordProfilesAndInlineBaseCase) {
       "base_case": {"pump": "pumps/p.json", "operating_point": {"speed_rpm": 1500}},
       "factors": [{"path": "operating_point.speed_rpm", "levels": [1000]}],
       "design": {"type": "full_factorial"}})");
-  const Study s = parse_study(j, (dir_ / "inline.json").string());
+  const Study s = parse_study(j, (dir_ / "inline.json").string(), kSchema);
   EXPECT_TRUE(s.record_profiles);
   EXPECT_EQ(s.points[0].resolved_case["pump"]["vanes"], 7);
 }
@@ -222,9 +227,9 @@ TEST_F(StudyTest, RecordProfilesAndInlineBaseCase) {
 TEST_F(StudyTest, LoadStudyFromFileAndMalformedJson) {
   const std::string good =
       write("doe/good.json", study_json(kSpeedPressure, R"({"type": "full_factorial"})").dump(2));
-  EXPECT_EQ(load_study(good).points.size(), 6u);
+  EXPECT_EQ(load_study(good, kSchema).points.size(), 6u);
   const std::string bad = write("doe/bad.json", "{\"name\": \"x\",\n  \"design\": {\"type\": }\n}");
-  const std::string msg = error_of([&] { load_study(bad); });
+  const std::string msg = error_of([&] { load_study(bad, kSchema); });
   EXPECT_EQ(msg.rfind(bad + ":2:", 0), 0u) << msg;
 }
 
@@ -289,7 +294,7 @@ TEST_F(StudyTest, MisspelledKeysListAllowedOnes) {
   const std::string msg = error_of([&] {
     json j = study_json(kSpeedPressure, R"({"type": "full_factorial"})");
     j["desing"] = 1;
-    parse_study(j, study_path_);
+    parse_study(j, study_path_, kSchema);
   });
   EXPECT_NE(msg.find("unknown key \"desing\" in study; allowed: base_case, description, design, "
                      "factors, name, record"),
@@ -306,7 +311,7 @@ TEST_F(StudyTest, MisspelledKeysListAllowedOnes) {
   const std::string rec = error_of([&] {
     json j = study_json(kSpeedPressure, R"({"type": "full_factorial"})");
     j["record"] = {{"profile", true}};
-    parse_study(j, study_path_);
+    parse_study(j, study_path_, kSchema);
   });
   EXPECT_NE(rec.find("unknown key \"profile\" in record; allowed: profiles"), std::string::npos);
 }
@@ -354,7 +359,7 @@ class ShippedStudy : public StudyTest {
     json j = read_json_file(kDoe + file, "study file");
     EXPECT_EQ(j["base_case"], "../cases/table2.json");
     j["base_case"] = (dir_ / "cases" / "c.json").string();
-    return parse_study(j, kDoe + file);
+    return parse_study(j, kDoe + file, kSchema);
   }
 };
 
@@ -473,6 +478,51 @@ TEST(ShippedStudyFiles, LoadThroughTable2) {
   EXPECT_EQ(base["label"], "Baseline");
   base.erase("label");
   EXPECT_EQ(base, resolve_case(table2, table2));
+}
+
+// The engine check, on the shipped reference pump: a point outside the ranges `vdvp simulate`
+// accepts is refused at load, naming the point, its factors and the engine's reason.
+class EngineCheckedStudy : public ::testing::Test {
+ protected:
+  json study(const std::string& factors) const {
+    json j = json::parse(R"({"name": "t", "factors": )" + factors +
+                         R"(, "design": {"type": "full_factorial"}})");
+    j["base_case"] = std::string(VDVP_SOURCE_DIR) + "/studies/cases/table2.json";
+    return j;
+  }
+  const std::string path_ = std::string(VDVP_SOURCE_DIR) + "/studies/doe/typo.json";
+};
+
+TEST_F(EngineCheckedStudy, OutOfRangeLevelNamesPointAndFactor) {
+  const json j = study(R"([{"path": "operating_point.speed_rpm", "levels": [1500, 55000]},
+      {"path": "operating_point.p_out_bar", "levels": [5, 10]}])");
+  const std::string msg = error_of([&] { parse_study(j, path_); });
+  EXPECT_EQ(msg.rfind(path_ + ": design point 2 (speed_rpm=55000, p_out_bar=5): ", 0), 0u) << msg;
+  EXPECT_NE(msg.find("speed_rpm"), std::string::npos) << msg;
+  // The schema alone does not know the engine's ranges.
+  EXPECT_EQ(parse_study(j, path_, CaseCheck::schema_only).points.size(), 4u);
+}
+
+TEST_F(EngineCheckedStudy, NegativeOutletPressureAndGoodStudy) {
+  const std::string msg = error_of([&] {
+    parse_study(study(R"([{"path": "operating_point.p_out_bar", "levels": [5, -5]}])"), path_);
+  });
+  EXPECT_NE(msg.find("design point 1 (p_out_bar=-5): "), std::string::npos) << msg;
+  EXPECT_NE(msg.find("p_out_bar"), std::string::npos) << msg;
+  EXPECT_EQ(
+      parse_study(study(R"([{"path": "operating_point.p_out_bar", "levels": [5, 10]}])"), path_)
+          .points.size(),
+      2u);
+}
+
+TEST(ShippedStudyFiles, EngineCheckOfTheSurrogateIsCheap) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Study s = load_study(kDoe + "surrogate.json");
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(s.points.size(), 64u);
+  EXPECT_LT(seconds, 1.0);
+  std::printf("surrogate.json (64 points) loaded and checked in %.3f s\n", seconds);
 }
 
 }  // namespace
