@@ -4,11 +4,13 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <set>
 
 #include "common/error.hpp"
 #include "common/json.hpp"
 #include "engine/io/case_io.hpp"
+#include "engine/simulate.hpp"
 #include "studies/canonical.hpp"
 #include "studies/design.hpp"
 #include "studies/json_io.hpp"
@@ -302,6 +304,34 @@ Points list_points(const json& design, const std::vector<Factor>& factors,
   return points;
 }
 
+// Names a factor column may not take, as they would shadow another column of the same case in
+// the store and the exports: the engine's scalar outputs (their keys do not depend on values, so
+// a default result of a default case lists them) and export's fixed columns (results/export.hpp).
+std::set<std::string> output_names() {
+  engine::Case c;
+  c.pump = std::make_shared<engine::Pump>();
+  std::set<std::string> names;
+  for (const auto& [name, value] : engine::SimulationResult{}.scalars(c)) names.insert(name);
+  return names;
+}
+const std::set<std::string> kExportColumns = {"index",       "key",      "status", "exit_class",
+                                              "wall_time_s", "attempts", "error"};
+
+// An output that echoes an operating-point input (speed_rpm, p_out_bar, beta_deg, ...) may be the
+// column of the factor setting that very input; any other factor named like an output shadows it.
+void check_not_shadowing(const Factor& f, const std::string& file) {
+  static const std::set<std::string> outputs = output_names();
+  if (kExportColumns.count(f.column)) {
+    throw InputError(file, f.where + ": column \"" + f.column +
+                               "\" is one of the export's own columns; set \"column\"");
+  }
+  if (outputs.count(f.column) && f.path != "operating_point." + f.column) {
+    throw InputError(file, f.where + ": column \"" + f.column +
+                               "\" would shadow the simulation output " + f.column +
+                               " in the database and exports; set \"column\" to another name");
+  }
+}
+
 std::string point_factors(const DesignPoint& p) {
   std::string out;
   for (const auto& [column, value] : p.factors)
@@ -387,6 +417,7 @@ Study parse_study(const json& j, const std::string& path, CaseCheck check) {
     if (!columns.insert(f.column).second) {
       throw InputError(path, f.where + ": column \"" + f.column + "\" given twice");
     }
+    check_not_shadowing(f, path);
     if (!alternate_of(f.path).empty()) displacement.insert(f.path);
     factors.push_back(std::move(f));
   }

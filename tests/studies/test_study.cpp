@@ -6,11 +6,13 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <memory>
 #include <set>
 #include <string>
 
 #include "common/error.hpp"
 #include "common/json.hpp"
+#include "engine/simulate.hpp"
 #include "studies/design.hpp"
 #include "studies/json_io.hpp"
 #include "studies/study.hpp"
@@ -478,6 +480,43 @@ TEST(ShippedStudyFiles, LoadThroughTable2) {
   EXPECT_EQ(base["label"], "Baseline");
   base.erase("label");
   EXPECT_EQ(base, resolve_case(table2, table2));
+}
+
+TEST_F(StudyTest, FactorColumnsMayNotShadowOutputs) {
+  const char* ff = R"({"type": "full_factorial"})";
+  expect_error(
+      R"([{"path": "operating_point.speed_rpm", "column": "q_a_mean_lpm", "levels": [1]}])", ff,
+      "factors[0] (operating_point.speed_rpm): column \"q_a_mean_lpm\" would shadow the "
+      "simulation output q_a_mean_lpm");
+  // beta_deg is an output echoing the operating point's beta_deg, not the fraction's column.
+  expect_error(
+      R"([{"path": "operating_point.displacement_fraction", "column": "beta_deg", "levels": [1]}])",
+      ff, "would shadow the simulation output beta_deg");
+  // The default column is the last segment: model.revolutions would shadow "revolutions".
+  expect_error(R"([{"path": "model.revolutions", "levels": [4]}])", ff,
+               "column \"revolutions\" would shadow the simulation output revolutions");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "column": "status", "levels": [1]}])", ff,
+               "column \"status\" is one of the export's own columns");
+  // Every scalar the engine reports is refused as another factor's column.
+  engine::Case c;
+  c.pump = std::make_shared<engine::Pump>();
+  const auto scalars = engine::SimulationResult{}.scalars(c);
+  EXPECT_GT(scalars.size(), 20u);
+  for (const auto& [name, value] : scalars) {
+    expect_error(R"([{"path": "model.revolutions", "column": ")" + name + R"(", "levels": [4]}])",
+                 ff, "\"" + name + "\"");
+  }
+  // A factor on the operating-point input an output echoes keeps its natural name.
+  const Study s = parse(R"([{"path": "operating_point.speed_rpm", "levels": [1000]},
+      {"path": "operating_point.p_out_bar", "levels": [5]},
+      {"path": "operating_point.temperature_C", "levels": [40]},
+      {"path": "operating_point.air_fraction", "levels": [0.01]},
+      {"path": "operating_point.displacement_fraction", "levels": [0.5]},
+      {"path": "model.revolutions", "column": "revolutions_run", "levels": [4]}])",
+                        ff);
+  EXPECT_EQ(s.factor_columns,
+            (std::vector<std::string>{"speed_rpm", "p_out_bar", "temperature_C", "air_fraction",
+                                      "displacement_fraction", "revolutions_run"}));
 }
 
 // The engine check, on the shipped reference pump: a point outside the ranges `vdvp simulate`
