@@ -9,9 +9,9 @@
 #include "common/random.hpp"
 
 namespace vdvp::studies {
-std::vector<double> linspace(double min, double max, int count) {
+std::vector<double> linspace(double min, double max, int64_t count) {
   std::vector<double> out(static_cast<size_t>(count));
-  for (int k = 0; k < count; ++k) out[k] = min + (max - min) * k / (count - 1);
+  for (int64_t k = 0; k < count; ++k) out[k] = min + (max - min) * k / (count - 1);
   out.back() = max;
   return out;
 }

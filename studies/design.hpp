@@ -16,7 +16,7 @@ struct Range {
 };
 
 // count >= 2 equally spaced values from min to max; both ends exact.
-std::vector<double> linspace(double min, double max, int count);
+std::vector<double> linspace(double min, double max, int64_t count);
 
 // Every combination of the level lists; the first factor varies slowest (nested loops with
 // factor 0 outermost), so point index = ((i0 * n1 + i1) * n2 + i2) ...

@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -20,8 +21,12 @@ namespace {
 
 using nlohmann::json;
 
-// Refuse designs that would not fit in memory or a day's work by accident.
+// Refuse designs that would not fit in memory or a day's work by accident: at most kMaxPoints,
+// and the expanded resolved cases (about kJsonBytesPerChar times the base case's JSON text each:
+// 13.7 kB in memory for the 3.6 kB Table 2 case) at most kMaxCaseBytes together.
 constexpr int64_t kMaxPoints = 10'000'000;
+constexpr double kJsonBytesPerChar = 4;
+constexpr double kMaxCaseBytes = 4e9;
 
 struct Factor {
   std::string path;
@@ -32,7 +37,7 @@ struct Factor {
   bool has_levels = false;
   bool has_range = false;
   double min = 0, max = 0;
-  int levels_count = 0;  // 0: not given
+  int64_t levels_count = 0;  // 0: not given
   std::vector<std::string> labels;
 };
 
@@ -63,12 +68,35 @@ double get_number(const json& v, const std::string& file, const std::string& whe
   return v.get<double>();
 }
 
-int64_t get_integer(const json& v, const std::string& file, const std::string& where, int64_t min) {
-  if (!v.is_number_integer() || v.get<int64_t>() < min) {
-    throw InputError(file,
-                     where + " must be an integer >= " + std::to_string(min) + ", got " + v.dump());
+// Read as 64 bits and range-checked before any narrowing, so 4294967298 is an error, not 2.
+int64_t get_integer(const json& v, const std::string& file, const std::string& where, int64_t min,
+                    int64_t max = INT64_MAX) {
+  const bool too_big = v.is_number_unsigned() && v.get<uint64_t>() > static_cast<uint64_t>(max);
+  if (!v.is_number_integer() || too_big || v.get<int64_t>() < min || v.get<int64_t>() > max) {
+    throw InputError(file, where + " must be an integer >= " + std::to_string(min) +
+                               (max == INT64_MAX ? "" : " and <= " + std::to_string(max)) +
+                               ", got " + v.dump());
   }
   return v.get<int64_t>();
+}
+
+// Before a design of `count` points is generated or expanded.
+void check_design_size(double count, const json& base, const std::string& what,
+                       const std::string& file) {
+  if (count > kMaxPoints) {
+    throw InputError(file, what + " has " + canonical_json(count) + " points; at most " +
+                               std::to_string(kMaxPoints) + " are allowed");
+  }
+  const double per_case = kJsonBytesPerChar * static_cast<double>(base.dump().size());
+  if (count * per_case > kMaxCaseBytes) {
+    throw InputError(file, what + " has " + canonical_json(count) +
+                               " points; expanded they would take about " +
+                               std::to_string(static_cast<int64_t>(count * per_case / 1e6)) +
+                               " MB (" + std::to_string(static_cast<int64_t>(per_case)) +
+                               " bytes per resolved case), more than the " +
+                               std::to_string(static_cast<int64_t>(kMaxCaseBytes / 1e6)) +
+                               " MB allowed; split the study");
+  }
 }
 
 std::vector<std::string> split_path(const std::string& path) {
@@ -222,7 +250,7 @@ Factor parse_factor(const json& j, size_t i, const json& base, const std::string
   }
   if (j.contains("levels_count")) {
     f.levels_count =
-        static_cast<int>(get_integer(j["levels_count"], file, f.where + ": levels_count", 2));
+        get_integer(j["levels_count"], file, f.where + ": levels_count", 2, kMaxPoints);
   }
   if (j.contains("labels")) {
     const json& l = j["labels"];
@@ -429,10 +457,10 @@ Study parse_study(const json& j, const std::string& path, CaseCheck check) {
   Points points;
   std::vector<std::string> labels;  // per point, empty = no label
   if (type == "full_factorial") {
-    int default_count = 0;
+    int64_t default_count = 0;
     if (design.contains("levels_count")) {
       default_count =
-          static_cast<int>(get_integer(design["levels_count"], path, "design.levels_count", 2));
+          get_integer(design["levels_count"], path, "design.levels_count", 2, kMaxPoints);
     }
     std::vector<std::vector<double>> levels;
     double total = 1;
@@ -443,7 +471,7 @@ Study parse_study(const json& j, const std::string& path, CaseCheck check) {
         }
         levels.push_back(f.levels);
       } else if (f.has_range) {
-        const int n = f.levels_count ? f.levels_count : default_count;
+        const int64_t n = f.levels_count ? f.levels_count : default_count;
         if (n == 0) {
           throw InputError(path, f.where + ": a range needs \"levels_count\" (here or in design)");
         }
@@ -453,10 +481,7 @@ Study parse_study(const json& j, const std::string& path, CaseCheck check) {
       }
       total *= static_cast<double>(levels.back().size());
     }
-    if (total > kMaxPoints) {
-      throw InputError(path, "full_factorial has " + canonical_json(total) + " points; at most " +
-                                 std::to_string(kMaxPoints) + " are allowed");
-    }
+    check_design_size(total, base, "full_factorial", path);
     points = full_factorial(levels);
   } else if (type == "latin_hypercube" || type == "random") {
     if (!design.contains("samples")) throw InputError(path, "design.samples is required");
@@ -465,6 +490,7 @@ Study parse_study(const json& j, const std::string& path, CaseCheck check) {
     if (samples > kMaxPoints) {
       throw InputError(path, "design.samples must be at most " + std::to_string(kMaxPoints));
     }
+    check_design_size(static_cast<double>(samples), base, type, path);
     const json& s = design["seed"];
     if (!s.is_number_integer() || s.get<int64_t>() < 0) {
       throw InputError(path, "design.seed must be a non-negative integer, got " + s.dump());
@@ -517,6 +543,7 @@ Study parse_study(const json& j, const std::string& path, CaseCheck check) {
     }
   }
 
+  check_design_size(static_cast<double>(points.size()), base, type, path);
   study.points.reserve(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
     DesignPoint p;

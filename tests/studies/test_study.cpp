@@ -482,6 +482,31 @@ TEST(ShippedStudyFiles, LoadThroughTable2) {
   EXPECT_EQ(base, resolve_case(table2, table2));
 }
 
+TEST_F(StudyTest, LevelAndSampleCountsAreRangeCheckedIn64Bits) {
+  // 4294967298 = 2^32 + 2 once narrowed silently to 2 levels.
+  expect_error(R"([{"path": "operating_point.speed_rpm", "min": 1, "max": 2,
+                    "levels_count": 4294967298}])",
+               R"({"type": "full_factorial"})",
+               "factors[0] (operating_point.speed_rpm): levels_count must be an integer >= 2 and "
+               "<= 10000000, got 4294967298");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "min": 1, "max": 2}])",
+               R"({"type": "full_factorial", "levels_count": 18446744073709551615})",
+               "design.levels_count must be an integer >= 2 and <= 10000000, got "
+               "18446744073709551615");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "min": 1, "max": 2}])",
+               R"({"type": "random", "samples": 18446744073709551615, "seed": 1})",
+               "design.samples must be an integer >= 1, got 18446744073709551615");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "min": 1, "max": 2}])",
+               R"({"type": "random", "samples": 10000001, "seed": 1})",
+               "design.samples must be at most 10000000");
+  // A count that fits is read exactly.
+  EXPECT_EQ(parse(R"([{"path": "operating_point.speed_rpm", "min": 1, "max": 2,
+                       "levels_count": 5}])",
+                  R"({"type": "full_factorial"})")
+                .points.size(),
+            5u);
+}
+
 TEST_F(StudyTest, FactorColumnsMayNotShadowOutputs) {
   const char* ff = R"({"type": "full_factorial"})";
   expect_error(
@@ -552,6 +577,28 @@ TEST_F(EngineCheckedStudy, NegativeOutletPressureAndGoodStudy) {
       parse_study(study(R"([{"path": "operating_point.p_out_bar", "levels": [5, 10]}])"), path_)
           .points.size(),
       2u);
+}
+
+// Around the Table 2 case (3.6 kB of JSON, about 14.5 kB per expanded case) a million points
+// would need about 14.5 GB: refused with the estimate before anything is generated.
+TEST_F(EngineCheckedStudy, DesignsTooLargeForMemoryAreRefusedWithAnEstimate) {
+  const auto t0 = std::chrono::steady_clock::now();
+  json j = study(R"([{"path": "operating_point.speed_rpm", "min": 600, "max": 5500}])");
+  j["design"] = json::parse(R"({"type": "random", "samples": 1000000, "seed": 1})");
+  std::string msg = error_of([&] { parse_study(j, path_); });
+  EXPECT_EQ(msg.rfind(path_ + ": random has 1000000 points; expanded they would take about ", 0),
+            0u)
+      << msg;
+  EXPECT_NE(msg.find("more than the 4000 MB allowed"), std::string::npos) << msg;
+  j = study(R"([{"path": "operating_point.speed_rpm", "min": 600, "max": 5500},
+      {"path": "operating_point.p_out_bar", "min": 5, "max": 18},
+      {"path": "operating_point.displacement_fraction", "min": 0.2, "max": 1}])");
+  j["design"] = json::parse(R"({"type": "full_factorial", "levels_count": 100})");
+  msg = error_of([&] { parse_study(j, path_); });
+  EXPECT_EQ(msg.rfind(path_ + ": full_factorial has 1000000 points; expanded they would take ", 0),
+            0u)
+      << msg;
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
 }
 
 TEST(ShippedStudyFiles, EngineCheckOfTheSurrogateIsCheap) {
