@@ -2,11 +2,16 @@
 
 #include <cctype>
 #include <cmath>
+#include <cstdint>
+#include <filesystem>
 #include <map>
+#include <memory>
 #include <set>
 
 #include "common/error.hpp"
 #include "common/json.hpp"
+#include "engine/io/case_io.hpp"
+#include "engine/simulate.hpp"
 #include "studies/canonical.hpp"
 #include "studies/design.hpp"
 #include "studies/json_io.hpp"
@@ -16,8 +21,12 @@ namespace {
 
 using nlohmann::json;
 
-// Refuse designs that would not fit in memory or a day's work by accident.
+// Refuse designs that would not fit in memory or a day's work by accident: at most kMaxPoints,
+// and the expanded resolved cases (about kJsonBytesPerChar times the base case's JSON text each:
+// 13.7 kB in memory for the 3.6 kB Table 2 case) at most kMaxCaseBytes together.
 constexpr int64_t kMaxPoints = 10'000'000;
+constexpr double kJsonBytesPerChar = 4;
+constexpr double kMaxCaseBytes = 4e9;
 
 struct Factor {
   std::string path;
@@ -28,7 +37,7 @@ struct Factor {
   bool has_levels = false;
   bool has_range = false;
   double min = 0, max = 0;
-  int levels_count = 0;  // 0: not given
+  int64_t levels_count = 0;  // 0: not given
   std::vector<std::string> labels;
 };
 
@@ -59,12 +68,35 @@ double get_number(const json& v, const std::string& file, const std::string& whe
   return v.get<double>();
 }
 
-int64_t get_integer(const json& v, const std::string& file, const std::string& where, int64_t min) {
-  if (!v.is_number_integer() || v.get<int64_t>() < min) {
-    throw InputError(file,
-                     where + " must be an integer >= " + std::to_string(min) + ", got " + v.dump());
+// Read as 64 bits and range-checked before any narrowing, so 4294967298 is an error, not 2.
+int64_t get_integer(const json& v, const std::string& file, const std::string& where, int64_t min,
+                    int64_t max = INT64_MAX) {
+  const bool too_big = v.is_number_unsigned() && v.get<uint64_t>() > static_cast<uint64_t>(max);
+  if (!v.is_number_integer() || too_big || v.get<int64_t>() < min || v.get<int64_t>() > max) {
+    throw InputError(file, where + " must be an integer >= " + std::to_string(min) +
+                               (max == INT64_MAX ? "" : " and <= " + std::to_string(max)) +
+                               ", got " + v.dump());
   }
   return v.get<int64_t>();
+}
+
+// Before a design of `count` points is generated or expanded.
+void check_design_size(double count, const json& base, const std::string& what,
+                       const std::string& file) {
+  if (count > kMaxPoints) {
+    throw InputError(file, what + " has " + canonical_json(count) + " points; at most " +
+                               std::to_string(kMaxPoints) + " are allowed");
+  }
+  const double per_case = kJsonBytesPerChar * static_cast<double>(base.dump().size());
+  if (count * per_case > kMaxCaseBytes) {
+    throw InputError(file, what + " has " + canonical_json(count) +
+                               " points; expanded they would take about " +
+                               std::to_string(static_cast<int64_t>(count * per_case / 1e6)) +
+                               " MB (" + std::to_string(static_cast<int64_t>(per_case)) +
+                               " bytes per resolved case), more than the " +
+                               std::to_string(static_cast<int64_t>(kMaxCaseBytes / 1e6)) +
+                               " MB allowed; split the study");
+  }
 }
 
 std::vector<std::string> split_path(const std::string& path) {
@@ -218,7 +250,7 @@ Factor parse_factor(const json& j, size_t i, const json& base, const std::string
   }
   if (j.contains("levels_count")) {
     f.levels_count =
-        static_cast<int>(get_integer(j["levels_count"], file, f.where + ": levels_count", 2));
+        get_integer(j["levels_count"], file, f.where + ": levels_count", 2, kMaxPoints);
   }
   if (j.contains("labels")) {
     const json& l = j["labels"];
@@ -300,9 +332,58 @@ Points list_points(const json& design, const std::vector<Factor>& factors,
   return points;
 }
 
+// Names a factor column may not take, as they would shadow another column of the same case in
+// the store and the exports: the engine's scalar outputs (their keys do not depend on values, so
+// a default result of a default case lists them) and export's fixed columns (results/export.hpp).
+std::set<std::string> output_names() {
+  engine::Case c;
+  c.pump = std::make_shared<engine::Pump>();
+  std::set<std::string> names;
+  for (const auto& [name, value] : engine::SimulationResult{}.scalars(c)) names.insert(name);
+  return names;
+}
+const std::set<std::string> kExportColumns = {"index",       "key",      "status", "exit_class",
+                                              "wall_time_s", "attempts", "error"};
+
+// An output that echoes an operating-point input (speed_rpm, p_out_bar, beta_deg, ...) may be the
+// column of the factor setting that very input; any other factor named like an output shadows it.
+void check_not_shadowing(const Factor& f, const std::string& file) {
+  static const std::set<std::string> outputs = output_names();
+  if (kExportColumns.count(f.column)) {
+    throw InputError(file, f.where + ": column \"" + f.column +
+                               "\" is one of the export's own columns; set \"column\"");
+  }
+  if (outputs.count(f.column) && f.path != "operating_point." + f.column) {
+    throw InputError(file, f.where + ": column \"" + f.column +
+                               "\" would shadow the simulation output " + f.column +
+                               " in the database and exports; set \"column\" to another name");
+  }
+}
+
+std::string point_factors(const DesignPoint& p) {
+  std::string out;
+  for (const auto& [column, value] : p.factors)
+    out += (out.empty() ? "" : ", ") + column + "=" + canonical_json(value);
+  return out;
+}
+
+// Every point through the engine's own reader. Relative paths inside an inlined pump resolve
+// from the working directory, as in the evaluator (studies/evaluate.cpp).
+void check_cases(const Study& study, const std::string& path) {
+  const std::string cwd = std::filesystem::current_path().string();
+  for (const DesignPoint& p : study.points) {
+    try {
+      engine::parse_case(p.resolved_case, "case", cwd);
+    } catch (const InputError& e) {
+      throw InputError(path, "design point " + std::to_string(p.index) + " (" + point_factors(p) +
+                                 "): " + e.what());
+    }
+  }
+}
+
 }  // namespace
 
-Study parse_study(const json& j, const std::string& path) {
+Study parse_study(const json& j, const std::string& path, CaseCheck check) {
   if (!j.is_object()) throw InputError(path, "a study must be a JSON object");
   check_keys(j, {"name", "description", "base_case", "factors", "design", "record"}, path, "study");
   Study study;
@@ -364,6 +445,7 @@ Study parse_study(const json& j, const std::string& path) {
     if (!columns.insert(f.column).second) {
       throw InputError(path, f.where + ": column \"" + f.column + "\" given twice");
     }
+    check_not_shadowing(f, path);
     if (!alternate_of(f.path).empty()) displacement.insert(f.path);
     factors.push_back(std::move(f));
   }
@@ -375,10 +457,10 @@ Study parse_study(const json& j, const std::string& path) {
   Points points;
   std::vector<std::string> labels;  // per point, empty = no label
   if (type == "full_factorial") {
-    int default_count = 0;
+    int64_t default_count = 0;
     if (design.contains("levels_count")) {
       default_count =
-          static_cast<int>(get_integer(design["levels_count"], path, "design.levels_count", 2));
+          get_integer(design["levels_count"], path, "design.levels_count", 2, kMaxPoints);
     }
     std::vector<std::vector<double>> levels;
     double total = 1;
@@ -389,7 +471,7 @@ Study parse_study(const json& j, const std::string& path) {
         }
         levels.push_back(f.levels);
       } else if (f.has_range) {
-        const int n = f.levels_count ? f.levels_count : default_count;
+        const int64_t n = f.levels_count ? f.levels_count : default_count;
         if (n == 0) {
           throw InputError(path, f.where + ": a range needs \"levels_count\" (here or in design)");
         }
@@ -399,10 +481,7 @@ Study parse_study(const json& j, const std::string& path) {
       }
       total *= static_cast<double>(levels.back().size());
     }
-    if (total > kMaxPoints) {
-      throw InputError(path, "full_factorial has " + canonical_json(total) + " points; at most " +
-                                 std::to_string(kMaxPoints) + " are allowed");
-    }
+    check_design_size(total, base, "full_factorial", path);
     points = full_factorial(levels);
   } else if (type == "latin_hypercube" || type == "random") {
     if (!design.contains("samples")) throw InputError(path, "design.samples is required");
@@ -411,6 +490,7 @@ Study parse_study(const json& j, const std::string& path) {
     if (samples > kMaxPoints) {
       throw InputError(path, "design.samples must be at most " + std::to_string(kMaxPoints));
     }
+    check_design_size(static_cast<double>(samples), base, type, path);
     const json& s = design["seed"];
     if (!s.is_number_integer() || s.get<int64_t>() < 0) {
       throw InputError(path, "design.seed must be a non-negative integer, got " + s.dump());
@@ -463,6 +543,7 @@ Study parse_study(const json& j, const std::string& path) {
     }
   }
 
+  check_design_size(static_cast<double>(points.size()), base, type, path);
   study.points.reserve(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
     DesignPoint p;
@@ -475,11 +556,12 @@ Study parse_study(const json& j, const std::string& path) {
     if (!labels.empty() && !labels[i].empty()) p.resolved_case["label"] = labels[i];
     study.points.push_back(std::move(p));
   }
+  if (check == CaseCheck::engine) check_cases(study, path);
   return study;
 }
 
-Study load_study(const std::string& path) {
-  return parse_study(read_json_file(path, "study file"), path);
+Study load_study(const std::string& path, CaseCheck check) {
+  return parse_study(read_json_file(path, "study file"), path, check);
 }
 
 }  // namespace vdvp::studies

@@ -1,14 +1,18 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <memory>
 #include <set>
 #include <string>
 
 #include "common/error.hpp"
 #include "common/json.hpp"
+#include "engine/simulate.hpp"
 #include "studies/design.hpp"
 #include "studies/json_io.hpp"
 #include "studies/study.hpp"
@@ -20,6 +24,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using test_support::error_of;
+
+// The fixture's pump is a placeholder the engine would refuse; schema tests skip the engine check.
+constexpr CaseCheck kSchema = CaseCheck::schema_only;
 
 // A temporary study tree: pumps/p.json, cases/c.json and the study under doe/.
 class StudyTest : public ::testing::Test {
@@ -45,7 +52,7 @@ class StudyTest : public ::testing::Test {
   }
   // A study around the temporary case with the given factors and design.
   Study parse(const std::string& factors, const std::string& design) {
-    return parse_study(study_json(factors, design), study_path_);
+    return parse_study(study_json(factors, design), study_path_, kSchema);
   }
   json study_json(const std::string& factors, const std::string& design) {
     return json::parse(R"({"name": "t", "base_case": "../cases/c.json", "factors": )" + factors +
@@ -192,7 +199,7 @@ TEST_F(StudyTest, DisplacementFractionAndBetaReplaceEachOther) {
   json j = json::parse(R"({"name": "t", "base_case": "../cases/beta.json", "factors": [
       {"path": "operating_point.displacement_fraction", "levels": [0.5]}],
       "design": {"type": "full_factorial"}})");
-  s = parse_study(j, study_path_);
+  s = parse_study(j, study_path_, kSchema);
   op = s.points[0].resolved_case["operating_point"];
   EXPECT_EQ(op["displacement_fraction"].get<double>(), 0.5);
   EXPECT_FALSE(op.contains("beta_deg"));
@@ -214,7 +221,7 @@ TEST_F(StudyTest, RecordProfilesAndInlineBaseCase) {
       "base_case": {"pump": "pumps/p.json", "operating_point": {"speed_rpm": 1500}},
       "factors": [{"path": "operating_point.speed_rpm", "levels": [1000]}],
       "design": {"type": "full_factorial"}})");
-  const Study s = parse_study(j, (dir_ / "inline.json").string());
+  const Study s = parse_study(j, (dir_ / "inline.json").string(), kSchema);
   EXPECT_TRUE(s.record_profiles);
   EXPECT_EQ(s.points[0].resolved_case["pump"]["vanes"], 7);
 }
@@ -222,9 +229,9 @@ TEST_F(StudyTest, RecordProfilesAndInlineBaseCase) {
 TEST_F(StudyTest, LoadStudyFromFileAndMalformedJson) {
   const std::string good =
       write("doe/good.json", study_json(kSpeedPressure, R"({"type": "full_factorial"})").dump(2));
-  EXPECT_EQ(load_study(good).points.size(), 6u);
+  EXPECT_EQ(load_study(good, kSchema).points.size(), 6u);
   const std::string bad = write("doe/bad.json", "{\"name\": \"x\",\n  \"design\": {\"type\": }\n}");
-  const std::string msg = error_of([&] { load_study(bad); });
+  const std::string msg = error_of([&] { load_study(bad, kSchema); });
   EXPECT_EQ(msg.rfind(bad + ":2:", 0), 0u) << msg;
 }
 
@@ -289,7 +296,7 @@ TEST_F(StudyTest, MisspelledKeysListAllowedOnes) {
   const std::string msg = error_of([&] {
     json j = study_json(kSpeedPressure, R"({"type": "full_factorial"})");
     j["desing"] = 1;
-    parse_study(j, study_path_);
+    parse_study(j, study_path_, kSchema);
   });
   EXPECT_NE(msg.find("unknown key \"desing\" in study; allowed: base_case, description, design, "
                      "factors, name, record"),
@@ -306,7 +313,7 @@ TEST_F(StudyTest, MisspelledKeysListAllowedOnes) {
   const std::string rec = error_of([&] {
     json j = study_json(kSpeedPressure, R"({"type": "full_factorial"})");
     j["record"] = {{"profile", true}};
-    parse_study(j, study_path_);
+    parse_study(j, study_path_, kSchema);
   });
   EXPECT_NE(rec.find("unknown key \"profile\" in record; allowed: profiles"), std::string::npos);
 }
@@ -354,7 +361,7 @@ class ShippedStudy : public StudyTest {
     json j = read_json_file(kDoe + file, "study file");
     EXPECT_EQ(j["base_case"], "../cases/table2.json");
     j["base_case"] = (dir_ / "cases" / "c.json").string();
-    return parse_study(j, kDoe + file);
+    return parse_study(j, kDoe + file, kSchema);
   }
 };
 
@@ -473,6 +480,135 @@ TEST(ShippedStudyFiles, LoadThroughTable2) {
   EXPECT_EQ(base["label"], "Baseline");
   base.erase("label");
   EXPECT_EQ(base, resolve_case(table2, table2));
+}
+
+TEST_F(StudyTest, LevelAndSampleCountsAreRangeCheckedIn64Bits) {
+  // 4294967298 = 2^32 + 2 once narrowed silently to 2 levels.
+  expect_error(R"([{"path": "operating_point.speed_rpm", "min": 1, "max": 2,
+                    "levels_count": 4294967298}])",
+               R"({"type": "full_factorial"})",
+               "factors[0] (operating_point.speed_rpm): levels_count must be an integer >= 2 and "
+               "<= 10000000, got 4294967298");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "min": 1, "max": 2}])",
+               R"({"type": "full_factorial", "levels_count": 18446744073709551615})",
+               "design.levels_count must be an integer >= 2 and <= 10000000, got "
+               "18446744073709551615");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "min": 1, "max": 2}])",
+               R"({"type": "random", "samples": 18446744073709551615, "seed": 1})",
+               "design.samples must be an integer >= 1, got 18446744073709551615");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "min": 1, "max": 2}])",
+               R"({"type": "random", "samples": 10000001, "seed": 1})",
+               "design.samples must be at most 10000000");
+  // A count that fits is read exactly.
+  EXPECT_EQ(parse(R"([{"path": "operating_point.speed_rpm", "min": 1, "max": 2,
+                       "levels_count": 5}])",
+                  R"({"type": "full_factorial"})")
+                .points.size(),
+            5u);
+}
+
+TEST_F(StudyTest, FactorColumnsMayNotShadowOutputs) {
+  const char* ff = R"({"type": "full_factorial"})";
+  expect_error(
+      R"([{"path": "operating_point.speed_rpm", "column": "q_a_mean_lpm", "levels": [1]}])", ff,
+      "factors[0] (operating_point.speed_rpm): column \"q_a_mean_lpm\" would shadow the "
+      "simulation output q_a_mean_lpm");
+  // beta_deg is an output echoing the operating point's beta_deg, not the fraction's column.
+  expect_error(
+      R"([{"path": "operating_point.displacement_fraction", "column": "beta_deg", "levels": [1]}])",
+      ff, "would shadow the simulation output beta_deg");
+  // The default column is the last segment: model.revolutions would shadow "revolutions".
+  expect_error(R"([{"path": "model.revolutions", "levels": [4]}])", ff,
+               "column \"revolutions\" would shadow the simulation output revolutions");
+  expect_error(R"([{"path": "operating_point.speed_rpm", "column": "status", "levels": [1]}])", ff,
+               "column \"status\" is one of the export's own columns");
+  // Every scalar the engine reports is refused as another factor's column.
+  engine::Case c;
+  c.pump = std::make_shared<engine::Pump>();
+  const auto scalars = engine::SimulationResult{}.scalars(c);
+  EXPECT_GT(scalars.size(), 20u);
+  for (const auto& [name, value] : scalars) {
+    expect_error(R"([{"path": "model.revolutions", "column": ")" + name + R"(", "levels": [4]}])",
+                 ff, "\"" + name + "\"");
+  }
+  // A factor on the operating-point input an output echoes keeps its natural name.
+  const Study s = parse(R"([{"path": "operating_point.speed_rpm", "levels": [1000]},
+      {"path": "operating_point.p_out_bar", "levels": [5]},
+      {"path": "operating_point.temperature_C", "levels": [40]},
+      {"path": "operating_point.air_fraction", "levels": [0.01]},
+      {"path": "operating_point.displacement_fraction", "levels": [0.5]},
+      {"path": "model.revolutions", "column": "revolutions_run", "levels": [4]}])",
+                        ff);
+  EXPECT_EQ(s.factor_columns,
+            (std::vector<std::string>{"speed_rpm", "p_out_bar", "temperature_C", "air_fraction",
+                                      "displacement_fraction", "revolutions_run"}));
+}
+
+// The engine check, on the shipped reference pump: a point outside the ranges `vdvp simulate`
+// accepts is refused at load, naming the point, its factors and the engine's reason.
+class EngineCheckedStudy : public ::testing::Test {
+ protected:
+  json study(const std::string& factors) const {
+    json j = json::parse(R"({"name": "t", "factors": )" + factors +
+                         R"(, "design": {"type": "full_factorial"}})");
+    j["base_case"] = std::string(VDVP_SOURCE_DIR) + "/studies/cases/table2.json";
+    return j;
+  }
+  const std::string path_ = std::string(VDVP_SOURCE_DIR) + "/studies/doe/typo.json";
+};
+
+TEST_F(EngineCheckedStudy, OutOfRangeLevelNamesPointAndFactor) {
+  const json j = study(R"([{"path": "operating_point.speed_rpm", "levels": [1500, 55000]},
+      {"path": "operating_point.p_out_bar", "levels": [5, 10]}])");
+  const std::string msg = error_of([&] { parse_study(j, path_); });
+  EXPECT_EQ(msg.rfind(path_ + ": design point 2 (speed_rpm=55000, p_out_bar=5): ", 0), 0u) << msg;
+  EXPECT_NE(msg.find("speed_rpm"), std::string::npos) << msg;
+  // The schema alone does not know the engine's ranges.
+  EXPECT_EQ(parse_study(j, path_, CaseCheck::schema_only).points.size(), 4u);
+}
+
+TEST_F(EngineCheckedStudy, NegativeOutletPressureAndGoodStudy) {
+  const std::string msg = error_of([&] {
+    parse_study(study(R"([{"path": "operating_point.p_out_bar", "levels": [5, -5]}])"), path_);
+  });
+  EXPECT_NE(msg.find("design point 1 (p_out_bar=-5): "), std::string::npos) << msg;
+  EXPECT_NE(msg.find("p_out_bar"), std::string::npos) << msg;
+  EXPECT_EQ(
+      parse_study(study(R"([{"path": "operating_point.p_out_bar", "levels": [5, 10]}])"), path_)
+          .points.size(),
+      2u);
+}
+
+// Around the Table 2 case (3.6 kB of JSON, about 14.5 kB per expanded case) a million points
+// would need about 14.5 GB: refused with the estimate before anything is generated.
+TEST_F(EngineCheckedStudy, DesignsTooLargeForMemoryAreRefusedWithAnEstimate) {
+  const auto t0 = std::chrono::steady_clock::now();
+  json j = study(R"([{"path": "operating_point.speed_rpm", "min": 600, "max": 5500}])");
+  j["design"] = json::parse(R"({"type": "random", "samples": 1000000, "seed": 1})");
+  std::string msg = error_of([&] { parse_study(j, path_); });
+  EXPECT_EQ(msg.rfind(path_ + ": random has 1000000 points; expanded they would take about ", 0),
+            0u)
+      << msg;
+  EXPECT_NE(msg.find("more than the 4000 MB allowed"), std::string::npos) << msg;
+  j = study(R"([{"path": "operating_point.speed_rpm", "min": 600, "max": 5500},
+      {"path": "operating_point.p_out_bar", "min": 5, "max": 18},
+      {"path": "operating_point.displacement_fraction", "min": 0.2, "max": 1}])");
+  j["design"] = json::parse(R"({"type": "full_factorial", "levels_count": 100})");
+  msg = error_of([&] { parse_study(j, path_); });
+  EXPECT_EQ(msg.rfind(path_ + ": full_factorial has 1000000 points; expanded they would take ", 0),
+            0u)
+      << msg;
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+}
+
+TEST(ShippedStudyFiles, EngineCheckOfTheSurrogateIsCheap) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Study s = load_study(kDoe + "surrogate.json");
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(s.points.size(), 64u);
+  EXPECT_LT(seconds, 1.0);
+  std::printf("surrogate.json (64 points) loaded and checked in %.3f s\n", seconds);
 }
 
 }  // namespace
