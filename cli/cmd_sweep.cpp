@@ -36,7 +36,6 @@ std::function<int()> setup(CLI::App& sub) {
   sub.add_option("--threads", a->opt.threads, "worker threads per process, 0 = all cores")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  sub.add_flag("--quiet", a->opt.quiet, "no progress display and no summary line");
   sub.add_flag("--keep-failed", a->keep_failed,
                "do not re-evaluate cases that failed in an earlier run (default: retry them)");
   sub.add_option("--progress", a->progress,
@@ -47,6 +46,7 @@ std::function<int()> setup(CLI::App& sub) {
   return [a]() {
     const studies::Study study = studies::load_study(a->study_file);
     studies::SweepOptions opt = a->opt;
+    opt.quiet = verbosity().quiet;  // the global -q/--quiet: no progress, no summary line
     opt.retry_failed = !a->keep_failed;
     if (a->progress == "live") opt.progress.mode = studies::ProgressMode::live;
     if (a->progress == "plain") opt.progress.mode = studies::ProgressMode::plain;

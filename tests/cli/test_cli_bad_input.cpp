@@ -50,13 +50,20 @@ class BadInput : public ::testing::Test {
   TempDir dir_;
 };
 
-// Exit 2, a "vdvp: error:" line on stderr containing every `needle`, nothing on stdout.
+// Exit 2 and nothing on stdout. Every run here passes --json, so stderr is exactly one JSON
+// error object of kind bad_input whose "where: message" contains every `needle` (the plain
+// "vdvp: error:" line without --json: tests/cli/test_cli_main.cpp).
 void expect_bad_input(const RunResult& r, std::initializer_list<std::string> needles) {
   EXPECT_EQ(r.exit_code, 2) << describe(r);
   EXPECT_FALSE(r.timed_out) << describe(r);
-  EXPECT_NE(r.err.find("vdvp: error:"), std::string::npos) << describe(r);
+  const nlohmann::json j = nlohmann::json::parse(r.err, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << "stderr is not one JSON object\n" << describe(r);
+  EXPECT_EQ(j["error"]["kind"], "bad_input") << describe(r);
+  EXPECT_EQ(j["error"]["exit_code"], 2) << describe(r);
+  const std::string where = j["error"]["where"].get<std::string>();
+  const std::string text = where + ": " + j["error"]["message"].get<std::string>();
   for (const std::string& n : needles)
-    EXPECT_NE(r.err.find(n), std::string::npos) << "stderr lacks \"" << n << "\"\n" << describe(r);
+    EXPECT_NE(text.find(n), std::string::npos) << "error lacks \"" << n << "\"\n" << describe(r);
   EXPECT_TRUE(r.out.empty()) << describe(r);
 }
 
