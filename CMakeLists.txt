@@ -61,6 +61,13 @@ add_subdirectory(results)
 add_subdirectory(studies)
 add_subdirectory(cli)
 
+# `cmake --install build [--prefix ~/.local]`: vdvp into bin/, its man page and bash completion.
+include(GNUInstallDirs)
+install(TARGETS vdvp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${VDVP_MAN_PAGE} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES ${VDVP_BASH_COMPLETION} DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions
+        RENAME vdvp)
+
 if(VDVP_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
