@@ -59,7 +59,8 @@ TEST(LineLoad, BehindAFixedPressureLoadBelowCrackingResultsEqualTodays) {
   const auto a = plain.scalars(lc), b = line.scalars(lc);
   ASSERT_EQ(a.size(), b.size());
   for (size_t i = 0; i < a.size(); ++i) {
-    if (a[i].first != "wall_time_s") EXPECT_EQ(a[i].second, b[i].second) << a[i].first;
+    if (a[i].first == "wall_time_s") continue;
+    EXPECT_EQ(a[i].second, b[i].second) << a[i].first;
   }
 }
 
