@@ -72,17 +72,21 @@ PolynomialFit fit_polynomial(const PolynomialSpec& spec, const Dataset& train) {
     lo[v] = *std::min_element(x.begin(), x.end());
     hi[v] = *std::max_element(x.begin(), x.end());
     const double span = hi[v] - lo[v];
-    // Distinct levels: a polynomial of order k in a variable needs k + 1 of them.
+    // Distinct levels: a polynomial of order k in a variable needs k + 1 of them. Levels are
+    // told apart against the variable's magnitude, not its span: scaling to [-1, 1] would
+    // otherwise blow round-off noise on a constant (1500 rpm +- 1e-13) up to a full factor.
     std::vector<double> s = x;
     std::sort(s.begin(), s.end());
+    const double tol = 1e-9 * std::max(std::abs(lo[v]), std::abs(hi[v]));
     int distinct = s.empty() ? 0 : 1;
     for (size_t i = 1; i < s.size(); ++i)
-      if (s[i] - s[i - 1] > 1e-12 * std::max(span, 1e-300)) ++distinct;
+      if (s[i] - s[i - 1] > tol) ++distinct;
     const int k = effective_order(spec, v);
     if (distinct < k + 1)
       throw InputError(train.source, what + ": variable '" + spec.variables[v].name + "' takes " +
-                                         std::to_string(distinct) + " distinct value(s); order " +
-                                         std::to_string(k) + " needs at least " +
+                                         std::to_string(distinct) + " distinct value(s)" +
+                                         (distinct == 1 ? " (constant, " + fmt(lo[v]) + ")" : "") +
+                                         "; order " + std::to_string(k) + " needs at least " +
                                          std::to_string(k + 1));
     centre[v] = 0.5 * (lo[v] + hi[v]);
     scale[v] = span > 0.0 ? 0.5 * span : 1.0;
@@ -180,6 +184,15 @@ PolynomialFit fit_polynomial(const PolynomialSpec& spec, const Dataset& train) {
     throw InputError(train.source, msg);
   }
 
+  // Full rank by the pivot threshold yet this ill-conditioned: the coefficients would be
+  // mostly round-off amplified (and wild off the points), so refuse rather than store them.
+  if (!(sol.condition <= kMaxDesignCondition))
+    throw InputError(train.source, what + ": the scaled design's condition number " +
+                                       fmt(sol.condition) + " exceeds the threshold " +
+                                       fmt(kMaxDesignCondition) +
+                                       " (points nearly collinear or crowded; spread them or "
+                                       "lower the orders)");
+
   PolynomialFit fit;
   std::vector<double> coef(sol.x.data(), sol.x.data() + T);
   fit.model = PolynomialModel(spec, terms, centre, scale, coef, spec.name);
@@ -199,9 +212,6 @@ PolynomialFit fit_polynomial(const PolynomialSpec& spec, const Dataset& train) {
                            " coefficients): training metrics are trivially perfect and adjusted "
                            "R^2 / PRESS undefined; the validation set decides");
   for (const auto& d : duplicates) fit.warnings.push_back(spec.name + ": " + d);
-  if (sol.condition > 1e8)
-    fit.warnings.push_back(spec.name + ": design condition number " + fmt(sol.condition) +
-                           " (poorly spread points)");
   return fit;
 }
 

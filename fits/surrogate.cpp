@@ -98,6 +98,15 @@ SurrogateFit fit_surrogate(const PolynomialSpec& spec, const Dataset& train,
     out.validate = validation_metrics(
         Eigen::Map<const Eigen::VectorXd>(out.validate_observed.data(), validate->rows()),
         Eigen::Map<const Eigen::VectorXd>(out.validate_predicted.data(), validate->rows()));
+    // Worse than predicting the validation mean: the model is wrong there, whatever its
+    // training figures say (an exactly determined fit always looks perfect on its points).
+    if (out.validate.r2 && *out.validate.r2 < 0.0) {
+      std::ostringstream os;
+      os << std::setprecision(4) << *out.validate.r2;
+      throw InputError(validate->source, "model " + spec.name + " (Eq. " + spec.equation +
+                                             "): validation R^2 " + os.str() +
+                                             " < 0, worse than the validation mean; not stored");
+    }
     y_all.insert(y_all.end(), yv.begin(), yv.end());
     f_all.insert(f_all.end(), out.validate_predicted.begin(), out.validate_predicted.end());
   }

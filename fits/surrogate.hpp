@@ -32,8 +32,8 @@ struct SurrogateFit {
   std::vector<std::string> warnings;  // fit warnings, then extrapolation warnings
 };
 
-// `validate` may be null. Errors as fit_polynomial; validation rows outside the training box
-// are warnings.
+// `validate` may be null. Errors as fit_polynomial, and an InputError naming the model when
+// its validation R^2 is below zero; validation rows outside the training box are warnings.
 SurrogateFit fit_surrogate(const PolynomialSpec& spec, const Dataset& train,
                            const Dataset* validate);
 

@@ -2,11 +2,12 @@
 
 #include <cmath>
 #include <functional>
+#include <iostream>
 
+#include "common/error.hpp"
 #include "fits/polynomial.hpp"
 #include "fits/surrogate.hpp"
 #include "fits/synthetic.hpp"
-#include "common/error.hpp"
 #include "tests/support.hpp"
 
 namespace vdvp::fits {
@@ -254,6 +255,47 @@ TEST(PolynomialBadInput, TooFewLevelsNamesTheVariable) {
   EXPECT_NE(msg.find("'beta_deg' takes 2 distinct value(s); order 3 needs at least 4"),
             std::string::npos)
       << msg;
+}
+
+TEST(PolynomialBadInput, ConstantVariableWithRoundOffIsConstant) {
+  // A speed that is 1500 rpm in every case, up to round-off: scaled to [-1, 1] over its own
+  // span it would look like four clean levels and fit "R^2 1".
+  Dataset d = small_grid();
+  for (int r = 0; r < d.rows(); ++r) d.columns[0][r] = 1500.0 * (1.0 + 1e-13 * (r % 4));
+  const auto msg = error_of([&] { fit_polynomial(builtin_surrogate_spec("m1_mean"), d); });
+  EXPECT_NE(msg.find("'speed_rpm' takes 1 distinct value(s) (constant, 1500)"), std::string::npos)
+      << msg;
+  for (auto& n : d.columns[0]) n = 1500.0;  // exactly constant
+  EXPECT_NE(error_of([&] {
+              fit_polynomial(builtin_surrogate_spec("m1_mean"), d);
+            }).find("'speed_rpm' takes 1 distinct value(s)"),
+            std::string::npos);
+}
+
+TEST(PolynomialBadInput, IllConditionedDesignNamesConditionAndThreshold) {
+  // Bilinear model on points where beta follows pressure up to a 1e-9 wobble: full rank by the
+  // pivot threshold, condition number far above kMaxDesignCondition.
+  auto spec = builtin_surrogate_spec("m1_mean");
+  for (auto& v : spec.variables) v.max_order = 1;
+  Dataset d = grid(
+      5, [](double n, double p, double) { return n / 1000 + p; }, "m1_mean_nm");
+  for (int r = 0; r < d.rows(); ++r)
+    d.columns[2][r] = 5.6 * (d.columns[1][r] - 2.0) / 18.0 + 2e-9 * ((r / 5) % 2 ? 1 : -1);
+  const auto msg = error_of([&] { fit_polynomial(spec, d); });
+  EXPECT_NE(msg.find("condition number"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("exceeds the threshold 1e+08"), std::string::npos) << msg;
+}
+
+TEST(Polynomial, ShippedDesignIsFarBelowTheConditionThreshold) {
+  // The 4x4x4 full factorial of the shipped DOE, scaled: the margin fits/README.md states.
+  const Dataset d = grid(
+      4, [](double n, double p, double b) { return n / 1000 + p / 10 + b; }, "m1_mean_nm");
+  const auto m1m = fit_polynomial(builtin_surrogate_spec("m1_mean"), d);
+  const auto m1a = fit_polynomial(quadratic_spec(), d);
+  std::cout << "scaled condition: m1_mean " << m1m.condition << ", m1_amplitude " << m1a.condition
+            << "\n";
+  EXPECT_LT(m1m.condition, 1e-4 * kMaxDesignCondition);
+  EXPECT_LT(m1a.condition, 1e-4 * kMaxDesignCondition);
 }
 
 TEST(PolynomialBadInput, CollinearPointsNameTheVariables) {

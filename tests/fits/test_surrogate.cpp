@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 
 #include "common/error.hpp"
 #include "engine/io/surrogate_io.hpp"
@@ -77,6 +78,31 @@ TEST(Surrogate, FitsAllThreeAndValidates) {
   EXPECT_EQ(j["m1_mean"]["validate"]["n"], 32);
   EXPECT_TRUE(j["m1_mean"]["train"]["adj_r2"].is_null());
   EXPECT_NE(surrogate_summary_text(fits).find("exactly determined"), std::string::npos);
+}
+
+TEST(Surrogate, NegativeValidationR2IsRefusedNamingTheModel) {
+  const Dataset train = doe64();
+  Dataset val = random32(false);
+  // A validation study whose M1A disagrees with the training one (another pump, another unit).
+  for (auto& y : val.columns[4]) y = 3.0 * y + 5.0;
+  EXPECT_NO_THROW(fit_surrogate(builtin_surrogate_spec("m1_mean"), train, &val));
+  std::string msg;
+  try {
+    fit_surrogate(builtin_surrogate_spec("m1_amplitude"), train, &val);
+  } catch (const InputError& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find("model m1_amplitude (Eq. 8.18): validation R^2 -"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("< 0"), std::string::npos) << msg;
+}
+
+TEST(Surrogate, ShippedLikeDesignConditionNumbers) {
+  const Dataset train = doe64();
+  for (const auto& s : builtin_surrogate_specs()) {
+    const auto f = fit_surrogate(s, train, nullptr);
+    std::cout << s.name << " scaled condition " << f.fit.condition << "\n";
+    EXPECT_LT(f.fit.condition, 1e-3 * kMaxDesignCondition) << s.name;
+  }
 }
 
 TEST(Surrogate, ExtrapolatingValidationPointIsAWarning) {
