@@ -2,6 +2,7 @@
 // line. Each writes the file the next stage reads (coefficient file, engine spring or leakage
 // JSON) and prints a readable summary, or a JSON report with --json.
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -13,6 +14,7 @@
 #include "engine/io/pump_io.hpp"
 #include "engine/pump.hpp"
 #include "fits/leakage.hpp"
+#include "fits/output_file.hpp"
 #include "fits/spring.hpp"
 #include "fits/stator_step.hpp"
 #include "fits/study_dataset.hpp"
@@ -23,11 +25,10 @@
 namespace vdvp::cli {
 namespace {
 
-void write_json(const std::string& path, const nlohmann::json& j) {
-  std::ofstream out(path);
-  if (!out) throw InputError(path, "cannot write file");
-  out << j.dump(2) << "\n";
-  if (!out) throw InputError(path, "write failed");
+// Through `<path>.tmp.<pid>`, fsync and rename: a kill never leaves a truncated file.
+void write_json(const std::string& path, const nlohmann::json& j,
+                const std::function<void()>& before_rename = {}) {
+  fits::write_file_atomic(path, j.dump(2) + "\n", before_rename);
 }
 
 std::string g(double v, int prec = 5) {
@@ -61,14 +62,20 @@ int run_surrogate(const SurrogateArgs& a) {
   fits::SurrogateProvenance prov{store.path(), a.train, a.validate, train.case_ids,
                                  val ? val->case_ids : std::vector<int64_t>{}};
   const nlohmann::json file = fits::surrogate_file_json(fits, prov);
-  write_json(a.out, file);
-  if (!a.parity.empty()) fits::write_parity_csv(fits, train, val.get(), a.parity);
+  // Ordering (a kill at any point): 1. the complete file is written and fsynced under a
+  // temporary name (killed here: old file, no row, at most a stray .tmp); 2. the fits row and
+  // its case links are committed in one transaction (killed before COMMIT: SQLite rolls it
+  // back, old state); 3. rename(2) puts the file in place atomically (new row and new file).
+  // The one window, between COMMIT and rename, leaves the new row, which holds the whole
+  // file's JSON, beside the old file and the complete .tmp: nothing is truncated or lost.
   int64_t fit_id = -1;
-  if (!a.no_store) {
+  write_json(a.out, file, [&] {
+    if (a.no_store) return;
     std::vector<int64_t> ids = train.case_ids;
     if (val) ids.insert(ids.end(), val->case_ids.begin(), val->case_ids.end());
     fit_id = store.insert_fit("surrogate", a.train, a.validate, file.dump(), ids);
-  }
+  });
+  if (!a.parity.empty()) fits::write_parity_csv(fits, train, val.get(), a.parity);
   if (a.json) {
     std::cout << fits::surrogate_summary_json(fits).dump(2) << "\n";
   } else {
