@@ -46,7 +46,9 @@ struct SurrogateArgs {
 
 int run_surrogate(const SurrogateArgs& a) {
   std::vector<std::string> notes;
-  results::Store store(a.db);
+  results::StoreOptions so;
+  so.must_exist = true;  // a mistyped --db is exit 2, not a new empty database
+  results::Store store(a.db, so);
   const fits::Dataset train = fits::study_dataset(store, a.train, &notes);
   std::unique_ptr<fits::Dataset> val;
   if (!a.validate.empty())

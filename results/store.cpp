@@ -1,6 +1,8 @@
 #include "results/store.hpp"
 
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -15,9 +17,9 @@
 #include <set>
 #include <unordered_map>
 
+#include "common/error.hpp"
 #include "results/provenance.hpp"
 #include "results/schema.hpp"
-#include "common/error.hpp"
 
 namespace vdvp::results {
 namespace {
@@ -153,11 +155,31 @@ Store::Store(const std::string& path, const StoreOptions& options)
   if (path.empty()) throw InputError("--db", "database path is empty");
   std::error_code ec;
   const auto st = fs::status(path, ec);
-  const bool exists = fs::exists(st);
+  bool exists = fs::exists(st);
   if (exists && fs::is_directory(st)) throw InputError(path, "is a directory, not a database");
-  if (!exists && options.read_only) throw InputError(path, "no such database");
-  const bool empty_file = exists && fs::file_size(path, ec) == 0;
+  if (!exists && (options.read_only || options.must_exist))
+    throw InputError(path, "no such database");
+  bool empty_file = exists && fs::file_size(path, ec) == 0;
   if (!options.read_only) check_writable(path, exists);
+  // Creating a new database: two processes at once would both see an empty file and both
+  // create the schema ("table meta already exists"), or read a header half-way through the
+  // other's creation. An flock on the file (separate from SQLite's fcntl locks) serialises
+  // the creators for the rest of the constructor; the second then finds the finished schema.
+  struct CreateLock {
+    int fd = -1;
+    ~CreateLock() {
+      if (fd >= 0) ::close(fd);  // releases the flock
+    }
+  } create_lock;
+  if (!options.read_only && (!exists || empty_file)) {
+    create_lock.fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (create_lock.fd < 0)
+      throw InputError(path, std::string("cannot create database: ") + std::strerror(errno));
+    while (::flock(create_lock.fd, LOCK_EX) != 0 && errno == EINTR) {
+    }
+    exists = true;
+    empty_file = fs::file_size(path, ec) == 0;
+  }
   if (exists && !empty_file) check_sqlite_header(path);
 
   // A reader opens read-write when it may (then closing the last connection removes the
@@ -169,9 +191,13 @@ Store::Store(const std::string& path, const StoreOptions& options)
   auto read_header = [&](const std::string& name, int f) {
     db_ = Db(name, f);
     sqlite3_busy_timeout(db_.get(), options.busy_timeout_ms);
+    // One read transaction: the three figures from one snapshot, not from either side of
+    // another process's commit.
+    db_.exec("BEGIN");
     app = db_.scalar_int("PRAGMA application_id");
     version = db_.scalar_int("PRAGMA user_version");
     objects = db_.scalar_int("SELECT count(*) FROM sqlite_master");
+    db_.exec("COMMIT");
   };
   try {
     try {
@@ -204,7 +230,8 @@ Store::Store(const std::string& path, const StoreOptions& options)
       upgrade = true;
     }
   } else if (app == 0 && objects == 0) {
-    if (options.read_only) throw InputError(path, "empty database, not a vdvp results database");
+    if (options.read_only || options.must_exist)
+      throw InputError(path, "empty database, not a vdvp results database");
     init = true;
   } else {
     throw InputError(path, "SQLite database that is not a vdvp results database (application_id " +
@@ -223,7 +250,23 @@ Store::Store(const std::string& path, const StoreOptions& options)
     if (mode != "wal")
       throw InputError(path, "cannot switch the database to WAL mode (got '" + mode + "')");
     db_.exec("PRAGMA synchronous = NORMAL; PRAGMA foreign_keys = ON");
-    if (init) migrate(db_, 0, kSchemaVersion);
+    if (init) {
+      try {
+        migrate(db_, 0, kSchemaVersion);
+      } catch (const StoreError&) {
+        // Another process created the schema between our header read and our write lock
+        // (migrate's BEGIN IMMEDIATE then sees its tables: "table meta already exists").
+        // The failed transaction rolled back; accept the file if it is now a vdvp database.
+        if (db_.scalar_int("PRAGMA application_id") != kApplicationId) throw;
+        const int64_t now = db_.scalar_int("PRAGMA user_version");
+        if (now > kSchemaVersion)
+          throw InputError(path, "database schema version " + std::to_string(now) +
+                                     " is newer than this vdvp supports (" +
+                                     std::to_string(kSchemaVersion) + "); use a newer vdvp");
+        if (now < 1) throw;
+        if (now < kSchemaVersion) migrate(db_, static_cast<int>(now), kSchemaVersion);
+      }
+    }
     if (upgrade) migrate(db_, static_cast<int>(version), kSchemaVersion);
   } catch (const StoreError& e) {
     rethrow_as_input_error(path, e, options.busy_timeout_ms);

@@ -20,7 +20,10 @@
 namespace vdvp::results {
 
 struct StoreOptions {
-  bool read_only = false;      // queries only; the file must exist
+  bool read_only = false;  // queries only; the file must exist
+  // Read-write, but the file must already be a vdvp database: a reader that also records
+  // (vdvp fit) must not turn a mistyped --db into a new empty database.
+  bool must_exist = false;
   int busy_timeout_ms = 5000;  // wait this long for another process's lock, then fail
   bool IsValid(std::string* error) const;
 };

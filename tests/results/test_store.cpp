@@ -3,12 +3,13 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
+#include "common/error.hpp"
 #include "results/provenance.hpp"
 #include "results/schema.hpp"
 #include "results/store.hpp"
-#include "common/error.hpp"
 #include "tests/results/temp_dir.hpp"
 
 namespace vdvp::results {
@@ -370,6 +371,80 @@ TEST(Store, AReaderLeavesNoWalOrShmFilesBehind) {
     EXPECT_THROW(reader.db().exec("CREATE TABLE x(y)"), StoreError);  // query_only
   }
   EXPECT_EQ(testing::dir_listing(dir.path()), std::vector<std::string>{"r.db"});
+}
+
+}  // namespace
+}  // namespace vdvp::results
+
+#include <sys/wait.h>
+
+namespace vdvp::results {
+namespace {
+
+TEST(Store, MustExistRefusesAMissingOrEmptyFileAndCreatesNothing) {
+  testing::TempDir dir;
+  StoreOptions opt;
+  opt.must_exist = true;
+  const std::string p = dir.file("typo.db");
+  try {
+    Store s(p, opt);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no such database"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(testing::dir_listing(dir.path()).empty());
+  testing::write_text(p, "");
+  EXPECT_THROW(Store(p, opt), InputError);
+  const std::string q = dir.file("r.db");
+  { Store s(q); }
+  Store s(q, opt);  // an existing vdvp database opens read-write
+  EXPECT_TRUE(s.study_names().empty());
+}
+
+// Two processes create one new database at the same instant: both must succeed. A pipe is the
+// starting gun: both children block reading it until the parent closes the write end.
+TEST(Store, ConcurrentCreationOfOneNewDatabaseSucceedsInBothProcesses) {
+  int failures = 0;
+  for (int rep = 0; rep < 40; ++rep) {
+    testing::TempDir dir;
+    const std::string p = dir.file("new.db");
+    int gun[2];
+    ASSERT_EQ(pipe(gun), 0);
+    pid_t kids[2];
+    for (auto& k : kids) {
+      k = fork();
+      ASSERT_GE(k, 0);
+      if (k == 0) {
+        close(gun[1]);
+        char c;
+        [[maybe_unused]] const auto n = read(gun[0], &c, 1);
+        int code = 0;
+        try {
+          Store s(p);
+          if (!s.study_names().empty()) code = 3;
+        } catch (const InputError& e) {
+          fprintf(stderr, "child: %s\n", e.what());
+          code = 2;
+        } catch (...) {
+          code = 1;
+        }
+        _exit(code);
+      }
+    }
+    close(gun[0]);
+    close(gun[1]);
+    for (auto k : kids) {
+      int st = 0;
+      ASSERT_EQ(waitpid(k, &st, 0), k);
+      const bool ok = WIFEXITED(st) && WEXITSTATUS(st) == 0;
+      if (!ok) ++failures;
+      EXPECT_TRUE(ok) << "repetition " << rep << ": child exit " << WEXITSTATUS(st);
+    }
+    StoreOptions ro;
+    ro.read_only = true;
+    EXPECT_TRUE(Store(p, ro).study_names().empty());  // one valid vdvp schema
+  }
+  EXPECT_EQ(failures, 0);
 }
 
 }  // namespace
