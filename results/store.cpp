@@ -163,8 +163,9 @@ Store::Store(const std::string& path, const StoreOptions& options)
   if (!options.read_only) check_writable(path, exists);
   // Creating a new database: two processes at once would both see an empty file and both
   // create the schema ("table meta already exists"), or read a header half-way through the
-  // other's creation. An flock on the file (separate from SQLite's fcntl locks) serialises
-  // the creators for the rest of the constructor; the second then finds the finished schema.
+  // other's creation. An flock on the directory serialises the creators for the rest of the
+  // constructor; the second then finds the finished schema. Not a lock on the file itself:
+  // closing any descriptor of the database would drop SQLite's fcntl locks on it.
   struct CreateLock {
     int fd = -1;
     ~CreateLock() {
@@ -172,13 +173,14 @@ Store::Store(const std::string& path, const StoreOptions& options)
     }
   } create_lock;
   if (!options.read_only && (!exists || empty_file)) {
-    create_lock.fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (create_lock.fd < 0)
-      throw InputError(path, std::string("cannot create database: ") + std::strerror(errno));
-    while (::flock(create_lock.fd, LOCK_EX) != 0 && errno == EINTR) {
-    }
-    exists = true;
-    empty_file = fs::file_size(path, ec) == 0;
+    fs::path dir = fs::path(path).parent_path();
+    if (dir.empty()) dir = ".";
+    create_lock.fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (create_lock.fd >= 0)
+      while (::flock(create_lock.fd, LOCK_EX) != 0 && errno == EINTR) {
+      }
+    exists = fs::exists(path, ec);
+    empty_file = exists && fs::file_size(path, ec) == 0;
   }
   if (exists && !empty_file) check_sqlite_header(path);
 
