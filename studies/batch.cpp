@@ -248,21 +248,13 @@ void StoreSink::finished(const BatchJob& job, CaseOutcome&& outcome) {
 
 void StoreSink::close() { writer_.close(); }
 
-std::vector<results::CaseSpec> case_specs(const std::vector<BatchJob>& jobs) {
-  const size_t n = jobs.size();
-  std::vector<results::CaseSpec> specs(n);
+void parallel_each(size_t n, const std::function<void(size_t)>& f) {
   std::exception_ptr err;
   std::mutex err_mu;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 16), [&](const auto& r) {
     for (size_t i = r.begin(); i != r.end(); ++i) {
       try {
-        const BatchJob& j = jobs[i];
-        if (j.key.empty())
-          throw InputError("batch", "job " + std::to_string(i) + " has no key (see make_job)");
-        specs[i].index = j.point.index;
-        specs[i].params = canonical_json(j.point.resolved_case);
-        specs[i].key = j.key;
-        specs[i].factors = j.point.factors;
+        f(i);
       } catch (...) {
         std::lock_guard lk(err_mu);
         if (!err) err = std::current_exception();
@@ -270,6 +262,19 @@ std::vector<results::CaseSpec> case_specs(const std::vector<BatchJob>& jobs) {
     }
   });
   if (err) std::rethrow_exception(err);
+}
+
+std::vector<results::CaseSpec> case_specs(const std::vector<BatchJob>& jobs) {
+  std::vector<results::CaseSpec> specs(jobs.size());
+  parallel_each(jobs.size(), [&](size_t i) {
+    const BatchJob& j = jobs[i];
+    if (j.key.empty())
+      throw InputError("batch", "job " + std::to_string(i) + " has no key (see make_job)");
+    specs[i].index = j.point.index;
+    specs[i].params = canonical_json(j.point.resolved_case);
+    specs[i].key = j.key;
+    specs[i].factors = j.point.factors;
+  });
   return specs;
 }
 

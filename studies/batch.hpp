@@ -12,6 +12,7 @@
 // SIGINT/SIGTERM (when handle_signals) or request_stop(): no new job is started, jobs in flight
 // finish and reach the sink; a second signal terminates at once.
 #include <cstdint>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -132,6 +133,9 @@ results::RunPlan store_batch(results::Store& store, const std::string& name,
 
 // Keys and canonical parameters of every job (in parallel), for Store::begin_run.
 std::vector<results::CaseSpec> case_specs(const std::vector<BatchJob>& jobs);
+// f(i) for i in [0, n) on the TBB pool, in blocks of 16; the first exception any call throws is
+// rethrown once all have run. For per-case preparation (canonical JSON, SHA-256 keys).
+void parallel_each(size_t n, const std::function<void(size_t)>& f);
 
 struct BatchOptions {
   std::string name = "batch";  // label of the progress display

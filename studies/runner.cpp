@@ -49,24 +49,14 @@ std::vector<results::CaseSpec> case_specs(const Study& study, const std::string&
       throw InputError(study.source_path, "design point " + std::to_string(i) + " has index " +
                                               std::to_string(study.points[i].index));
   std::vector<results::CaseSpec> specs(n);
-  std::exception_ptr err;
-  std::mutex err_mu;
   // Canonical JSON + SHA-256 of resolved cases with the pump inlined: worth doing in parallel.
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 16), [&](const auto& r) {
-    for (size_t i = r.begin(); i != r.end(); ++i) {
-      try {
-        const DesignPoint& p = study.points[i];
-        specs[i].index = p.index;
-        specs[i].params = canonical_json(p.resolved_case);
-        specs[i].key = case_key(p.resolved_case, model_version);
-        specs[i].factors = p.factors;
-      } catch (...) {
-        std::lock_guard lk(err_mu);
-        if (!err) err = std::current_exception();
-      }
-    }
+  parallel_each(n, [&](size_t i) {
+    const DesignPoint& p = study.points[i];
+    specs[i].index = p.index;
+    specs[i].params = canonical_json(p.resolved_case);
+    specs[i].key = case_key(p.resolved_case, model_version);
+    specs[i].factors = p.factors;
   });
-  if (err) std::rethrow_exception(err);
   return specs;
 }
 
