@@ -381,9 +381,15 @@ void Stator::initial_state(double* x) const {
 
 namespace {
 enum StatorIn { kSmdc, kSmvo0, kScadd, kSpd, kSpsc };
-}
+// beta'' of the last evaluate_outputs(), which derivatives() at the same context reuses.
+struct StatorWork final : Scratch {
+  double beta_ddot = 0;
+};
+}  // namespace
 
-bool Stator::evaluate_outputs(const Context& c, Scratch*, double* y) const {
+std::unique_ptr<Scratch> Stator::make_scratch() const { return std::make_unique<StatorWork>(); }
+
+bool Stator::evaluate_outputs(const Context& c, Scratch* s, double* y) const {
   const double* u = c.u;
   const StatorMoment m =
       stator_moment(a_, r_, c.x[0], c.x[1], {u[kSmdc] + u[kSmvo0], u[kSpd], u[kSpsc]});
@@ -392,15 +398,13 @@ bool Stator::evaluate_outputs(const Context& c, Scratch*, double* y) const {
   y[0] = m.M / i_eff;                   // (6.1)
   y[1] = u[kSmvo0] + u[kScadd] * y[0];  // M_vo with its beta'' part
   y[2] = u[kSmdc] + y[1];               // (3.82)
+  static_cast<StatorWork*>(s)->beta_ddot = y[0];
   return std::isfinite(y[0]);
 }
 
-bool Stator::derivatives(const Context& c, Scratch*, double* xdot) const {
-  const double* u = c.u;
-  const StatorMoment m =
-      stator_moment(a_, r_, c.x[0], c.x[1], {u[kSmdc] + u[kSmvo0], u[kSpd], u[kSpsc]});
+bool Stator::derivatives(const Context& c, Scratch* s, double* xdot) const {
   xdot[0] = c.x[1];
-  xdot[1] = m.M / (a_.I_S - u[kScadd]);
+  xdot[1] = static_cast<const StatorWork*>(s)->beta_ddot;  // from evaluate_outputs, same context
   return std::isfinite(xdot[1]);
 }
 

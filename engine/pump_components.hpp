@@ -112,6 +112,7 @@ class HoldingPressure final : public Component {
 class Stator final : public Component {
  public:
   Stator(std::string name, const AdjustmentSystem& a, const StatorRange& r, double beta0);
+  std::unique_ptr<Scratch> make_scratch() const override;
   void initial_state(double* x) const override;
   bool evaluate_outputs(const Context& c, Scratch* s, double* y) const override;
   bool derivatives(const Context& c, Scratch* s, double* xdot) const override;
