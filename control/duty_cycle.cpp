@@ -1,0 +1,221 @@
+#include "control/duty_cycle.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+
+#include "common/units.hpp"
+
+namespace vdvp::control {
+
+namespace {
+
+struct ColumnInfo {
+  const char* key;
+  const char* unit;
+  double si;
+};
+
+// bar/(L/min)^2 -> Pa/(m^3/s)^2 and bar/(L/min) -> Pa/(m^3/s).
+constexpr double kLpm = units::kM3sPerLpm;
+const ColumnInfo kColumns[kColumnCount] = {
+    {"speed_rpm", "rpm", 2 * units::kPi / 60.0},
+    {"p_ref_bar", "bar", units::kPaPerBar},
+    {"load_a_bar_per_lpm2", "bar/(L/min)^2", units::kPaPerBar / (kLpm * kLpm)},
+    {"load_b_bar_per_lpm", "bar/(L/min)", units::kPaPerBar / kLpm},
+    {"q_demand_lpm", "L/min", kLpm},
+    {"cmd_V", "V", 1.0},
+    {"p_a_measured_bar", "bar", units::kPaPerBar},
+    {"beta_measured_deg", "deg", units::kRadPerDeg},
+};
+
+const ColumnInfo& info(Column c) { return kColumns[static_cast<int>(c)]; }
+
+// Index of the sample at or before t (0 before the first).
+size_t sample_at(const std::vector<double>& t, double ts) {
+  const auto it = std::upper_bound(t.begin(), t.end(), ts);
+  return it == t.begin() ? 0 : static_cast<size_t>(it - t.begin()) - 1;
+}
+
+double interpolate(const std::vector<double>& t, const std::vector<double>& v, Interpolation in,
+                   double ts) {
+  if (v.empty()) return 0.0;
+  const size_t i = sample_at(t, ts);
+  if (in == Interpolation::kHold || ts <= t[i] || i + 1 >= t.size()) return v[i];
+  const double w = (ts - t[i]) / (t[i + 1] - t[i]);
+  return v[i] + w * (v[i + 1] - v[i]);
+}
+
+}  // namespace
+
+const char* column_key(Column c) { return info(c).key; }
+const char* column_unit(Column c) { return info(c).unit; }
+double column_si_per_unit(Column c) { return info(c).si; }
+
+std::optional<Column> column_from_key(const std::string& key) {
+  for (int i = 0; i < kColumnCount; ++i)
+    if (key == kColumns[i].key) return static_cast<Column>(i);
+  return std::nullopt;
+}
+
+const char* interpolation_name(Interpolation i) {
+  return i == Interpolation::kHold ? "hold" : "linear";
+}
+std::optional<Interpolation> interpolation_from_name(const std::string& s) {
+  if (s == "hold") return Interpolation::kHold;
+  if (s == "linear") return Interpolation::kLinear;
+  return std::nullopt;
+}
+
+const char* provenance_name(Provenance p) {
+  switch (p) {
+    case Provenance::kSynthetic:
+      return "synthetic";
+    case Provenance::kReconstructed:
+      return "reconstructed";
+    case Provenance::kMeasured:
+      return "measured";
+  }
+  return "?";
+}
+std::optional<Provenance> provenance_from_name(const std::string& s) {
+  for (auto p : {Provenance::kSynthetic, Provenance::kReconstructed, Provenance::kMeasured})
+    if (s == provenance_name(p)) return p;
+  return std::nullopt;
+}
+
+const char* event_kind_name(EventKind k) {
+  switch (k) {
+    case EventKind::kPRefStep:
+      return "p_ref_step";
+    case EventKind::kFlowStep:
+      return "flow_step";
+    case EventKind::kSpeedTransient:
+      return "speed_transient";
+  }
+  return "?";
+}
+std::optional<EventKind> event_kind_from_name(const std::string& s) {
+  for (auto k : {EventKind::kPRefStep, EventKind::kFlowStep, EventKind::kSpeedTransient})
+    if (s == event_kind_name(k)) return k;
+  return std::nullopt;
+}
+
+const char* direction_name(Direction d) {
+  return d == Direction::kUp ? "up" : d == Direction::kDown ? "down" : "any";
+}
+std::optional<Direction> direction_from_name(const std::string& s) {
+  for (auto d : {Direction::kUp, Direction::kDown, Direction::kAny})
+    if (s == direction_name(d)) return d;
+  return std::nullopt;
+}
+
+double CycleLimits::band_at(double omega) const {
+  if (tracking_bands.empty()) return std::numeric_limits<double>::infinity();
+  for (const auto& b : tracking_bands)
+    if (omega <= b.speed_max_rad_s) return b.band_Pa;
+  return tracking_bands.back().band_Pa;
+}
+
+double DutyCycle::value(Column c, double ts) const {
+  const int i = static_cast<int>(c);
+  return interpolate(t, values[i], interpolation[i], ts);
+}
+
+std::vector<double> DutyCycle::step_times(Column c) const {
+  const int i = static_cast<int>(c);
+  std::vector<double> s;
+  if (values[i].empty() || interpolation[i] != Interpolation::kHold) return s;
+  for (size_t k = 1; k < t.size(); ++k)
+    if (values[i][k] != values[i][k - 1]) s.push_back(t[k]);
+  return s;
+}
+
+std::vector<double> DutyCycle::step_times() const {
+  std::vector<double> s;
+  for (int i = 0; i < kColumnCount; ++i) {
+    const auto c = step_times(static_cast<Column>(i));
+    s.insert(s.end(), c.begin(), c.end());
+  }
+  std::sort(s.begin(), s.end());
+  s.erase(std::unique(s.begin(), s.end()), s.end());
+  return s;
+}
+
+std::function<double(double)> DutyCycle::signal(Column c) const {
+  const int i = static_cast<int>(c);
+  auto tt = std::make_shared<const std::vector<double>>(t);
+  auto vv = std::make_shared<const std::vector<double>>(values[i]);
+  const Interpolation in = interpolation[i];
+  return [tt, vv, in](double ts) { return interpolate(*tt, *vv, in, ts); };
+}
+
+double load_flow(double a, double b, double p) {
+  const double s = p >= 0 ? 1.0 : -1.0, P = std::abs(p);
+  if (a <= 0) return p / b;
+  return s * (std::sqrt(b * b + 4 * a * P) - b) / (2 * a);
+}
+
+CycleSource::CycleSource(DutyCycle cycle, std::string name)
+    : engine::Component(std::move(name)), cycle_(std::move(cycle)), steps_(cycle_.step_times()) {
+  add_output({"omega", "rad/s"});
+  add_output({"p_ref", "Pa"});
+  add_output({"load_a", "Pa/(m^3/s)^2"});
+  add_output({"load_b", "Pa/(m^3/s)"});
+  add_output({"q_demand", "m^3/s"});
+  add_output({"cmd", "V"});
+  for (double ts : steps_) {
+    char n[48];
+    std::snprintf(n, sizeof n, "step_at_%.6g_s", ts);
+    add_event({n, +1, false});
+  }
+}
+
+bool CycleSource::evaluate_outputs(const engine::Context& c, engine::Scratch*, double* y) const {
+  y[kOmega] = cycle_.value(Column::kSpeed, c.t);
+  y[kPRef] = cycle_.value(Column::kPRef, c.t);
+  const bool demand = cycle_.flow_demand();
+  y[kLoadA] = demand ? 0.0 : cycle_.value(Column::kLoadA, c.t);
+  y[kLoadB] = demand ? 0.0 : cycle_.value(Column::kLoadB, c.t);
+  y[kQDemand] = demand ? cycle_.value(Column::kQDemand, c.t) : 0.0;
+  y[kCmd] = cycle_.value(Column::kCmd, c.t);
+  return true;
+}
+
+// No states and no inputs: every block is empty, so there is nothing to fill.
+bool CycleSource::jacobian(const engine::Context&, engine::Scratch*,
+                           engine::JacobianBlocks&) const {
+  return true;
+}
+
+bool CycleSource::event_functions(const engine::Context& c, engine::Scratch*, double* g) const {
+  for (size_t k = 0; k < steps_.size(); ++k) g[k] = c.t - steps_[k];
+  return true;
+}
+
+// The outputs jump here: report a change so the integrator restarts (CVodeReInit) at the step.
+bool CycleSource::on_event(double, int, int, double*) const { return true; }
+
+double integrate_across_steps(solvers::CvodeIntegrator& cv, const std::vector<double>& steps,
+                              double t_end, const std::function<void(double)>& after_step) {
+  double t = cv.time();
+  auto next = std::upper_bound(steps.begin(), steps.end(), t);
+  while (t < t_end && !cv.terminated()) {
+    const bool at_step = next != steps.end() && *next < t_end;
+    const double stop = at_step ? *next : t_end;
+    cv.set_stop_time(stop);
+    while (t < stop && !cv.terminated()) {
+      t = cv.one_step(stop);
+      if (after_step) after_step(t);
+    }
+    if (at_step && t >= stop && !cv.terminated()) {
+      cv.reinit(t, cv.state());  // the held values change here: a new initial-value problem
+      ++next;
+    }
+  }
+  return t;
+}
+
+}  // namespace vdvp::control
