@@ -1,16 +1,17 @@
 #!/usr/bin/env bash
-# The layering of DESIGN.md: no folder includes one that stands above it, and the peers engine
-# and results do not include each other. Prints every offending include and exits 1 if any.
+# The layering of DESIGN.md: no folder includes one that stands above it, and peers (engine and
+# results; fits and control) do not include each other. Prints every offending include and exits
+# 1 if any.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 rank() {
   case "$1" in
-    common) echo 0 ;; solvers) echo 1 ;; engine | results) echo 2 ;; fits) echo 3 ;;
+    common) echo 0 ;; solvers) echo 1 ;; engine | results) echo 2 ;; fits | control) echo 3 ;;
     studies) echo 4 ;; cli) echo 5 ;; *) echo -1 ;;
   esac
 }
 bad=0
-for dir in common solvers engine results fits studies cli; do
+for dir in common solvers engine results fits control studies cli; do
   [ -d "$dir" ] || continue
   own=$(rank "$dir")
   while IFS=: read -r file line text; do
@@ -24,5 +25,5 @@ for dir in common solvers engine results fits studies cli; do
     fi
   done < <(grep -rnE '^#include "[a-z_]+/' "$dir" --include='*.hpp' --include='*.cpp' || true)
 done
-[ "$bad" -eq 0 ] && echo "include direction ok: cli > studies > fits > engine, results > solvers > common"
+[ "$bad" -eq 0 ] && echo "include direction ok: cli > studies > fits, control > engine, results > solvers > common"
 exit "$bad"
