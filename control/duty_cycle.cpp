@@ -6,7 +6,9 @@
 #include <limits>
 #include <memory>
 
+#include "common/error.hpp"
 #include "common/units.hpp"
+#include "engine/surrogate.hpp"
 
 namespace vdvp::control {
 
@@ -197,6 +199,67 @@ bool CycleSource::event_functions(const engine::Context& c, engine::Scratch*, do
 
 // The outputs jump here: report a change so the integrator restarts (CVodeReInit) at the step.
 bool CycleSource::on_event(double, int, int, double*) const { return true; }
+
+SteadyDisplacement steady_displacement(const DutyCycle& d, const engine::PlantSurrogates& s,
+                                       const std::string& where) {
+  const double* lo = s.box_min_si();
+  const double* hi = s.box_max_si();
+  auto at = [&](size_t i) {
+    char b[160];
+    std::snprintf(b, sizeof b, "at t = %g s (%.6g rpm, p_ref %.6g bar)", d.t[i],
+                  units::rad_per_s_to_rpm(d.value(Column::kSpeed, d.t[i])),
+                  units::pa_to_bar(d.value(Column::kPRef, d.t[i])));
+    return std::string(b);
+  };
+  if (!std::isfinite(lo[2]) || !std::isfinite(hi[2]))
+    throw InputError("surrogates", "the q_a model states no displacement range");
+  SteadyDisplacement r;
+  r.min_rad = std::numeric_limits<double>::infinity();
+  r.max_rad = -r.min_rad;
+  for (size_t i = 0; i < d.t.size(); ++i) {
+    const double t = d.t[i];
+    const double w = d.value(Column::kSpeed, t), p = d.value(Column::kPRef, t);
+    if (w < lo[0] || w > hi[0] || p < lo[1] || p > hi[1])
+      throw InputError(where, at(i) + " lies outside the surrogates' box (" +
+                                  std::to_string(units::rad_per_s_to_rpm(lo[0])) + "-" +
+                                  std::to_string(units::rad_per_s_to_rpm(hi[0])) + " rpm, " +
+                                  std::to_string(units::pa_to_bar(lo[1])) + "-" +
+                                  std::to_string(units::pa_to_bar(hi[1])) + " bar)");
+    const double q = d.flow_demand()
+                         ? d.value(Column::kQDemand, t)
+                         : load_flow(d.value(Column::kLoadA, t), d.value(Column::kLoadB, t), p);
+    double a = lo[2], b = hi[2];
+    const double qa = s.q_a(w, p, a), qb = s.q_a(w, p, b);
+    auto lpm = [](double x) { return std::to_string(units::m3_per_s_to_lpm(x)); };
+    if (qa > q)
+      throw InputError(where, at(i) + " the load takes " + lpm(q) +
+                                  " L/min, less than the pump delivers at the box's smallest "
+                                  "displacement (" +
+                                  lpm(qa) +
+                                  " L/min): the cycle leaves the "
+                                  "surrogates' box");
+    if (qb < q)
+      throw InputError(where, at(i) + " the load takes " + lpm(q) +
+                                  " L/min, more than the pump delivers at the box's largest "
+                                  "displacement (" +
+                                  lpm(qb) + " L/min)");
+    for (int k = 0; k < 60 && b - a > 1e-12; ++k) {  // Q_A* rises with beta
+      const double m = 0.5 * (a + b);
+      (s.q_a(w, p, m) < q ? a : b) = m;
+    }
+    const double beta = 0.5 * (a + b);
+    r.beta_rad.push_back(beta);
+    if (beta < r.min_rad) {
+      r.min_rad = beta;
+      r.t_min_s = t;
+    }
+    if (beta > r.max_rad) {
+      r.max_rad = beta;
+      r.t_max_s = t;
+    }
+  }
+  return r;
+}
 
 double integrate_across_steps(solvers::CvodeIntegrator& cv, const std::vector<double>& steps,
                               double t_end, const std::function<void(double)>& after_step) {

@@ -17,6 +17,10 @@
 #include "engine/component.hpp"
 #include "solvers/ode.hpp"
 
+namespace vdvp::engine {
+class PlantSurrogates;
+}
+
 namespace vdvp::control {
 
 enum class Interpolation { kHold, kLinear };
@@ -157,6 +161,18 @@ class CycleSource final : public engine::Component {
   DutyCycle cycle_;
   std::vector<double> steps_;
 };
+
+// The steady displacement a cycle asks of the pump (control-notes Sec. 3: pre-check that beta_ss
+// stays inside the surrogates' box): at every sample, beta_ss solving Q_A*(omega, p_ref, beta) =
+// Q_load(p_ref) (8.19 against the segment's a, b, or q_demand) by bisection over the box's beta.
+struct SteadyDisplacement {
+  std::vector<double> beta_rad;  // per sample
+  double min_rad = 0, max_rad = 0, t_min_s = 0, t_max_s = 0;
+};
+// InputError naming `where` (the cycle's file), the time, speed and reference when a sample lies
+// outside the box in speed or pressure, or needs a displacement outside the box's beta range.
+SteadyDisplacement steady_displacement(const DutyCycle& d, const engine::PlantSurrogates& s,
+                                       const std::string& where);
 
 // Integrates from cv's time to t_end, stopping exactly at every time of `steps` on the way
 // (CVODE's stop time) and restarting there (reinit), so that no internal step straddles a jump of

@@ -497,5 +497,38 @@ TEST_F(ShippedCycle, SegmentsAreWhatTheReadmeSays) {
   EXPECT_EQ(ev, d_->step_times(Column::kPRef));
 }
 
+// Surrogates whose q_a is the leak-free pump: Q = 25 cc/rev * n * beta / beta_max, in L/min; the
+// box is the DOE's (600-5500 rpm, 5-18 bar) with beta from beta_lo_frac of 5.6 deg.
+engine::PlantSurrogates ideal_surrogates(double beta_lo_frac) {
+  engine::SurrogateModel m;
+  m.set_source("ideal.json");
+  for (const char* n : {"m1_mean", "m1_amplitude", "q_a"}) {
+    engine::PolynomialSpec s;
+    s.name = n;
+    s.response = n;
+    s.response_unit = std::string(n) == "q_a" ? "L/min" : "N m";
+    s.variables = {{"speed_rpm", "rpm", 1}, {"p_out_bar", "bar", 1}, {"beta_deg", "deg", 1}};
+    engine::PolynomialModel p(s, {{1, 0, 1}}, {0, 0, 0}, {1, 1, 1}, {0.025 / 5.6}, n);
+    p.box_min = {600, 5, beta_lo_frac * 5.6};
+    p.box_max = {5500, 18, 5.6};
+    m.add(p);
+  }
+  return engine::PlantSurrogates(m);
+}
+
+TEST_F(ShippedCycle, SteadyDisplacementStaysInTheBox) {
+  const SteadyDisplacement s = steady_displacement(*d_, ideal_surrogates(0.2), "transmission.csv");
+  ASSERT_EQ(s.beta_rad.size(), d_->t.size());
+  const double beta_max = units::deg_to_rad(5.6);
+  for (size_t i = 0; i < d_->t.size(); i += 7)
+    EXPECT_NEAR(s.beta_rad[i] / beta_max, beta_ideal(d_->t[i]), 1e-9) << d_->t[i];
+  EXPECT_NEAR(s.min_rad / beta_max, 0.265, 0.001);  // what the README states
+  EXPECT_NEAR(s.max_rad / beta_max, 0.798, 0.001);
+  // A box that starts at 30 % displacement: the cycle leaves it, and the message says where.
+  const std::string msg = test_support::error_of(
+      [&] { steady_displacement(*d_, ideal_surrogates(0.3), "transmission.csv"); });
+  expect_has(msg, {"transmission.csv", "at t = ", "rpm", "leaves the surrogates' box"});
+}
+
 }  // namespace
 }  // namespace vdvp::control

@@ -9,6 +9,7 @@
 #include <functional>
 
 #include "common/units.hpp"
+#include "control/io/duty_cycle_io.hpp"
 #include "control/metrics.hpp"
 #include "tests/support.hpp"
 
@@ -284,6 +285,46 @@ TEST(Metrics, EventJsonAndTargets) {
   const std::string msg = test_support::error_of(
       [&] { compute_metrics(d, sample(0, 2, 1e-3, [](double) { return 6.0; })); });
   EXPECT_NE(msg.find("trace"), std::string::npos) << msg;
+}
+
+TEST(Metrics, ShippedCycleThroughAFirstOrderLag) {
+  // p_A follows p_ref through a 40 ms dead time and a 60 ms lag (exact discretisation on 1 ms):
+  // every reference step of the shipped cycle then rises in ln 9 tau and is delayed by
+  // t_d + tau ln(10/9), through the 20 Hz zero-phase filter, so the event windows are long
+  // enough and the median is the lag's.
+  const DutyCycle d =
+      read_duty_cycle(std::string(VDVP_SOURCE_DIR) + "/studies/cycles/transmission.csv");
+  const double tau = 0.06, td = 0.04, dt = 1e-3;
+  CycleTrace tr;
+  double p = d.value(Column::kPRef, 0);
+  const double w = std::exp(-dt / tau);
+  for (int k = 0; k <= 60000; ++k) {
+    const double t = k * dt;
+    tr.t.push_back(t);
+    tr.p_a.push_back(p);
+    // Over [t, t + dt] the delayed reference is constant (steps fall on the ms grid).
+    p = d.value(Column::kPRef, t - td + 1e-9) + (p - d.value(Column::kPRef, t - td + 1e-9)) * w;
+  }
+  const CycleMetrics m = compute_metrics(d, tr);
+  int steps = 0;
+  for (const EventMetrics& e : m.events) {
+    if (e.kind != EventKind::kPRefStep) continue;
+    ++steps;
+    ASSERT_TRUE(e.rise_time_s && e.delay_s && e.settling_s) << e.label;
+    EXPECT_NEAR(*e.rise_time_s, tau * std::log(9.0), 3e-3) << e.label;
+    EXPECT_NEAR(*e.delay_s, td + tau * std::log(10.0 / 9.0), 3e-3) << e.label;
+    EXPECT_NEAR(*e.settling_s, td + tau * std::log(20.0), 5e-3) << e.label;
+    // The filter rings slightly on the lag's corner: at most 0.2 % of the step.
+    EXPECT_LT(*e.overshoot_Pa, 2e-3 * std::abs(e.y_final_Pa - e.y0_Pa)) << e.label;
+  }
+  EXPECT_EQ(steps, 12);
+  ASSERT_TRUE(m.response_time_median_s);
+  EXPECT_NEAR(*m.response_time_median_s, tau * std::log(9.0), 2e-3);
+  // The tracking error comes from the steps only: the largest is the 13 bar step to 18 bar.
+  EXPECT_NEAR(m.max_error_Pa, 13e5, 0.2e5);
+  EXPECT_GT(m.rms_error_Pa, 0.1e5);
+  EXPECT_LT(m.rms_error_Pa, 1.5e5);
+  EXPECT_EQ(m.time_below_floor_s, 0.0);
 }
 
 }  // namespace
