@@ -110,7 +110,7 @@ BaselineSchedules BaselineSchedules::pump_off() const {
 
 double reconstructed_k2(double p_a_bar) { return p_a_bar > 10.0 ? 10.0 / p_a_bar : 1.0; }
 
-double reconstructed_k3a(double p_b_bar) { return p_b_bar < 10.0 ? 10.0 / p_b_bar : 1.0; }
+double reconstructed_k3a(double p_b_bar) { return 10.0 / p_b_bar; }
 
 double balance_offset_bar(double p_a_bar, double p_d_hold_bar, double q_se_lpm,
                           double k1_lpm_per_bar, double p_tank_bar) {
@@ -152,7 +152,10 @@ BaselineSchedules reconstruct_schedules(const ReconstructionInputs& in) {
 ReconstructionInputs reference_reconstruction_inputs(const engine::LeakageModel& leakage,
                                                      double mu_Pa_s) {
   ReconstructionInputs in;
-  for (int i = 0; i <= 116; ++i) in.p_bar.push_back(1.0 + 0.25 * i);
+  // Finer below 5 bar, where 10/p_B curves most (the interpolation stays within 1e-3 bar of
+  // K3A p_B = 10 bar).
+  for (int i = 0; i < 80; ++i) in.p_bar.push_back(1.0 + 0.05 * i);
+  for (int i = 0; i <= 100; ++i) in.p_bar.push_back(5.0 + 0.25 * i);
   in.hold_gauge_at_zero_bar = 2.9032;
   in.hold_slope = -0.11511;
   in.leakage = leakage;

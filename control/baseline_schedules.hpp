@@ -74,9 +74,10 @@ struct BaselineSchedules {
 // continuous slope: that is the "smooth min" of control-notes Sec. 3, and it keeps the nodes exact
 // so P = K2 K3A is 10 bar / p_A there (2.0 at 5 bar, 0.5556 at 18 bar).
 double reconstructed_k2(double p_a_bar);
-// K3A(p_B) = 10 bar / p_B up to p_B = 10 bar (2.0 at 5 bar, 1.0 at 10 bar), then 1: V3's static
-// pressure K3A p_B stays at 10 bar while p_B <= 10 bar (see studies/control/README.md for why
-// not a 2.0 plateau below 5 bar). Defined for p_B > 0.
+// K3A(p_B) = 10 bar / p_B: 2.0 at 5 bar, 1.0 at 10 bar (Fig. 60, control-notes Sec. 3), so V3's
+// static pressure K3A p_B stays at 10 bar (see studies/control/README.md for why not a 2.0
+// plateau below 5 bar). Above 10 bar (reached only transiently: p_B <= 10 bar at rest) it goes on
+// as 10/p_B, so the corner of K2 leaves no kink in K3A p_B. Defined for p_B > 0.
 double reconstructed_k3a(double p_b_bar);
 // V1 balances the pivot leakage with its switch half open (sigma = 0.5 in corrected 7.9):
 // K_O = p_A + p_tank - 2 p_D,hold - 2 Q_SE,D / K1 [bar], with p_D,hold [bar abs], Q_SE,D [L/min]
@@ -101,7 +102,8 @@ struct ReconstructionInputs {
 double reconstructed_p_d_hold_bar(const ReconstructionInputs& in, double p_a_bar);
 double reconstructed_q_se_lpm(const ReconstructionInputs& in, double p_a_bar);
 BaselineSchedules reconstruct_schedules(const ReconstructionInputs& in);
-// The inputs behind the shipped CSV: nodes 1..30 bar abs every 0.25 bar; the p_D,hold line fitted
+// The inputs behind the shipped CSV: nodes 1..5 bar abs every 0.05 bar, then to 30 bar every
+// 0.25 bar; the p_D,hold line fitted
 // to locked-stator runs of the reference pump (`vdvp simulate`, 1500 rpm, half displacement,
 // 50 degC, 3 % air, p_out 1..28 bar: p_D,hold,g = 2.9032 - 0.11511 p_A,g bar, residual
 // < 0.007 bar; 700-3000 rpm move it by < 0.05 bar); its pivot leakage at viscosity mu.
