@@ -247,44 +247,54 @@ BaselineTransferFunctions baseline_transfer_functions(const BaselineParams& p) {
 
 BaselineSignals add_baseline_block(engine::SystemBuilder& b, const BaselineParams& p,
                                    const BaselineSchedules& schedules, const PlantSignals& plant,
-                                   const BaselineSources& src, const std::string& prefix) {
+                                   const BaselineSources& src, const BaselineStart& start,
+                                   const std::string& prefix) {
   if (const std::string bad = p.IsValid(); !bad.empty())
     throw InputError("baseline controller", bad);
   const BaselineSchedules s = p.pump_off ? schedules.pump_off() : schedules;
   const BaselineTransferFunctions g = baseline_transfer_functions(p);
   const auto n = [&](const char* part) { return prefix + "_" + part; };
   BaselineSignals out;
-  auto linear = [&](const char* part, const solvers::TransferFunction& tf) {
-    b.add(std::make_unique<engine::LinearBlock>(n(part), tf, "bar", "bar"));
-    out.components.push_back(n(part));
-  };
   auto add = [&](auto c) {
     out.components.push_back(c->name());
     b.add(std::move(c));
   };
 
-  add(std::make_unique<BaselineInputs>(n("in"), s, p.p_tank_bar));
-  linear("g2", g.g2);
-  add(std::make_unique<BaselineV3Gains>(n("v3_gains"), s));
-  linear("g3a", g.g3a);
-  linear("g3b", g.g3b);
-  add(std::make_unique<WeightedDifference>(n("v3_sum"), 1.0, "bar"));
-  linear("g3f", g.g3f);
-  linear("gf", g.gf);
-  add(std::make_unique<WeightedDifference>(n("v1_pilot"), p.k_a, "bar"));
-  linear("g1", g.g1);
-  add(std::make_unique<BaselineV1>(n("v1"), p, s));
+  const BaselineSteadyMap map(p, schedules);
+  std::unique_ptr<BaselineCommand> cmd;
   if (p.cmd_source == CmdSource::kPRef) {
     if (!src.p_ref_gauge_pa)
       throw InputError("baseline controller", "cmd_source \"p_ref\" needs a p_ref source");
-    add(BaselineCommand::transmission_controller(n("cmd"), BaselineSteadyMap(p, schedules),
-                                                 src.p_ref_gauge_pa, p.p_tank_bar, p.delay_s));
+    cmd = BaselineCommand::transmission_controller(n("cmd"), map, src.p_ref_gauge_pa, p.p_tank_bar,
+                                                   p.delay_s);
   } else {
     if (!src.cmd_v)
       throw InputError("baseline controller", "cmd_source \"cycle_cmd\" needs a cmd source");
-    add(BaselineCommand::from_cmd(n("cmd"), src.cmd_v, p.delay_s));
+    cmd = BaselineCommand::from_cmd(n("cmd"), src.cmd_v, p.delay_s);
   }
+  // The start: every transfer function at rest for its input there.
+  const double cmd0 = cmd->cmd_at(start.t0 - p.delay_s);
+  const double p_a0 = start.p_a_gauge_pa ? gauge_pa_to_abs_bar(*start.p_a_gauge_pa, p.p_tank_bar)
+                                         : map.p_a_for(cmd0);
+  const double p_b0 = s.p_b_static(p_a0), p_c0 = map.p_c(p_a0, cmd0);
+  out.p_a0_bar = p_a0;
+  auto linear = [&](const char* part, const solvers::TransferFunction& tf, double u0) {
+    b.add(std::make_unique<engine::LinearBlock>(n(part), tf, "bar", "bar", 1e-6, u0));
+    out.components.push_back(n(part));
+  };
 
+  add(std::make_unique<BaselineInputs>(n("in"), s, p.p_tank_bar));
+  linear("g2", g.g2, p_b0);
+  add(std::make_unique<BaselineV3Gains>(n("v3_gains"), s));
+  linear("g3a", g.g3a, s.p_c0_static(p_b0));
+  linear("g3b", g.g3b, s.k3b.value(p_b0) * cmd0);
+  add(std::make_unique<WeightedDifference>(n("v3_sum"), 1.0, "bar"));
+  linear("g3f", g.g3f, p_c0);
+  linear("gf", g.gf, p_a0);
+  add(std::make_unique<WeightedDifference>(n("v1_pilot"), p.k_a, "bar"));
+  linear("g1", g.g1, p_a0 - p.k_a * p_c0);
+  add(std::make_unique<BaselineV1>(n("v1"), p, s));
+  add(std::move(cmd));
   const auto sig = [&](const char* part, const char* what) { return n(part) + "." + what; };
   b.connect(plant.p_a_gauge, sig("in", "p_a_gauge"));
   b.connect(plant.p_d_gauge, sig("in", "p_d_gauge"));

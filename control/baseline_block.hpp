@@ -13,6 +13,7 @@
 // such as p_B,ss = K2(p_A) p_A, then G2), so a time-varying gain stays well defined
 // (control-notes Sec. 1A). Every transfer function runs as an engine::LinearBlock.
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "control/baseline_params.hpp"
@@ -159,6 +160,15 @@ struct BaselineSources {
   std::function<double(double)> cmd_v;
 };
 
+// Where the block's transfer functions start (each in steady state, x' = 0, for its input at the
+// start): at p_A = p_a_gauge_pa when given, else at the pressure the block itself regulates to at
+// the start command CMD(t0 - delay) (BaselineSteadyMap::p_a_for), so a run starts without a
+// filter transient. At that p_A, y = 0 and sigma = 1/2.
+struct BaselineStart {
+  double t0 = 0.0;
+  std::optional<double> p_a_gauge_pa;
+};
+
 // Signal names of what add_baseline_block added.
 struct BaselineSignals {
   std::string q_d;                      // [m^3/s] into D (connected to plant.q_d_input)
@@ -168,6 +178,7 @@ struct BaselineSignals {
   std::string p_b, p_c;                 // V2 and V3 outputs [bar abs]
   std::string y;                        // G1's output [bar]
   std::string cmd, cmd_delayed;         // [V]
+  double p_a0_bar = 0;                  // the p_A [bar abs] the transfer functions start from
   std::vector<std::string> components;  // names of every component added
 };
 
@@ -177,7 +188,7 @@ struct BaselineSignals {
 // InputError when the selected source is missing or the parameters are invalid.
 BaselineSignals add_baseline_block(engine::SystemBuilder& b, const BaselineParams& p,
                                    const BaselineSchedules& s, const PlantSignals& plant,
-                                   const BaselineSources& src,
+                                   const BaselineSources& src, const BaselineStart& start = {},
                                    const std::string& prefix = "baseline");
 
 }  // namespace vdvp::control
