@@ -1,5 +1,6 @@
 #include "engine/transient.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -39,7 +40,13 @@ TransientResult run_transient(System& sys, const TransientOptions& o, std::vecto
   if (o.system_tolerances) oo.atol = sys.abs_tolerances();
   solvers::CvodeIntegrator cv(sys, oo);
   cv.reset(o.t0, y0.data());
-  cv.set_stop_time(o.t_end);
+  std::vector<double> stops;
+  for (double ts : o.stop_times)
+    if (ts > o.t0 && ts < o.t_end) stops.push_back(ts);
+  std::sort(stops.begin(), stops.end());
+  stops.erase(std::unique(stops.begin(), stops.end()), stops.end());
+  auto next_stop = stops.begin();
+  cv.set_stop_time(next_stop != stops.end() ? *next_stop : o.t_end);
   std::vector<double> y(n);
   auto record = [&](double t) {
     if (t == o.t0)
@@ -57,21 +64,38 @@ TransientResult run_transient(System& sys, const TransientOptions& o, std::vecto
   };
   record(o.t0);
   const long n_out = static_cast<long>(std::floor((o.t_end - o.t0) / o.dt_out + 1e-9));
-  for (long k = 1; k <= n_out + 1; ++k) {
-    const double t = k <= n_out ? o.t0 + k * o.dt_out : o.t_end;
-    if (k == n_out + 1 && t - r.t.back() <= 1e-12 * std::max(1.0, std::abs(t))) break;
-    while (cv.time() < t && !cv.terminated()) {
-      cv.one_step(o.t_end);
-      if (cv.steps() > o.max_steps)
-        throw SolverError("step budget of " + std::to_string(o.max_steps) +
-                          " steps exhausted at t = " + std::to_string(cv.time()) + " s");
+  auto sample_time = [&](long k) { return k <= n_out ? o.t0 + k * o.dt_out : o.t_end; };
+  // The end time is a sample of its own unless the grid already ends there.
+  auto last_is_duplicate = [&](long k) {
+    return k == n_out + 1 &&
+           sample_time(k) - r.t.back() <= 1e-12 * std::max(1.0, std::abs(sample_time(k)));
+  };
+  long k = 1;
+  while (k <= n_out + 1 && !last_is_duplicate(k)) {
+    const double t = sample_time(k);
+    if (cv.time() >= t) {
+      record(t);
+      ++k;
+      continue;
     }
-    if (cv.terminated() && cv.time() < t) {
+    if (cv.terminated()) {
       record(cv.time());
       r.terminated = true;
       break;
     }
-    record(t);
+    const double stop = next_stop != stops.end() ? *next_stop : o.t_end;
+    cv.one_step(stop);
+    if (cv.steps() > o.max_steps)
+      throw SolverError("step budget of " + std::to_string(o.max_steps) +
+                        " steps exhausted at t = " + std::to_string(cv.time()) + " s");
+    if (next_stop != stops.end() && cv.time() >= stop && !cv.terminated()) {
+      // Samples up to the jump interpolate in the step that ended on it, before the restart.
+      for (; k <= n_out + 1 && !last_is_duplicate(k) && sample_time(k) <= cv.time(); ++k)
+        record(sample_time(k));
+      cv.reinit(cv.time(), cv.state());  // the input jumps here: a new initial-value problem
+      ++next_stop;
+      cv.set_stop_time(next_stop != stops.end() ? *next_stop : o.t_end);
+    }
   }
   r.events = cv.event_log();
   r.events_dropped = cv.events_dropped();

@@ -19,7 +19,10 @@ struct TransientOptions {
   solvers::OdeOptions ode;
   bool system_tolerances = true;  // atol from the system's states (else ode.atol)
   long max_steps = 5000000;       // whole-run step budget
-  std::string IsValid() const;    // "" when valid
+  // Times where an exogenous input jumps (a held reference, a load segment): the integrator
+  // stops exactly there and restarts, so no step straddles the jump. Sorted or not.
+  std::vector<double> stop_times;
+  std::string IsValid() const;  // "" when valid
 };
 
 struct TransientResult {

@@ -1,5 +1,4 @@
 #include "studies/sim_output.hpp"
-#include "common/units.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -8,10 +7,9 @@
 #include <sstream>
 
 #include "common/error.hpp"
+#include "common/units.hpp"
 
 namespace vdvp::studies {
-
-namespace {
 
 void write_csv(const std::string& path, const std::vector<std::string>& cols,
                const std::vector<std::vector<double>>& rows) {
@@ -25,7 +23,6 @@ void write_csv(const std::string& path, const std::vector<std::string>& cols,
   }
   if (!out) throw std::runtime_error("writing " + path + " failed");
 }
-}  // namespace
 
 nlohmann::json summary_json(const engine::Case& c, const engine::SimulationResult& r) {
   nlohmann::json j = nlohmann::json::object();
@@ -69,13 +66,12 @@ std::string summary_text(const engine::Case& c, const engine::SimulationResult& 
     << " Hz\n";
   s << "  shaft torque      " << get("torque_mean_nm") << " N m (3.41), energy-consistent "
     << get("torque_energy_mean_nm") << " N m\n";
-  s << "  eta_V eta_M eta_T " << get("eta_v") << " " << get("eta_m") << " " << get("eta_t")
-    << "\n";
+  s << "  eta_V eta_M eta_T " << get("eta_v") << " " << get("eta_m") << " " << get("eta_t") << "\n";
   s << "  p_D to hold beta  " << get("p_d_mean_bar") << " bar\n";
   s << "  floor make-up     " << get("q_floor_lpm") << " L/min\n";
-  s << "  revolutions " << r.revolutions << (r.steady ? " (steady)" : " (NOT steady)")
-    << ", steps " << r.solver.steps << ", rhs " << r.solver.rhs_evals << ", jac "
-    << r.solver.jac_evals << ", wall " << std::setprecision(3) << r.wall_time_s << " s\n";
+  s << "  revolutions " << r.revolutions << (r.steady ? " (steady)" : " (NOT steady)") << ", steps "
+    << r.solver.steps << ", rhs " << r.solver.rhs_evals << ", jac " << r.solver.jac_evals
+    << ", wall " << std::setprecision(3) << r.wall_time_s << " s\n";
   return s.str();
 }
 

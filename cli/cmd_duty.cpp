@@ -1,0 +1,94 @@
+// vdvp duty SYSTEM.json --cycle FILE.csv: a control system (baseline block, PI or FBLZ) over a
+// duty cycle on the simplified or the full plant, with the per-event and per-cycle metrics.
+#include <iostream>
+#include <memory>
+
+#include "cli/commands.hpp"
+#include "common/units.hpp"
+#include "control/duty_run.hpp"
+#include "control/io/duty_cycle_io.hpp"
+#include "control/io/system_io.hpp"
+#include "studies/sim_output.hpp"
+
+namespace vdvp::cli {
+namespace {
+
+struct DutyArgs {
+  std::string system, cycle, plant = "simplified", timeseries;
+  bool json = false;
+};
+
+std::string fmt(const std::optional<double>& v, double scale, const char* unit) {
+  if (!v) return "-";
+  std::ostringstream s;
+  s.precision(4);
+  s << *v * scale << " " << unit;
+  return s.str();
+}
+
+void print_text(const control::DutySystem& sys, const control::DutyRunOptions& o,
+                const control::DutyRunResult& r) {
+  const control::CycleMetrics& m = r.metrics;
+  std::cout << sys.name << " (" << control::controller_name(sys.controller) << ") on the "
+            << control::plant_name(o.plant) << " plant: " << r.simulated_s << " s simulated in "
+            << r.wall_time_s << " s (" << r.real_time_factor << "x real time)\n";
+  for (const control::EventMetrics& e : m.events)
+    std::cout << "  t = " << e.t_s << " s " << control::event_kind_name(e.kind) << " " << e.label
+              << ": delay " << fmt(e.delay_s, 1e3, "ms") << ", rise "
+              << fmt(e.rise_time_s, 1e3, "ms") << ", overshoot "
+              << fmt(e.overshoot_Pa, 1.0 / units::kPaPerBar, "bar") << ", settling "
+              << fmt(e.settling_s, 1e3, "ms") << "\n";
+  std::cout << "  median response time " << fmt(m.response_time_median_s, 1e3, "ms")
+            << ", RMS error " << m.rms_error_Pa / units::kPaPerBar << " bar, max error "
+            << m.max_error_Pa / units::kPaPerBar << " bar\n";
+  if (!m.spool_within.empty())
+    std::cout << "  spool within +-20 %: " << 100 * m.spool_within[0]
+              << " % of the time, +-50 %: " << 100 * m.spool_within[1] << " %\n";
+}
+
+std::function<int()> setup(CLI::App& sub) {
+  auto a = std::make_shared<DutyArgs>();
+  sub.add_option("SYSTEM", a->system,
+                 "control system JSON (studies/control/*.json): pump, surrogates, plant, valve, "
+                 "controller {type: baseline | pi | fblz}")
+      ->required();
+  sub.add_option("--cycle", a->cycle, "duty cycle CSV with its JSON sidecar (studies/cycles/)")
+      ->required();
+  sub.add_option("--plant", a->plant, "plant: simplified (8.13-8.16, default) or full (Ch. 3, 6)")
+      ->check(CLI::IsMember({"simplified", "full"}));
+  sub.add_flag("--json", a->json,
+               "print the metrics as one JSON object: events, response_time_median_s, "
+               "rms_error_bar, max_error_bar, spool_within_20, spool_within_50, real_time_factor");
+  sub.add_option("--timeseries", a->timeseries,
+                 "write the run as CSV: t_s, speed_rpm, p_ref_bar, p_a_bar (gauge), beta_deg, "
+                 "p_d_bar, q_d_lpm, q_a_lpm, x_v");
+  return [a]() {
+    const control::DutySystem sys = control::load_duty_system(a->system);
+    control::CycleReadOptions ro;
+    if (sys.surrogates)
+      ro.range = control::range_from_surrogates(*sys.surrogates, sys.surrogate_source);
+    const control::DutyCycle cycle = control::read_duty_cycle(a->cycle, ro);
+    control::DutyRunOptions o;
+    o.plant = a->plant == "full" ? control::PlantKind::kFull : control::PlantKind::kSimplified;
+    const control::DutyRunResult r = control::run_duty(sys, cycle, o);
+    if (!a->timeseries.empty()) {
+      const auto& cols = r.trace.columns;
+      std::vector<std::vector<double>> rows(cols.front().size(), std::vector<double>(cols.size()));
+      for (std::size_t i = 0; i < rows.size(); ++i)
+        for (std::size_t k = 0; k < cols.size(); ++k) rows[i][k] = cols[k][i];
+      studies::write_csv(a->timeseries, r.trace.names, rows);
+    }
+    if (a->json)
+      std::cout << control::duty_result_json(sys, o, r).dump(2) << "\n";
+    else
+      print_text(sys, o, r);
+    return 0;
+  };
+}
+
+const Registrar reg{{"duty", setup,
+                     "run a control system (baseline, PI, FBLZ) over a duty cycle and report "
+                     "response times, tracking errors and spool use"}};
+
+}  // namespace
+}  // namespace vdvp::cli

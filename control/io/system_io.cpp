@@ -1,0 +1,75 @@
+#include "control/io/system_io.hpp"
+
+#include <filesystem>
+#include <memory>
+
+#include "common/error.hpp"
+#include "common/json.hpp"
+#include "control/io/baseline_io.hpp"
+#include "control/io/plant_io.hpp"
+#include "control/io/valve_io.hpp"
+#include "engine/io/pump_io.hpp"
+
+namespace vdvp::control {
+
+namespace {
+
+std::string resolve(const std::string& p, const std::string& base_dir) {
+  const std::filesystem::path f(p);
+  return (f.is_absolute() || base_dir.empty() ? f : std::filesystem::path(base_dir) / f)
+      .lexically_normal()
+      .string();
+}
+
+}  // namespace
+
+DutySystem parse_duty_system(const nlohmann::json& j, const std::string& where,
+                             const std::string& base_dir) {
+  const JsonReader r(j, where);
+  r.only({"name", "description", "note", "pump", "surrogates", "plant", "valve", "controller"});
+  DutySystem s;
+  s.where = where;
+  s.name = r.string("name", std::filesystem::path(where).stem().string());
+  s.description = r.string("description", "");
+  s.pump =
+      std::make_shared<const engine::Pump>(engine::load_pump(resolve(r.string("pump"), base_dir)));
+  if (r.has("surrogates")) {
+    s.surrogate_source = resolve(r.string("surrogates"), base_dir);
+    s.surrogates = load_plant_surrogates(s.surrogate_source, *s.pump);
+  }
+  if (r.has("plant")) s.plant = parse_plant_options(r.raw().at("plant"), r.path("plant"));
+
+  const JsonReader c = r.object("controller");
+  const std::string type = c.string("type");
+  if (type == "baseline") {
+    s.controller = ControllerKind::kBaseline;
+    s.baseline = parse_baseline_params(c, base_dir);
+    s.schedules = read_baseline_schedules(s.baseline.schedules_path);
+    if (r.has("valve"))
+      throw InputError(r.path("valve"),
+                       "the baseline block has its own valves (V1-V3); an "
+                       "electrohydraulic \"valve\" goes with pi or fblz");
+  } else if (type == "pi" || type == "fblz") {
+    if (!r.has("valve")) throw InputError(where, "controller " + type + " needs a \"valve\"");
+    const ValveSet v = parse_valve(r.raw().at("valve"), r.path("valve"), base_dir);
+    s.valve = v.params;
+    s.valve_name = v.name;
+    if (type == "pi") {
+      s.controller = ControllerKind::kPi;
+      s.pi = parse_pi_controller(c.raw(), c.where());
+    } else {
+      throw InputError(c.path("type"), "the fblz controller is not available in this build");
+    }
+  } else {
+    throw InputError(c.path("type"),
+                     "expected \"baseline\", \"pi\" or \"fblz\", got \"" + type + "\"");
+  }
+  return s;
+}
+
+DutySystem load_duty_system(const std::string& path) {
+  const nlohmann::json j = read_json_file(path, "control system");
+  return parse_duty_system(j, path, std::filesystem::path(path).parent_path().string());
+}
+
+}  // namespace vdvp::control
