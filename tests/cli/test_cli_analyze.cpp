@@ -1,0 +1,132 @@
+// vdvp analyze baseline through the built binary: the Sec. 7.4 figures in the --json object,
+// --p-gain, the --bode CSV, the text report, and bad input (exit 2).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "tests/cli/cli_runner.hpp"
+
+namespace vdvp::cli::testing {
+namespace {
+
+const std::string kSchedules = source_path("studies/control/baseline-schedules.csv");
+
+nlohmann::json analyze_json(const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> args = {"analyze", "baseline", "--json"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const RunResult r = run_vdvp(args);
+  EXPECT_EQ(r.exit_code, 0) << describe(r);
+  return nlohmann::json::parse(r.out);
+}
+
+TEST(CliAnalyze, BaselineJsonHoldsTheSection74Figures) {
+  const nlohmann::json j = analyze_json();
+  const auto& c = j.at("g_cmd");
+  EXPECT_NEAR(c.at("bandwidth_hz").get<double>(), 1.845, 0.001);
+  EXPECT_NEAR(c.at("rise_time_s").get<double>(), 0.1895, 0.0005);
+  EXPECT_NEAR(c.at("gain_margin").get<double>(), 10.749, 0.002);
+  EXPECT_NEAR(c.at("gain_margin_hz").get<double>(), 4.055, 0.001);
+  EXPECT_TRUE(c.at("phase_margin_deg").is_null());  // infinite, explained in notes
+  bool noted = false;
+  for (const auto& n : c.at("notes"))
+    noted = noted || n.get<std::string>().find("infinite") != std::string::npos;
+  EXPECT_TRUE(noted) << c.dump(2);
+  EXPECT_NEAR(c.at("resonance_hz").get<double>(), 69.24, 0.01);
+  EXPECT_NEAR(c.at("delay_s").get<double>(), 0.03, 1e-15);
+
+  const auto& lo = j.at("g_a").at("min_gain");
+  EXPECT_NEAR(lo.at("p_gain").get<double>(), 10.0 / 18.0, 1e-9);
+  EXPECT_NEAR(lo.at("band_2x_hz")[0].get<double>(), 17.42, 0.01);
+  EXPECT_NEAR(lo.at("band_2x_hz")[1].get<double>(), 84.44, 0.01);
+  EXPECT_TRUE(lo.at("crossovers").empty());
+  ASSERT_EQ(lo.at("rhp_zeros_hz").size(), 1u);
+  EXPECT_NEAR(lo.at("rhp_zeros_hz")[0].get<double>(), 39.395 / (2 * M_PI), 1e-3);
+  EXPECT_NEAR(lo.at("resonance_hz").get<double>(), 69.56, 0.01);
+
+  const auto& hi = j.at("g_a").at("max_gain");
+  EXPECT_NEAR(hi.at("p_gain").get<double>(), 2.0, 1e-9);
+  EXPECT_NEAR(hi.at("band_2x_hz")[0].get<double>(), 65.63, 0.01);
+  EXPECT_NEAR(hi.at("band_2x_hz")[1].get<double>(), 72.43, 0.01);
+  ASSERT_EQ(hi.at("crossovers").size(), 2u);
+  EXPECT_NEAR(hi.at("crossovers")[1].at("hz").get<double>(), 72.75, 0.01);
+  EXPECT_NEAR(hi.at("crossovers")[1].at("phase_margin_deg").get<double>(), -38.15, 0.05);
+  EXPECT_NEAR(hi.at("crossovers")[0].at("phase_margin_deg").get<double>(), 70.49, 0.05);
+  EXPECT_NEAR(hi.at("rhp_zeros_hz")[0].get<double>(), 198.9 / (2 * M_PI), 2e-3);
+  EXPECT_FALSE(j.at("g_a").contains("at_p_gain"));
+  EXPECT_EQ(j.at("linearisation"), "secant");
+
+  // The shipped CSV gives the same as the built-in reconstruction.
+  const nlohmann::json f = analyze_json({"--schedules", kSchedules});
+  EXPECT_NEAR(f["g_a"]["min_gain"]["p_gain"].get<double>(), lo["p_gain"].get<double>(), 1e-12);
+  EXPECT_NEAR(f["g_a"]["max_gain"]["p_gain"].get<double>(), hi["p_gain"].get<double>(), 1e-12);
+  EXPECT_EQ(f["g_cmd"]["gain_margin"], c["gain_margin"]);
+}
+
+TEST(CliAnalyze, PGainAddsOneProduct) {
+  const nlohmann::json j = analyze_json({"--p-gain", "0.5565"});
+  const auto& a = j.at("g_a").at("at_p_gain");
+  EXPECT_NEAR(a.at("p_gain").get<double>(), 0.5565, 1e-15);
+  EXPECT_NEAR(a.at("band_2x_hz")[0].get<double>(), 17.59, 0.01);
+  EXPECT_NEAR(a.at("band_2x_hz")[1].get<double>(), 84.39, 0.01);
+  // Below 1/K_A: no right-half-plane zero.
+  const nlohmann::json k = analyze_json({"--p-gain", "0.3"});
+  EXPECT_TRUE(k["g_a"]["at_p_gain"]["rhp_zeros_hz"].empty());
+}
+
+TEST(CliAnalyze, BodeCsvAndTextReport) {
+  const TempDir dir;
+  const std::string csv = dir.file("bode.csv");
+  const RunResult r = run_vdvp({"analyze", "baseline", "--bode", csv, "--p-gain", "1.2"});
+  ASSERT_EQ(r.exit_code, 0) << describe(r);
+  EXPECT_NE(r.out.find("bandwidth 1.845 Hz"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("infinite"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("wrote " + csv), std::string::npos) << r.out;
+  const Csv c = read_csv(csv);
+  for (const char* col : {"frequency_hz", "g_cmd_magnitude_lpm_per_v", "g_cmd_phase_deg",
+                          "g_a_min_gain_magnitude_lpm_per_bar", "g_a_min_gain_phase_deg",
+                          "g_a_max_gain_magnitude_lpm_per_bar", "g_a_max_gain_phase_deg",
+                          "g_a_at_p_gain_magnitude_lpm_per_bar"})
+    EXPECT_GE(column(c, col), 0) << col;
+  ASSERT_EQ(c.rows.size(), 251u);
+  const int f = column(c, "frequency_hz"), m = column(c, "g_cmd_magnitude_lpm_per_v");
+  const int ph = column(c, "g_cmd_phase_deg");
+  EXPECT_NEAR(std::stod(c.rows[0][f]), 0.01, 1e-12);
+  EXPECT_NEAR(std::stod(c.rows.back()[f]), 1000.0, 1e-6);
+  EXPECT_NEAR(std::stod(c.rows[0][m]), 0.114 * 2.819, 1e-4);  // DC gain at 0.01 Hz
+  // The delay keeps turning the phase: far beyond -180 deg at 1 kHz (-0.03 s * 360 deg/s * f).
+  EXPECT_LT(std::stod(c.rows.back()[ph]), -10000.0);
+}
+
+TEST(CliAnalyze, BadInputIsExit2) {
+  for (const std::string p : {"0", "-1", "nan"}) {
+    const RunResult r = run_vdvp({"analyze", "baseline", "--p-gain", p});
+    EXPECT_EQ(r.exit_code, 2) << p << "\n" << describe(r);
+    if (p != "nan") EXPECT_NE(r.err.find("--p-gain"), std::string::npos) << describe(r);
+  }
+  const RunResult w = run_vdvp({"analyze", "baseline", "--bode", "/nonexistent-dir/bode.csv"});
+  EXPECT_EQ(w.exit_code, 2) << describe(w);
+  EXPECT_NE(w.err.find("/nonexistent-dir/bode.csv"), std::string::npos) << describe(w);
+  const RunResult s = run_vdvp({"analyze", "baseline", "--schedules", "/nonexistent.csv"});
+  EXPECT_EQ(s.exit_code, 2) << describe(s);
+  // --json errors are one JSON object on stderr.
+  const RunResult j = run_vdvp({"analyze", "baseline", "--json", "--p-gain", "0"});
+  EXPECT_EQ(j.exit_code, 2) << describe(j);
+  EXPECT_EQ(nlohmann::json::parse(j.err)["error"]["where"], "--p-gain");
+  const RunResult none = run_vdvp({"analyze"});
+  EXPECT_EQ(none.exit_code, 2) << describe(none);
+}
+
+TEST(CliAnalyze, TangentAndPumpOff) {
+  const nlohmann::json t = analyze_json({"--tangent"});
+  EXPECT_EQ(t["linearisation"], "tangent");
+  EXPECT_NEAR(t["g_a"]["min_gain"]["p_gain"].get<double>(), 0.0, 0.05);
+  EXPECT_TRUE(t["g_a"]["min_gain"]["rhp_zeros_hz"].empty());
+  // Pump off: K3B x 0.40 raises the G_CMD gain margin 2.5-fold, K3A x 0.58 scales P.
+  const nlohmann::json p = analyze_json({"--pump-off"});
+  EXPECT_NEAR(p["g_cmd"]["gain_margin"].get<double>(), 10.749 / 0.4, 0.01);
+  EXPECT_NEAR(p["g_a"]["max_gain"]["p_gain"].get<double>(), 2.0 * 0.58, 1e-6);
+}
+
+}  // namespace
+}  // namespace vdvp::cli::testing
