@@ -29,7 +29,7 @@ struct AnalyzeArgs {
 
 json optional_json(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
 
-json g_cmd_json(const control::GCmdAnalysis& a, double k3b) {
+json g_cmd_json(const control::GCmdAnalysis& a, double k3b, double delay_s) {
   json j = {{"k3b_bar_per_v", k3b},
             {"dc_gain_lpm_per_v", a.dc_gain},
             {"bandwidth_hz", a.bandwidth_hz},
@@ -41,7 +41,7 @@ json g_cmd_json(const control::GCmdAnalysis& a, double k3b) {
             {"phase_margin_hz", optional_json(a.phase_margin_hz)},
             {"resonance_hz", optional_json(a.resonance_hz)},
             {"resonance_magnitude_lpm_per_v", optional_json(a.resonance_magnitude)},
-            {"delay_s", 0.0}};
+            {"delay_s", delay_s}};
   j["notes"] = json::array(
       {"bandwidth_hz: half-power (-3.01 dB) point below the DC gain; rise_time_s is 7.13-7.14 "
        "from it, step_rise_time_s the 10-90 % rise of the exact step response (delay included)"});
@@ -54,7 +54,14 @@ json g_cmd_json(const control::GCmdAnalysis& a, double k3b) {
   return j;
 }
 
-json g_a_json(const control::GaAnalysis& a, double p_a_bar) {
+// [re, im] pairs [rad/s] for a pole-zero map.
+json roots_json(const std::vector<std::complex<double>>& r) {
+  json j = json::array();
+  for (const auto& z : r) j.push_back({z.real(), z.imag()});
+  return j;
+}
+
+json g_a_json(const control::GaAnalysis& a, const control::BaselineLinear& lin, double p_a_bar) {
   json j = {{"p_gain", a.p_gain}, {"dc_gain_lpm_per_bar", a.dc_gain}};
   if (std::isfinite(p_a_bar)) j["p_a_abs_bar"] = p_a_bar;
   j["band_2x_hz"] =
@@ -72,6 +79,8 @@ json g_a_json(const control::GaAnalysis& a, double p_a_bar) {
   for (const auto& z : a.rhp_zeros) j["rhp_zeros_rad_s"].push_back({z.real(), z.imag()});
   j["resonance_hz"] = optional_json(a.resonance_hz);
   j["resonance_magnitude_lpm_per_bar"] = optional_json(a.resonance_magnitude);
+  j["poles_rad_s"] = roots_json(solvers::poles(lin.g_a));  // the map of Fig. 71
+  j["zeros_rad_s"] = roots_json(solvers::zeros(lin.g_a));
   return j;
 }
 
@@ -98,7 +107,9 @@ std::string g_a_text(const std::string& title, const control::GaAnalysis& a) {
   s << "\n  right-half-plane zeros:";
   if (a.rhp_zeros.empty()) s << " none";
   for (const auto& z : a.rhp_zeros)
-    s << " " << fmt(z.real()) << (z.imag() != 0 ? "(complex)" : "") << " rad/s";
+    s << " " << fmt(z.real())
+      << (z.imag() != 0 ? (z.imag() > 0 ? "+" : "-") + fmt(std::abs(z.imag())) + "j" : "")
+      << " rad/s";
   s << "\n";
   return s.str();
 }
@@ -165,11 +176,16 @@ int run_baseline(const AnalyzeArgs& a) {
   const std::string source = a.schedules.empty() ? "built-in reconstruction" : a.schedules;
   if (a.json) {
     json j;
-    j["g_cmd"] = g_cmd_json(gc, k3b);
-    j["g_cmd"]["delay_s"] = cmd.g_cmd_delay_s;
-    j["g_a"]["min_gain"] = g_a_json(ga_lo, range.p_a_at_min);
-    j["g_a"]["max_gain"] = g_a_json(ga_hi, range.p_a_at_max);
-    if (ga_at) j["g_a"]["at_p_gain"] = g_a_json(*ga_at, std::numeric_limits<double>::quiet_NaN());
+    j["g_cmd"] = g_cmd_json(gc, k3b, cmd.g_cmd_delay_s);
+    // G_CMD's pole-zero map with the delay as a 3rd-order Pade approximant (the analysis
+    // itself keeps the delay exact).
+    const solvers::TransferFunction pz = cmd.g_cmd * solvers::pade_delay(cmd.g_cmd_delay_s, 3);
+    j["g_cmd"]["pade3_poles_rad_s"] = roots_json(solvers::poles(pz));
+    j["g_cmd"]["pade3_zeros_rad_s"] = roots_json(solvers::zeros(pz));
+    j["g_a"]["min_gain"] = g_a_json(ga_lo, lo, range.p_a_at_min);
+    j["g_a"]["max_gain"] = g_a_json(ga_hi, hi, range.p_a_at_max);
+    if (ga_at)
+      j["g_a"]["at_p_gain"] = g_a_json(*ga_at, *at, std::numeric_limits<double>::quiet_NaN());
     j["linearisation"] = a.tangent ? "tangent" : "secant";
     j["schedules"] = source;
     j["schedule_set"] = a.pump_off ? "pump_off" : "pump_on";

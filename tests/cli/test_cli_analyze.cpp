@@ -54,6 +54,13 @@ TEST(CliAnalyze, BaselineJsonHoldsTheSection74Figures) {
   EXPECT_NEAR(hi.at("crossovers")[0].at("phase_margin_deg").get<double>(), 70.49, 0.05);
   EXPECT_NEAR(hi.at("rhp_zeros_hz")[0].get<double>(), 198.9 / (2 * M_PI), 2e-3);
   EXPECT_FALSE(j.at("g_a").contains("at_p_gain"));
+  // Pole-zero maps: G_A (Fig. 71) has 9 poles and 5 zeros (one of them the RHP zero); G_CMD
+  // with a 3rd-order Pade delay has 3 RHP zeros.
+  EXPECT_EQ(hi.at("poles_rad_s").size(), 9u);
+  EXPECT_EQ(hi.at("zeros_rad_s").size(), 5u);
+  EXPECT_EQ(c.at("pade3_poles_rad_s").size(), 9u);
+  ASSERT_EQ(c.at("pade3_zeros_rad_s").size(), 3u);
+  for (const auto& z : c.at("pade3_zeros_rad_s")) EXPECT_GT(z[0].get<double>(), 0.0);
   EXPECT_EQ(j.at("linearisation"), "secant");
 
   // The shipped CSV gives the same as the built-in reconstruction.
