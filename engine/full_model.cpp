@@ -3,7 +3,6 @@
 #include <numbers>
 
 #include "engine/line_load.hpp"
-#include "engine/pump_components.hpp"
 
 namespace vdvp::engine {
 
@@ -13,53 +12,54 @@ struct FullPumpModel::Probes {
       m_p_energy, beta, beta_dot, p_d, p_sc = -1, q_se = -1, q_case = -1, q_d = -1;
 };
 
-namespace {
-
-// The outlet: today's loads (3.24, 3.25, 8.23) directly behind the load orifice, or behind a
-// line with a relief valve (engine/line_load.hpp).
-void add_outlet(SystemBuilder& b, const Case& c, const CaseFluid& f) {
-  if (c.outlet.kind == OutletModel::Kind::kLine)
-    b.add(std::make_unique<LineLoad>("outlet", c, f));
-  else
-    b.add(std::make_unique<Outlet>("outlet", c, f, c.outlet));
-  b.connect("dc.p_hp", "outlet.p_hp");
-  b.connect("outlet.q_a", "dc.q_a");
-  b.connect("outlet.g_a", "dc.g_a");
-}
-
-}  // namespace
-
-FullPumpModel::FullPumpModel(const Case& c, std::shared_ptr<const GeometryTables> geo,
-                             std::shared_ptr<const AreaTable> areas)
-    : c_(c), probes_(std::make_unique<Probes>()) {
-  const CaseFluid fluid = case_fluid(c_);
-  SystemBuilder b(c_.where.empty() ? "full model" : c_.where);
-  b.add(std::make_unique<DisplacementChambers>(c_, fluid, std::move(geo), std::move(areas)));
-  const bool locked = c_.stator.kind == StatorMode::Kind::kLocked;
-  const AdjustmentSystem& adj = c_.pump->adjustment;
-  if (locked) {
-    b.add(std::make_unique<FixedStator>("stator", c_.op.beta));
-    b.add(std::make_unique<HoldingPressure>("balance", adj, c_.op.beta));
+void add_pump(SystemBuilder& b, const Case& c, const CaseFluid& f,
+              std::shared_ptr<const GeometryTables> geo, std::shared_ptr<const AreaTable> areas,
+              const PumpWiring& w) {
+  b.add(std::make_unique<DisplacementChambers>(c, f, std::move(geo), std::move(areas), w.speed));
+  const AdjustmentSystem& adj = c.pump->adjustment;
+  if (w.stator == StatorMode::Kind::kLocked) {
+    b.add(std::make_unique<FixedStator>("stator", c.op.beta));
+    b.add(std::make_unique<HoldingPressure>("balance", adj, c.op.beta));
     b.connect("dc.m_dc", "balance.m_dc");
     b.connect("dc.mvo0", "balance.mvo0");
   } else {
-    const PumpGeometry& g = c_.pump->geometry;
-    const bool flow = c_.stator.kind == StatorMode::Kind::kFreeFlow;
-    b.add(std::make_unique<Stator>("stator", adj, StatorRange{g.beta_min, g.beta_max}, c_.op.beta));
-    b.add(std::make_unique<AdjustmentChambers>("chambers", c_, fluid, flow));
-    b.add(std::make_unique<TableSource>("drive", flow ? "q_d" : "p_d_gauge", flow ? "m^3/s" : "Pa",
-                                        c_.stator.drive));
+    const PumpGeometry& g = c.pump->geometry;
+    const bool flow = w.stator == StatorMode::Kind::kFreeFlow;
+    b.add(std::make_unique<Stator>("stator", adj, StatorRange{g.beta_min, g.beta_max}, c.op.beta));
+    b.add(std::make_unique<AdjustmentChambers>("chambers", c, f, flow));
     for (const char* m : {"m_dc", "mvo0", "c_add"})
       b.connect(std::string("dc.") + m, std::string("stator.") + m);
     b.connect("chambers.p_d_gauge", "stator.p_d_gauge");
     b.connect("chambers.p_sc_gauge", "stator.p_sc_gauge");
     b.connect("stator.beta", "chambers.beta");
     b.connect("stator.beta_dot", "chambers.beta_dot");
-    b.connect(flow ? "drive.q_d" : "drive.p_d_gauge", flow ? "chambers.q_d" : "chambers.p_d_drive");
   }
   b.connect("stator.beta", "dc.beta");
   b.connect("stator.beta_dot", "dc.beta_dot");
-  add_outlet(b, c_, fluid);
+  // The outlet: the loads of 3.24, 3.25, 8.23 (or the caller's a, b) directly behind the load
+  // orifice, or behind a line with a relief valve (engine/line_load.hpp).
+  if (c.outlet.kind == OutletModel::Kind::kLine)
+    b.add(std::make_unique<LineLoad>("outlet", c, f, w.load));
+  else
+    b.add(std::make_unique<Outlet>("outlet", c, f, c.outlet, w.load));
+  b.connect("dc.p_hp", "outlet.p_hp");
+  b.connect("outlet.q_a", "dc.q_a");
+  b.connect("outlet.g_a", "dc.g_a");
+}
+
+FullPumpModel::FullPumpModel(const Case& c, std::shared_ptr<const GeometryTables> geo,
+                             std::shared_ptr<const AreaTable> areas)
+    : c_(c), probes_(std::make_unique<Probes>()) {
+  const CaseFluid fluid = case_fluid(c_);
+  SystemBuilder b(c_.where.empty() ? "full model" : c_.where);
+  const bool locked = c_.stator.kind == StatorMode::Kind::kLocked;
+  add_pump(b, c_, fluid, std::move(geo), std::move(areas), {c_.stator.kind});
+  if (!locked) {
+    const bool flow = c_.stator.kind == StatorMode::Kind::kFreeFlow;
+    b.add(std::make_unique<TableSource>("drive", flow ? "q_d" : "p_d_gauge", flow ? "m^3/s" : "Pa",
+                                        c_.stator.drive));
+    b.connect(flow ? "drive.q_d" : "drive.p_d_gauge", flow ? "chambers.q_d" : "chambers.p_d_drive");
+  }
   sys_ = b.build();
 
   n_dc_ = c_.pump->geometry.n_dc();

@@ -11,10 +11,27 @@
 
 #include "engine/case.hpp"
 #include "engine/geometry_tables.hpp"
+#include "engine/pump_components.hpp"
 #include "engine/system.hpp"
 #include "solvers/ode.hpp"
 
 namespace vdvp::engine {
+
+// How add_pump() wires the pump: the model of the DOE and transient runs (the defaults, with the
+// stator mode of the case) or a plant of a control system (speed and load from a duty cycle).
+struct PumpWiring {
+  StatorMode::Kind stator = StatorMode::Kind::kLocked;
+  ShaftSpeed speed = ShaftSpeed::kConstant;         // kInput: "dc.omega" left to the caller
+  LoadCoefficients load = LoadCoefficients::kCase;  // kInputs: "outlet.load_a", "outlet.load_b"
+};
+
+// Adds the components of the full model for case c, named dc, stator (with balance when locked,
+// chambers when free) and outlet (a LineLoad when the case's outlet is a line, else an Outlet),
+// and connects them. Left to the caller: the chambers' drive ("chambers.q_d" or
+// "chambers.p_d_drive") with a free stator, and the inputs the wiring names above.
+void add_pump(SystemBuilder& b, const Case& c, const CaseFluid& f,
+              std::shared_ptr<const GeometryTables> geo, std::shared_ptr<const AreaTable> areas,
+              const PumpWiring& w);
 
 // Instantaneous quantities at one state, for outputs and statistics. Flows in m^3/s, moments N m,
 // pressures Pa (absolute unless named gauge).

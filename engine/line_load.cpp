@@ -25,14 +25,21 @@ double relief_flow(const ReliefValve& v, double x, double p_abs, double p_tank) 
   return v.q_full * x * std::sqrt(std::max(p_abs - p_tank, 0.0) / ref);
 }
 
-LineLoad::LineLoad(std::string name, const Case& c, const CaseFluid& f)
+LineLoad::LineLoad(std::string name, const Case& c, const CaseFluid& f,
+                   LoadCoefficients coefficients)
     : Component(std::move(name)), m_(c.outlet), f_(f) {
   a_load_ = c.pump->lines.A_load;
   p_out_ = c.op.p_out + kAtmosphere;
   p_tank_ = c.pump->lines.p_tank;
   p_init_ = std::max(p_out_, p_tank_);
+  inputs_ = coefficients == LoadCoefficients::kInputs;
+  if (inputs_) m_.load_kind = OutletModel::Kind::kImpedance;
   pinned_ = m_.load_kind == OutletModel::Kind::kFixedPressure;
   add_input({"p_hp", "Pa", true, 1e5});
+  if (inputs_) {
+    add_input({"load_a", "Pa/(m^3/s)^2", true, 1e12});
+    add_input({"load_b", "Pa/(m^3/s)", true, 1e9});
+  }
   if (!pinned_) i_p_ = add_state({"p_line", "Pa", 0.01 * c.solver.atol_pressure, 0.0, 2000e5, 1e5});
   if (m_.line.has_relief && m_.line.relief.tau > 0)
     i_x_ = add_state({"x_relief", "-", 1e-6, 0.0, 1.0, 1.0});
@@ -41,6 +48,7 @@ LineLoad::LineLoad(std::string name, const Case& c, const CaseFluid& f)
   add_output({"q_relief", "m^3/s"});
   add_output({"q_load", "m^3/s"});
   add_output({"g_a", "m^3/(s Pa)"});
+  add_output({"p_a_gauge", "Pa"});
   if (m_.line.has_relief) {
     add_event({"relief_cracks", 0, false});
     add_event({"relief_full_open", 0, false});
@@ -60,10 +68,10 @@ double LineLoad::opening(const Context& c, double p) const {
 }
 
 // Q_load at the line pressure: (3.25) Q = p / R, or (8.23) a Q|Q| + b Q = p solved for Q.
-double LineLoad::load_flow(double p_abs) const {
+double LineLoad::load_flow(double p_abs, double a, double b) const {
   const double pg = p_abs - kAtmosphere, s = pg >= 0 ? 1.0 : -1.0, P = std::abs(pg);
-  if (m_.a <= 0) return pg / m_.b;
-  return s * (std::sqrt(m_.b * m_.b + 4 * m_.a * P) - m_.b) / (2 * m_.a);
+  if (a <= 0) return pg / b;
+  return s * (std::sqrt(b * b + 4 * a * P) - b) / (2 * a);
 }
 
 bool LineLoad::evaluate_outputs(const Context& c, Scratch*, double* y) const {
@@ -72,12 +80,14 @@ bool LineLoad::evaluate_outputs(const Context& c, Scratch*, double* y) const {
   y[kPa] = p;
   y[kQrelief] = m_.line.has_relief ? relief_flow(m_.line.relief, opening(c, p), p, p_tank_) : 0.0;
   // A pressure-holding load takes whatever the relief valve leaves.
-  y[kQload] = pinned_ ? y[kQa] - y[kQrelief] : load_flow(p);
+  y[kQload] = pinned_ ? y[kQa] - y[kQrelief]
+                      : (inputs_ ? load_flow(p, c.u[1], c.u[2]) : load_flow(p, m_.a, m_.b));
+  y[kPaGauge] = p - kAtmosphere;
   return std::isfinite(y[kQa]) && std::isfinite(y[kQload]);
 }
 
 bool LineLoad::derivatives(const Context& c, Scratch*, double* xdot) const {
-  double y[5];
+  double y[kOutCount];
   if (!evaluate_outputs(c, nullptr, y)) return false;
   const double p = line_pressure(c);
   if (i_p_ >= 0) xdot[i_p_] = f_.k_mix(p) / m_.line.volume * (y[kQa] - y[kQrelief] - y[kQload]);

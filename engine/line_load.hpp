@@ -23,23 +23,27 @@ double relief_flow(const ReliefValve& v, double opening, double p_abs, double p_
 
 class LineLoad final : public Component {
  public:
-  // Input p_hp; outputs q_a, p_a, q_relief, q_load, g_a = d q_a / d p_hp; states p_line (unless the
-  // load holds the pressure) and the poppet opening x (when the valve has a lag).
-  LineLoad(std::string name, const Case& c, const CaseFluid& f);
+  // Input p_hp; outputs q_a, p_a, q_relief, q_load, g_a = d q_a / d p_hp, p_a_gauge; states p_line
+  // (unless the load holds the pressure) and the poppet opening x (when the valve has a lag).
+  // LoadCoefficients::kInputs: the load behind the line is p = a Q|Q| + b Q with a, b from the
+  // inputs "load_a" [Pa/(m^3/s)^2] and "load_b" [Pa/(m^3/s)] (a duty cycle's load).
+  LineLoad(std::string name, const Case& c, const CaseFluid& f,
+           LoadCoefficients coefficients = LoadCoefficients::kCase);
   void initial_state(double* x) const override;
   bool evaluate_outputs(const Context& c, Scratch* s, double* y) const override;
   bool derivatives(const Context& c, Scratch* s, double* xdot) const override;
   bool event_functions(const Context& c, Scratch* s, double* g) const override;
-  enum Out { kQa, kPa, kQrelief, kQload, kGa };
+  enum Out { kQa, kPa, kQrelief, kQload, kGa, kPaGauge, kOutCount };
 
  private:
   double line_pressure(const Context& c) const;
   double opening(const Context& c, double p) const;
-  double load_flow(double p_abs) const;
+  double load_flow(double p_abs, double a, double b) const;
   OutletModel m_;
   CaseFluid f_;
   double a_load_, p_out_, p_tank_, p_init_;
   bool pinned_;  // a fixed-pressure load holds the line
+  bool inputs_;  // a and b are inputs
   int i_p_ = -1, i_x_ = -1;
 };
 

@@ -72,18 +72,22 @@ struct DisplacementChambers::Work final : Scratch {
   std::vector<GeoRow> geo;
   std::vector<double> a_hp, a_lp, q_hp, q_lp, g_hp, g_lp, net, q_fl, dqfl_dp, dqfl_dhp, dqfl_dlp, K,
       V, p, vdot;
-  double phi = 0, beta = 0, beta_dot = 0;
+  double phi = 0, omega = 0, beta = 0, beta_dot = 0;
   double p_hp = 0, p_lp = 0, q_in = 0, dqin = 0, q_delivery = 0, q_suction = 0;
-  // The lookups and the purely kinematic terms depend on (phi, beta, dbeta/dt) only. CVODE
-  // evaluates the right-hand side, the Jacobian and the quadratures of one step at the same t,
-  // so most calls reuse them.
-  double kin_phi = std::numeric_limits<double>::quiet_NaN(), kin_beta = 0, kin_beta_dot = 0;
+  // The lookups and the purely kinematic terms depend on (phi, omega, beta, dbeta/dt) only.
+  // CVODE evaluates the right-hand side, the Jacobian and the quadratures of one step at the
+  // same t, so most calls reuse them.
+  double kin_phi = std::numeric_limits<double>::quiet_NaN(), kin_omega = 0, kin_beta = 0,
+         kin_beta_dot = 0;
   double mvo0 = 0, c_add = 0, m_inert = 0;
+  // At ShaftSpeed::kInput: a second workspace and buffers for the phi column of the Jacobian.
+  std::unique_ptr<Work> fd;
+  std::vector<double> x_fd, f0, f1;
 };
 
 DisplacementChambers::DisplacementChambers(const Case& c, const CaseFluid& f,
                                            std::shared_ptr<const GeometryTables> geo,
-                                           std::shared_ptr<const AreaTable> areas)
+                                           std::shared_ptr<const AreaTable> areas, ShaftSpeed speed)
     : Component("dc"), c_(c), f_(f), geo_(std::move(geo)), areas_(std::move(areas)) {
   n_dc_ = c_.pump->geometry.n_dc();
   const double atol = c_.solver.atol_pressure;
@@ -93,17 +97,30 @@ DisplacementChambers::DisplacementChambers(const Case& c, const CaseFluid& f,
   // port pressures need a much tighter absolute tolerance than the DC pressures.
   add_state({"p_hp", "Pa", 0.01 * atol, 0.0, 2000e5, 1e5});
   add_state({"p_lp", "Pa", 0.01 * atol, 0.0, 2000e5, 1e5});
+  // phi' = omega depends on no state, so the integrator's phi is that of integrating the input
+  // (exact for a piecewise-linear speed); the tolerance matters only near phi = 0.
+  if (speed == ShaftSpeed::kInput)
+    i_phi_ = add_state({"phi", "rad", 1e-6, -std::numeric_limits<double>::infinity(),
+                        std::numeric_limits<double>::infinity(), 1.0});
   add_input({"beta", "rad", true, 1e-2});
   add_input({"beta_dot", "rad/s", true, 1.0});
   add_input({"q_a", "m^3/s", false, 1e-4});
   add_input({"g_a", "m^3/(s Pa)", false, 1e-9});
+  if (i_phi_ >= 0) add_input({"omega", "rad/s", true, 100.0});
   for (const char* n : {"m_dc", "mvo0", "c_add", "q_delivery", "q_suction", "q_in", "q_floor",
                         "q_kin", "m_p", "m_p_energy"})
     add_output({n, ""});
 }
 
 std::unique_ptr<Scratch> DisplacementChambers::make_scratch() const {
-  return std::make_unique<Work>(n_dc_);
+  auto w = std::make_unique<Work>(n_dc_);
+  if (i_phi_ >= 0) {
+    w->fd = std::make_unique<Work>(n_dc_);
+    w->x_fd.resize(num_states());
+    w->f0.resize(num_states());
+    w->f1.resize(num_states());
+  }
+  return w;
 }
 
 const std::vector<double>& DisplacementChambers::p(const Scratch* s) {
@@ -129,11 +146,16 @@ void DisplacementChambers::initial_state(double* y) const {
     areas_->evaluate(i, pump.geometry.offset[i], c_.op.beta, a_hp, a_lp);
     y[i] = a_hp > a_lp ? y[n_dc_] : p_t;
   }
+  if (i_phi_ >= 0) y[i_phi_] = 0.0;  // phi = 0 at t = 0, as omega t at constant speed
 }
 
 void DisplacementChambers::kinematics(Work& w) const {
   const PumpGeometry& g = c_.pump->geometry;
-  const double omega = c_.op.omega;
+  // The shaft speed phi' (the case's or the input). Under a varying speed the terms in phi''
+  // are left out: the radial r_phi phi'' is ~1e-3 of r phi'^2 for the cycles' ramps (e ~ 2 mm
+  // against r ~ 40 mm, phi'' ~ 300 rad/s^2 against phi'^2 ~ 1e4 rad^2/s^2 at 1000 rpm), and the
+  // circumferential r phi'' only accelerates the rotating oil and vanes on the shaft (M_p).
+  const double omega = w.omega;
   double mvo0 = 0, c_add = 0, m_inert = 0;
   for (int i = 0; i < n_dc_; ++i) {
     const double phi_i = w.phi + g.offset[i];
@@ -160,6 +182,7 @@ void DisplacementChambers::kinematics(Work& w) const {
   w.c_add = c_add;
   w.m_inert = m_inert;
   w.kin_phi = w.phi;
+  w.kin_omega = w.omega;
   w.kin_beta = w.beta;
   w.kin_beta_dot = w.beta_dot;
 }
@@ -168,13 +191,21 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
   Work& w = *static_cast<Work*>(s);
   const Pump& pump = *c_.pump;
   const double* y = ctx.x;
-  w.phi = c_.op.omega * ctx.t;
+  if (i_phi_ >= 0) {
+    w.phi = y[i_phi_];
+    w.omega = ctx.u[kOmega];
+  } else {
+    w.phi = c_.op.omega * ctx.t;
+    w.omega = c_.op.omega;
+  }
   w.beta = ctx.u[kBeta];
   w.beta_dot = ctx.u[kBetaDot];
   w.p_hp = y[n_dc_];
   w.p_lp = y[n_dc_ + 1];
   const double pf = pump.flow.p_floor, band = pump.flow.floor_band;
-  if (!(w.phi == w.kin_phi && w.beta == w.kin_beta && w.beta_dot == w.kin_beta_dot)) kinematics(w);
+  if (!(w.phi == w.kin_phi && w.omega == w.kin_omega && w.beta == w.kin_beta &&
+        w.beta_dot == w.kin_beta_dot))
+    kinematics(w);
   double m_dc = 0, m_psi = 0, m_en = 0, q_kin = 0, q_del = 0, q_suc = 0, q_fl = 0;
   for (int i = 0; i < n_dc_; ++i) {
     const GeoRow& q = w.geo[i];
@@ -241,6 +272,7 @@ bool DisplacementChambers::derivatives(const Context& ctx, Scratch* s, double* f
   // (3.23) with the flow signs of (3.19): the port gains what the DCs push into it (erratum).
   f[n_dc_] = f_.k_mix(w.p_hp) / l.V_HP * (w.q_delivery - ctx.u[kQa]);
   f[n_dc_ + 1] = f_.k_mix(w.p_lp) / l.V_LP * (w.q_in - w.q_suction);  // (3.26)
+  if (i_phi_ >= 0) f[i_phi_] = w.omega;                               // d phi / dt, as in (3.10)
   return true;
 }
 
@@ -283,20 +315,47 @@ bool DisplacementChambers::jacobian(const Context& ctx, Scratch* s, JacobianBloc
   J.u_known[kQa] = 1;
   J.u_own[kQa] = 1;
   J.u_known[kGa] = 1;
+  // omega (when an input) is left to the composer: it differentiates this component alone, and
+  // only when the speed depends on some state (a cycle's speed does not).
+  if (i_phi_ >= 0 && !phi_column(ctx, w, J)) return false;
+  return true;
+}
+
+// The phi column: the tables are piecewise linear in phi (the areas have no derivative table),
+// so a forward difference across one step gives the slope of the cell the state is in.
+bool DisplacementChambers::phi_column(const Context& ctx, Work& w, JacobianBlocks& J) const {
+  Work& d = *w.fd;
+  double y0[kOutCount], y1[kOutCount];
+  std::copy(ctx.x, ctx.x + num_states(), w.x_fd.begin());
+  const Context c0{ctx.t, w.x_fd.data(), ctx.u};
+  if (!evaluate_outputs(c0, &d, y0) || !derivatives(c0, &d, w.f0.data())) return false;
+  const double phi0 = w.x_fd[i_phi_];
+  w.x_fd[i_phi_] = phi0 + 1e-6;  // well inside a 0.5 deg cell; exact h below
+  const double h = w.x_fd[i_phi_] - phi0;
+  if (!evaluate_outputs(c0, &d, y1) || !derivatives(c0, &d, w.f1.data())) return false;
+  for (int i = 0; i < num_states(); ++i) J.fx(i, i_phi_) = (w.f1[i] - w.f0[i]) / h;
+  for (int k = 0; k < kOutCount; ++k) J.gx(k, i_phi_) = (y1[k] - y0[k]) / h;
   return true;
 }
 
 // --- outlet -------------------------------------------------------------------------------
 
-Outlet::Outlet(std::string name, const Case& c, const CaseFluid& f, const OutletModel& m)
-    : Component(std::move(name)), m_(m), f_(f) {
+Outlet::Outlet(std::string name, const Case& c, const CaseFluid& f, const OutletModel& m,
+               LoadCoefficients coefficients)
+    : Component(std::move(name)), inputs_(coefficients == LoadCoefficients::kInputs), m_(m), f_(f) {
   p_out_ = c.op.p_out + kAtmosphere;
   a_load_ = c.pump->lines.A_load;
   k_ = f.orifice_c * a_load_;
   add_input({"p_hp", "Pa", true, 1e5});
+  if (inputs_) {
+    m_.kind = OutletModel::Kind::kImpedance;
+    add_input({"load_a", "Pa/(m^3/s)^2", true, 1e12});
+    add_input({"load_b", "Pa/(m^3/s)", true, 1e9});
+  }
   add_output({"q_a", "m^3/s"});
   add_output({"p_a", "Pa"});
   add_output({"g_a", "m^3/(s Pa)"});
+  add_output({"p_a_gauge", "Pa"});
 }
 
 void Outlet::flow(double p_up, double& q, double& dq, double& p_a, double& dpa) const {
@@ -306,9 +365,14 @@ void Outlet::flow(double p_up, double& q, double& dq, double& p_a, double& dpa) 
     f_.orifice(a_load_, p_up - p_a, q, dq);  // (3.24)
     return;
   }
+  impedance_flow(p_up, m_.a, m_.b, q, dq, p_a, dpa);
+}
+
+void Outlet::impedance_flow(double p_up, double a, double b, double& q, double& dq, double& p_a,
+                            double& dpa) const {
   // p_A = a Q|Q| + b Q in series with the load orifice Q = k sgn(dp) sqrt|dp|: solve for Q in
   // closed form on each side of zero (odd in the upstream gauge pressure).
-  const double k = k_, a = m_.a, b = m_.b;
+  const double k = k_;
   const double pg = p_up - kAtmosphere, s = pg >= 0 ? 1.0 : -1.0, P = std::abs(pg);
   const double k2 = k * k, A = 1 + k2 * a, B = k2 * b;
   const double disc = std::sqrt(B * B + 4 * A * k2 * P);
@@ -321,16 +385,24 @@ void Outlet::flow(double p_up, double& q, double& dq, double& p_a, double& dpa) 
 
 bool Outlet::evaluate_outputs(const Context& c, Scratch*, double* y) const {
   double dpa = 0;
-  flow(c.u[0], y[0], y[2], y[1], dpa);
+  if (inputs_)
+    impedance_flow(c.u[0], c.u[1], c.u[2], y[0], y[2], y[1], dpa);
+  else
+    flow(c.u[0], y[0], y[2], y[1], dpa);
+  y[3] = y[1] - kAtmosphere;
   return std::isfinite(y[0]);
 }
 
 bool Outlet::jacobian(const Context& c, Scratch*, JacobianBlocks& J) const {
   double q = 0, dq = 0, pa = 0, dpa = 0;
-  flow(c.u[0], q, dq, pa, dpa);
+  if (inputs_)
+    impedance_flow(c.u[0], c.u[1], c.u[2], q, dq, pa, dpa);
+  else
+    flow(c.u[0], q, dq, pa, dpa);
   J.gu(0, 0) = dq;
   J.gu(1, 0) = dpa;
-  J.u_known[0] = 1;
+  J.gu(3, 0) = dpa;
+  J.u_known[0] = 1;  // a and b (inputs) are left to the composer: a cycle's depend on no state
   return true;
 }
 
@@ -445,7 +517,7 @@ AdjustmentChambers::AdjustmentChambers(std::string name, const Case& c, const Ca
   const double atol = c.solver.atol_pressure;
   add_state({"p_sc", "Pa", atol, 0.0, 2000e5, 1e5});
   if (flow_) add_state({"p_d", "Pa", atol, 0.0, 2000e5, 1e5});
-  add_input({"beta", "rad", false, 1e-2});
+  add_input({"beta", "rad", true, 1e-2});  // v_d reads it
   add_input({"beta_dot", "rad/s", false, 1.0});
   if (flow_)
     add_input({"q_d", "m^3/s", false, 1e-4});
@@ -455,6 +527,13 @@ AdjustmentChambers::AdjustmentChambers(std::string name, const Case& c, const Ca
   add_output({"p_sc_gauge", "Pa"});
   add_output({"q_se", "m^3/s"});
   add_output({"q_case", "m^3/s"});
+  add_output({"k_mix_d", "Pa"});
+  add_output({"v_d", "m^3"});
+}
+
+// Chamber volumes stay positive beyond the stops too (the stator can press into them).
+double AdjustmentChambers::v_d(double beta) const {
+  return std::max(a_.V_D0 + a_.dVD_dbeta * beta, 0.05 * a_.V_D0);  // (6.9)
 }
 
 void AdjustmentChambers::initial_state(double* x) const {
@@ -469,6 +548,8 @@ bool AdjustmentChambers::evaluate_outputs(const Context& c, Scratch*, double* y)
   y[kPsc] = p_sc - kAtmosphere;
   y[kQse] = a_.leakage.pivot_flow(p_d - p_sc, f_.mu);      // (6.14)
   y[kQcase] = a_.leakage.case_drain_flow(p_sc - p_tank_);  // (6.17)
+  y[kKmixD] = f_.k_mix(p_d);                               // (3.21)
+  y[kVd] = v_d(c.u[0]);
   return std::isfinite(y[kQse]) && std::isfinite(y[kQcase]);
 }
 
@@ -485,10 +566,9 @@ bool AdjustmentChambers::derivatives(const Context& c, Scratch*, double* xdot) c
   if (p_sc < p_floor_ && net_sc < 0) net_sc = 0;
   xdot[0] = f_.k_mix(p_sc) / v_sc * net_sc;
   if (flow_) {
-    const double v_d = std::max(a_.V_D0 + a_.dVD_dbeta * beta, 0.05 * a_.V_D0);
     double net_d = c.u[2] - q_se - a_.dVD_dbeta * beta_dot;  // (6.8)
     if (p_d < p_floor_ && net_d < 0) net_d = 0;
-    xdot[1] = f_.k_mix(p_d) / v_d * net_d;
+    xdot[1] = f_.k_mix(p_d) / v_d(beta) * net_d;
   }
   return true;
 }

@@ -24,14 +24,20 @@ struct CaseFluid {
 };
 CaseFluid case_fluid(const Case& c);
 
+// The shaft speed the chambers turn at: the case's constant omega (phi = omega t, the DOE and
+// the periodic steady state), or an input (a duty cycle's speed) with the shaft angle phi a state.
+enum class ShaftSpeed { kConstant, kInput };
+
 // Displacement chambers, delivery and suction ports and the suction filter (Ch. 3).
-// States p_dc1..p_dcN, p_hp, p_lp [Pa abs]. Inputs beta, beta_dot (kinematics), q_a (the flow
-// the outlet takes from the delivery port) and g_a = d q_a / d p_hp (its conductance, for the
-// Jacobian). Outputs the flows and moments of Sec. 3.8-3.10.
+// States p_dc1..p_dcN, p_hp, p_lp [Pa abs] and, at ShaftSpeed::kInput, phi [rad] (phi' = omega).
+// Inputs beta, beta_dot (kinematics), q_a (the flow the outlet takes from the delivery port),
+// g_a = d q_a / d p_hp (its conductance, for the Jacobian) and, at ShaftSpeed::kInput, omega
+// [rad/s]. Outputs the flows and moments of Sec. 3.8-3.10.
 class DisplacementChambers final : public Component {
  public:
   DisplacementChambers(const Case& c, const CaseFluid& f, std::shared_ptr<const GeometryTables> geo,
-                       std::shared_ptr<const AreaTable> areas);
+                       std::shared_ptr<const AreaTable> areas,
+                       ShaftSpeed speed = ShaftSpeed::kConstant);
   enum Out {
     kMdc,
     kMvo0,
@@ -45,7 +51,7 @@ class DisplacementChambers final : public Component {
     kMpEnergy,
     kOutCount
   };
-  enum In { kBeta, kBetaDot, kQa, kGa };
+  enum In { kBeta, kBetaDot, kQa, kGa, kOmega };
   struct Work;  // per-DC intermediate results (Scratch)
   std::unique_ptr<Scratch> make_scratch() const override;
   void initial_state(double* x) const override;
@@ -53,6 +59,8 @@ class DisplacementChambers final : public Component {
   bool derivatives(const Context& c, Scratch* s, double* xdot) const override;
   bool jacobian(const Context& c, Scratch* s, JacobianBlocks& J) const override;
   int n_dc() const { return n_dc_; }
+  // Index of the shaft angle among this component's states; -1 at constant speed.
+  int i_phi() const { return i_phi_; }
   // Per-DC values of the last evaluation on `s`: pressure, port flows, floor make-up.
   static const std::vector<double>& p(const Scratch* s);
   static const std::vector<double>& q_hp(const Scratch* s);
@@ -61,24 +69,35 @@ class DisplacementChambers final : public Component {
 
  private:
   void kinematics(Work& w) const;
+  bool phi_column(const Context& ctx, Work& w, JacobianBlocks& J) const;
   Case c_;
   CaseFluid f_;
   std::shared_ptr<const GeometryTables> geo_;
   std::shared_ptr<const AreaTable> areas_;
-  int n_dc_;
+  int n_dc_, i_phi_ = -1;
 };
 
+// Where a load's p = a Q^2 + b Q takes a and b from: the case (8.23 as configured), or inputs
+// "load_a" [Pa/(m^3/s)^2] and "load_b" [Pa/(m^3/s)] (a duty cycle's load, changing with time).
+enum class LoadCoefficients { kCase, kInputs };
+
 // The outlet of Sec. 3.8 / Eq. 8.23 behind the load orifice: fixed pressure (3.24), load line
-// (3.25) or impedance (8.23). Input p_hp; outputs q_a, p_a and g_a = d q_a / d p_hp.
+// (3.25) or impedance (8.23). Input p_hp; outputs q_a, p_a, g_a = d q_a / d p_hp and p_a_gauge.
+// With LoadCoefficients::kInputs the load is the impedance with a, b from the inputs.
 class Outlet final : public Component {
  public:
-  Outlet(std::string name, const Case& c, const CaseFluid& f, const OutletModel& m);
+  Outlet(std::string name, const Case& c, const CaseFluid& f, const OutletModel& m,
+         LoadCoefficients coefficients = LoadCoefficients::kCase);
   bool evaluate_outputs(const Context& c, Scratch* s, double* y) const override;
   bool jacobian(const Context& c, Scratch* s, JacobianBlocks& J) const override;
   // q (m^3/s), dq/dp_up and p_a for the upstream pressure p_up [Pa abs].
   void flow(double p_up, double& q, double& dq, double& p_a, double& dpa) const;
+  // The same for the impedance p_A = a Q|Q| + b Q behind the load orifice.
+  void impedance_flow(double p_up, double a, double b, double& q, double& dq, double& p_a,
+                      double& dpa) const;
 
  private:
+  bool inputs_;
   OutletModel m_;
   double p_out_, a_load_, k_;  // fixed outlet pressure [Pa abs]; k = Cd sqrt(2/rho) A_load
   CaseFluid f_;
@@ -126,16 +145,19 @@ class Stator final : public Component {
 
 // Control and spring chambers (6.8)-(6.11) with the pivot leakage and case drain (6.14-6.19).
 // States p_sc and, when driven by a flow, p_d [Pa abs]. Inputs beta, beta_dot and either
-// p_d_drive (gauge, when the control pressure is imposed) or q_d (the control flow).
+// p_d_drive (gauge, when the control pressure is imposed) or q_d (the control flow into D).
+// Outputs p_d_gauge, p_sc_gauge, q_se, q_case and, for a controller's model of the chamber,
+// k_mix_d = K_mix at p_D abs (3.21) and v_d = V_D0 + dV_D/dbeta beta (6.9).
 class AdjustmentChambers final : public Component {
  public:
   AdjustmentChambers(std::string name, const Case& c, const CaseFluid& f, bool flow_driven);
   void initial_state(double* x) const override;
   bool evaluate_outputs(const Context& c, Scratch* s, double* y) const override;
   bool derivatives(const Context& c, Scratch* s, double* xdot) const override;
-  enum Out { kPd, kPsc, kQse, kQcase };
+  enum Out { kPd, kPsc, kQse, kQcase, kKmixD, kVd };
 
  private:
+  double v_d(double beta) const;
   AdjustmentSystem a_;
   CaseFluid f_;
   double p_tank_, p_floor_, p_d0_;
