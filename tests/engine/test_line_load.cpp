@@ -134,6 +134,38 @@ TEST(LineLoad, ReliefOpeningAndFlowFollowTheirDefinition) {
   EXPECT_EQ(relief_flow(v, 0.0, kAtmosphere + units::bar_to_pa(30), pt), 0.0);
 }
 
+TEST(LineLoad, LoadCoefficientsFromInputsGiveTheConfiguredImpedancesFlows) {
+  // The same line and relief valve with the impedance's a, b from the case or from the inputs
+  // (a duty cycle's load): the same outputs and derivatives, and the load law holds.
+  const nlohmann::json line = {
+      {"type", "line"},
+      {"volume_cc", 50},
+      {"relief", {{"crack_bar", 10}, {"full_flow_bar", 14}, {"full_flow_lpm", 60}}},
+      {"load", impedance()}};
+  const Case c = with_outlet(line);
+  const CaseFluid f = case_fluid(c);
+  const LineLoad fixed("outlet", c, f);
+  Case other = c;  // the inputs replace whatever load the case names behind the line
+  other.outlet.load_kind = OutletModel::Kind::kFixedPressure;
+  const LineLoad in("outlet", other, f, LoadCoefficients::kInputs);
+  ASSERT_EQ(in.num_states(), fixed.num_states());
+  ASSERT_EQ(in.input_index("load_a"), 1);
+  ASSERT_EQ(in.input_index("load_b"), 2);
+  for (double pg : {3e5, 11e5, 20e5}) {
+    const double x[1] = {kAtmosphere + pg};
+    const double u0[1] = {kAtmosphere + pg + 2e5}, u1[3] = {u0[0], c.outlet.a, c.outlet.b};
+    double y0[6], y1[6], f0[1], f1[1];
+    ASSERT_TRUE(fixed.evaluate_outputs({0.0, x, u0}, nullptr, y0));
+    ASSERT_TRUE(in.evaluate_outputs({0.0, x, u1}, nullptr, y1));
+    ASSERT_TRUE(fixed.derivatives({0.0, x, u0}, nullptr, f0));
+    ASSERT_TRUE(in.derivatives({0.0, x, u1}, nullptr, f1));
+    for (int i = 0; i < 6; ++i) EXPECT_EQ(y1[i], y0[i]) << i;
+    EXPECT_EQ(f1[0], f0[0]);
+    const double q = y1[LineLoad::kQload];
+    EXPECT_NEAR(y1[LineLoad::kPaGauge], c.outlet.a * q * q + c.outlet.b * q, 1e-9 * pg);
+  }
+}
+
 TEST(LineLoad, BadReliefInputNamesTheKey) {
   auto err = [](const nlohmann::json& relief) {
     return test_support::error_of([&] {
