@@ -274,8 +274,18 @@ BaselineSignals add_baseline_block(engine::SystemBuilder& b, const BaselineParam
   }
   // The start: every transfer function at rest for its input there.
   const double cmd0 = cmd->cmd_at(start.t0 - p.delay_s);
-  const double p_a0 = start.p_a_gauge_pa ? gauge_pa_to_abs_bar(*start.p_a_gauge_pa, p.p_tank_bar)
-                                         : map.p_a_for(cmd0);
+  double p_a0 = 0;
+  if (start.p_a_gauge_pa) {
+    p_a0 = gauge_pa_to_abs_bar(*start.p_a_gauge_pa, p.p_tank_bar);
+  } else {
+    try {
+      p_a0 = map.p_a_for(cmd0);
+    } catch (const SolverError& e) {  // a command no pressure of the map answers: bad input
+      throw InputError("baseline controller",
+                       "the command at the start (t = " + std::to_string(start.t0 - p.delay_s) +
+                           " s) has no steady state: " + e.what());
+    }
+  }
   const double p_b0 = s.p_b_static(p_a0), p_c0 = map.p_c(p_a0, cmd0);
   out.p_a0_bar = p_a0;
   auto linear = [&](const char* part, const solvers::TransferFunction& tf, double u0) {

@@ -83,6 +83,10 @@ double BaselineSchedules::gain_product(double p_a_bar) const {
   return k2.value(p_a_bar) * k3a.value(p_b_static(p_a_bar));
 }
 
+double BaselineSchedules::gain_product_tangent(double p_a_bar) const {
+  return p_c0_static_dpb(p_b_static(p_a_bar)) * p_b_static_dpa(p_a_bar);
+}
+
 GainRange BaselineSchedules::gain_range(double lo_bar, double hi_bar) const {
   std::vector<double> at;
   const int n = std::max(1, static_cast<int>(std::ceil((hi_bar - lo_bar) / 0.01)));

@@ -61,6 +61,10 @@ struct BaselineSchedules {
   double p_c0_static_dpb(double p_b_bar) const;
   // The secant gain product P = K2(p_A) K3A(K2(p_A) p_A) the linear analysis uses (7.11).
   double gain_product(double p_a_bar) const;
+  // The tangent (incremental) counterpart, d(K3A p_B)/dp_B * dp_B/dp_A at rest: the option of
+  // control-notes Sec. 1A. Zero wherever V2 and V3 hold their outputs (reconstruction: nearly
+  // everywhere), so the tangent G_A has no right-half-plane zero.
+  double gain_product_tangent(double p_a_bar) const;
   // min and max of P over [lo, hi] bar abs, sampled every 0.01 bar (and at the nodes).
   GainRange gain_range(double lo_bar = kOperatingPMinBar, double hi_bar = kOperatingPMaxBar) const;
   // The same schedules with the "pump off" V3 gains in place of K3A, K3B (L1494).

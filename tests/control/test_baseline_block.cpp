@@ -346,8 +346,13 @@ TEST(BaselineBlock, MissingSourceIsAnInputError) {
   BaselineParams p;
   p.cmd_source = CmdSource::kCycleCmd;
   EXPECT_THROW(add_baseline_block(b, p, shipped(), plant_signals(), {}), InputError);
+  BaselineSources volts;
+  volts.cmd_v = [](double) { return 40.0; };  // no pressure of the map answers 40 V
+  const std::string m2 =
+      test_support::error_of([&] { add_baseline_block(b, p, shipped(), plant_signals(), volts); });
+  EXPECT_NE(m2.find("t = -0.03"), std::string::npos) << m2;
   p.k_a = -1;
-  EXPECT_THROW(add_baseline_block(b, p, shipped(), plant_signals(), {}), InputError);
+  EXPECT_THROW(add_baseline_block(b, p, shipped(), plant_signals(), volts), InputError);
 }
 
 }  // namespace

@@ -88,10 +88,22 @@ TEST(BaselineSchedules, StaticV3PressureIsMonotoneWithSmallTangentGain) {
   // The regulation condition needs d(K3A p_B)/dp_A < 1/K_A (studies/control/README.md).
   const BaselineSchedules s = reconstructed();
   for (double p = 1.01; p <= 30.0; p += 0.01) {  // above the first node (held below)
-    const double slope = s.p_c0_static_dpb(s.p_b_static(p)) * s.p_b_static_dpa(p);
+    const double slope = s.gain_product_tangent(p);
     EXPECT_LT(slope, 1.0 / 2.819) << p;
     // 4e-3 bar in the first interval, whose end slope is one-sided.
     EXPECT_NEAR(s.p_c0_static(s.p_b_static(p)), 10.0, p < 1.05 ? 4e-3 : 1e-3) << p;
+  }
+}
+
+TEST(BaselineSchedules, TangentGainProductIsNearZeroOverTheOperatingRange) {
+  const BaselineSchedules s = reconstructed();
+  for (double p = 5.0; p <= 18.0; p += 0.1) {
+    const double h = 1e-6;
+    const double fd =
+        (s.p_c0_static(s.p_b_static(p + h)) - s.p_c0_static(s.p_b_static(p - h))) / (2 * h);
+    EXPECT_NEAR(s.gain_product_tangent(p), fd, 1e-5) << p;
+    // 0.026 at the 5 bar node, where the node spacing changes; the secant P is 0.56..2.0.
+    EXPECT_LT(std::abs(s.gain_product_tangent(p)), 0.03) << p;
   }
 }
 
