@@ -265,6 +265,8 @@ double integrate_across_steps(solvers::CvodeIntegrator& cv, const std::vector<do
                               double t_end, const std::function<void(double)>& after_step) {
   double t = cv.time();
   auto next = std::upper_bound(steps.begin(), steps.end(), t);
+  // Starting on a step (an earlier call ended there): its history is from before the jump.
+  if (next != steps.begin() && *(next - 1) == t) cv.reinit(t, cv.state());
   while (t < t_end && !cv.terminated()) {
     const bool at_step = next != steps.end() && *next < t_end;
     const double stop = at_step ? *next : t_end;

@@ -174,7 +174,8 @@ struct RunResult {
   long error_test_failures;
 };
 
-RunResult integrate(const DutyCycle& d, bool across_steps) {
+// across_steps: with integrate_across_steps, in two calls split at `split` (0: one call).
+RunResult integrate(const DutyCycle& d, bool across_steps, double split = 0) {
   engine::SystemBuilder b("cycle-test");
   auto& src = b.add(std::make_unique<CycleSource>(d));
   b.add(std::make_unique<Integrator>());
@@ -187,6 +188,7 @@ RunResult integrate(const DutyCycle& d, bool across_steps) {
   std::vector<double> y0(1);
   sys->initial_state(y0.data());
   cv.reset(0, y0.data());
+  if (across_steps && split > 0) integrate_across_steps(cv, src.event_times(), split);
   const double t =
       across_steps ? integrate_across_steps(cv, src.event_times(), 6.0) : cv.step_to(6.0);
   EXPECT_GE(t, 6.0);
@@ -222,6 +224,10 @@ TEST(CycleSource, IntegratorRestartsAtEveryStep) {
   EXPECT_NEAR(stops.x6, exact, 1e-10);
   EXPECT_EQ(stops.error_test_failures, 0);
   EXPECT_GT(roots.error_test_failures, 0);  // what the stops save
+  // Two calls, the first ending on the 4 s step: the second restarts there.
+  const RunResult split = integrate(d, true, 4.0);
+  EXPECT_NEAR(split.x6, exact, 1e-10);
+  EXPECT_EQ(split.error_test_failures, 0);
 }
 
 }  // namespace
