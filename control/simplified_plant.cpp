@@ -194,7 +194,7 @@ class DeliveryLine final : public Component {
     add_output({"p_a_gauge", "Pa"});
     add_output({"q_load", "m^3/s"});
   }
-  // The last solution warms the next solve (converged to 1e-13, so the start does not show).
+  // The last solution warms the next solve (converged below round-off: the start does not show).
   struct Work final : Scratch {
     double p = std::numeric_limits<double>::quiet_NaN();
   };
@@ -437,14 +437,16 @@ DeliverySolution solve_delivery_pressure(const engine::PlantSurrogates& s, doubl
     const double Fp = 1.0 - dl_dq * g.d_p;
     if (!std::isfinite(F) || !std::isfinite(Fp)) return r;
     const double scale = std::max(std::abs(p), 1e5);
-    bool done = F == 0.0;
-    if (!done) {
+    double pn = p;
+    bool newton = true;
+    if (F != 0.0) {
       if (F < 0)
         lo = std::max(lo, p);
       else
         hi = std::min(hi, p);
-      double pn = Fp > 0 ? p - F / Fp : std::numeric_limits<double>::quiet_NaN();
-      if (!(pn > lo && pn < hi)) {
+      pn = Fp > 0 ? p - F / Fp : std::numeric_limits<double>::quiet_NaN();
+      newton = pn > lo && pn < hi;
+      if (!newton) {
         if (std::isfinite(lo) && std::isfinite(hi)) {
           pn = 0.5 * (lo + hi);
         } else {
@@ -453,24 +455,25 @@ DeliverySolution solve_delivery_pressure(const engine::PlantSurrogates& s, doubl
         }
       }
       if (std::abs(pn) > kPmax) return r;
-      done = std::abs(pn - p) <= 1e-13 * scale || (hi - lo) <= 1e-13 * scale;
-      p = pn;
-      if (!done) continue;
-      // Converged: take the values at the final point.
-      const auto h = s.q_a_grad(omega, p, beta);
-      const double Fh = p - (a * h.value * std::abs(h.value) + b * h.value);
-      if (!(std::abs(Fh) <= 1e-10 * std::max(std::abs(p), 1e5))) continue;
     }
-    const auto h = s.q_a_grad(omega, p, beta);
-    const double dl = 2 * a * std::abs(h.value) + b, Fp_h = 1.0 - dl * h.d_p;
-    if (Fp_h == 0.0) return r;
-    // Implicit function theorem on F(p; omega, beta, a, b) = 0.
-    r.p = p;
-    r.q = h.value;
-    r.dp_domega = dl * h.d_omega / Fp_h;
-    r.dp_dbeta = dl * h.d_beta / Fp_h;
-    r.dp_da = h.value * std::abs(h.value) / Fp_h;
-    r.dp_db = h.value / Fp_h;
+    // Converged at this evaluation when the Newton step is below 1e-7 of the pressure: the
+    // residual after it, about |F''| dp^2 / 2 with F'' of order 1e-9 /Pa here (the load's 2a Q_p^2
+    // and Q_A*'s curvature in p), is then far below 1e-13 of p. The step is applied to p and, to
+    // first order, to Q_A*; one evaluation of the polynomial per iteration, none extra.
+    const double dp = pn - p;
+    const bool converged = newton ? std::abs(dp) <= 1e-7 * scale : (hi - lo) <= 1e-13 * scale;
+    if (!converged) {
+      p = pn;
+      continue;
+    }
+    if (Fp == 0.0) return r;
+    // Implicit function theorem on F(p; omega, beta, a, b) = 0, at this evaluation.
+    r.p = pn;
+    r.q = q + g.d_p * dp;
+    r.dp_domega = dl_dq * g.d_omega / Fp;
+    r.dp_dbeta = dl_dq * g.d_beta / Fp;
+    r.dp_da = q * std::abs(q) / Fp;
+    r.dp_db = q / Fp;
     r.ok = true;
     return r;
   }

@@ -90,7 +90,8 @@ PlantSignals add_simplified_plant(engine::SystemBuilder& b, const SimplifiedPlan
 // F(p) = p - P_load(Q_A*(p)), safeguarded: every iterate narrows a bracket F(lo) < 0 < F(hi),
 // and a step that leaves it (or an F that does not increase with p, possible where the polynomial
 // extrapolates) is replaced by bisection, or by a doubling search while one side is open.
-// Converged when the step is below 1e-13 of max(|p|, 1 bar); p_guess warms the start.
+// Converged when a Newton step is below 1e-7 of max(|p|, 1 bar) (the residual after it is then
+// below round-off; the step is applied to p and Q_A*); p_guess warms the start.
 struct DeliverySolution {
   double p = 0, q = 0;                                       // p_A [Pa gauge], Q_A* [m^3/s]
   double dp_domega = 0, dp_dbeta = 0, dp_da = 0, dp_db = 0;  // implicit-function derivatives

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <functional>
 
 #include "common/json.hpp"
@@ -164,7 +165,7 @@ TEST(SimplifiedPlant, DeliveryPressureSolvesEq815ToRoundOff) {
               solve_delivery_pressure(s, w, beta, ab.first, ab.second, guess);
           ASSERT_TRUE(d.ok) << rpm << " rpm, " << frac << ", guess " << guess;
           const double q = s.q_a(w, d.p, beta);
-          EXPECT_DOUBLE_EQ(d.q, q);
+          EXPECT_NEAR(d.q, q, 1e-13 * std::abs(q));
           const double load = ab.first * q * std::abs(q) + ab.second * q;
           EXPECT_LE(std::abs(d.p - load), 1e-9 * std::abs(d.p)) << rpm << " rpm " << frac;
           EXPECT_LE(d.iterations, 40);
@@ -621,26 +622,35 @@ TEST(SimplifiedPlant, RefusesSurrogatesOfAnotherSpecOrPump) {
 // --- what a second of plant costs ----------------------------------------------------------
 
 TEST(SimplifiedPlant, OneSecondOfPlantWithAndWithoutTheRipple) {
-  // A 1000 -> 3000 rpm ramp with p_D held: the integrator resolves the 7/rev
-  // ripple (117-350 Hz) or, mean only, just the slow motion. Times printed for the report.
-  long steps[2];
-  for (int mode = 0; mode < 2; ++mode) {
-    RigSpec r;
-    r.options = resistance(0.27);  // 6-18 bar over the ramp: inside the fitted box
-    r.options.m1 = mode == 0 ? M1Mode::kRipple : M1Mode::kMeanOnly;
-    r.rpm = [](double t) { return 1000.0 + 2000.0 * t; };
-    Rig g = rig(r);
-    const auto t0 = std::chrono::steady_clock::now();
-    const auto res = run(g, 1.0, 1e-3, {g.s.beta, g.s.p_a_gauge}, 1e-6);
-    const double wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    steps[mode] = res.solver.steps;
-    std::printf("[ plant ] 1 s simulated, %s: %.4f s wall (%.0fx real time), %ld steps, %ld rhs\n",
-                mode == 0 ? "ripple   " : "mean only", wall, 1.0 / wall, res.solver.steps,
-                res.solver.rhs_evals);
-    EXPECT_FALSE(res.terminated);
-  }
-  EXPECT_LT(steps[1] * 5, steps[0]);  // without the ripple far fewer steps
+  // A 1000 -> 3000 rpm ramp with p_D held, p_A solved from 8.15 or behind 20 cc: the integrator
+  // resolves the 7/rev ripple (117-350 Hz) or, mean only, just the slow motion. Wall times are
+  // printed for the report (not asserted: the machine is shared); step counts are deterministic.
+  for (double rtol : {1e-6, 1e-4})
+    for (double volume_cc : {0.0, 20.0}) {
+      long steps[2];
+      for (int mode = 0; mode < 2; ++mode) {
+        RigSpec r;
+        r.options = resistance(0.27);  // 6-18 bar over the ramp: inside the fitted box
+        r.options.line_volume = units::cc_to_m3(volume_cc);
+        r.options.m1 = mode == 0 ? M1Mode::kRipple : M1Mode::kMeanOnly;
+        r.rpm = [](double t) { return 1000.0 + 2000.0 * t; };
+        Rig g = rig(r);
+        const auto t0 = std::chrono::steady_clock::now();
+        const std::clock_t c0 = std::clock();
+        const auto res = run(g, 1.0, 1e-3, {g.s.beta, g.s.p_a_gauge}, rtol);
+        const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+        const double wall =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        steps[mode] = res.solver.steps;
+        std::printf(
+            "[ plant ] 1 s, rtol %.0e, %s, %s: %.4f s cpu (%.0fx real time), %.4f s wall, %ld "
+            "steps, %ld rhs, %ld jac\n",
+            rtol, volume_cc > 0 ? "line 20 cc" : "8.15 solved", mode == 0 ? "ripple" : "mean only",
+            cpu, 1.0 / cpu, wall, res.solver.steps, res.solver.rhs_evals, res.solver.jac_evals);
+        EXPECT_FALSE(res.terminated);
+      }
+      EXPECT_LT(steps[1] * 5, steps[0]) << rtol;  // without the ripple far fewer steps
+    }
 }
 
 }  // namespace
