@@ -80,7 +80,8 @@ void check_surrogates_for_pump(const engine::PlantSurrogates& s, const engine::P
                                const std::string& source);
 
 // Adds the plant to `b` and connects its inputs to the signals named in `in` (only those its load
-// needs: omega always; load_a, load_b, q_demand for kCycle). Checks the surrogates against the
+// needs: omega always; load_a, load_b for kCycle, and q_demand when it also has a line volume;
+// without one, check_plant_state reports a flow demand). Checks the surrogates against the
 // pump first (check_surrogates_for_pump) and the options (InputError naming the file or the
 // "plant" section).
 PlantSignals add_simplified_plant(engine::SystemBuilder& b, const SimplifiedPlantParams& p,

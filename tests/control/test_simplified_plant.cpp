@@ -471,6 +471,30 @@ TEST(SimplifiedPlant, MovesTheStatorAsTheFullModelAfterAControlPressureStep) {
   EXPECT_NEAR(simple.back() / expect_1ms, 1.0, 0.1);
 }
 
+// The M_1 sign itself: the control pressure that holds the stator by (8.2) with the surrogate's
+// M_1M in the engine's sign (as the plant's steady state takes it, at the full model's 5.2 bar
+// outlet) holds the full model's stator too. With M_1 taken the
+// other way round (8.14's printed -M_1^* added as +), p_D would be off by 2 M_1M / tau_RC (about
+// 0.7 bar here) and the full model's stator would creep about 1 deg within 30 ms.
+TEST(SimplifiedPlant, TheHoldingPressureFromTheSurrogatesHoldsTheFullModelsStator) {
+  const double beta = deg_to_rad(0.8 * 5.6);
+  const double m1 = surrogates().m1_mean(rpm_to_rad_per_s(1500), bar_to_pa(5.2), beta);
+  const auto& a = pump()->adjustment;
+  const double p_hold = engine::holding_pressure(a, engine::spring_moment(a, beta), m1);
+  const double p_flipped = engine::holding_pressure(a, engine::spring_moment(a, beta), -m1);
+  ASSERT_GT(std::abs(p_hold - p_flipped), bar_to_pa(0.5));
+  // The last 7/rev period (1500 rpm: 5.71 ms) of 30 ms at the holding pressure.
+  std::vector<double> times;
+  const double period = 60.0 / (1500 * 7);
+  for (int k = 0; k <= 100; ++k) times.push_back(0.03 - period + period * k / 100.0);
+  for (double& t : times) t = std::round(t / 1e-5) * 1e-5;
+  const auto b = full_model_beta(units::pa_to_bar(p_hold), 0.0, 0.5, times);
+  double mean = 0;
+  for (double v : b) mean += v / static_cast<double>(b.size());
+  EXPECT_NEAR(units::rad_to_deg(mean), units::rad_to_deg(beta), 0.15)
+      << "holding p_D " << units::pa_to_bar(p_hold) << " bar";
+}
+
 // --- the box and the refusals --------------------------------------------------------------
 
 TEST(SimplifiedPlant, ReportsWhenTheStateLeavesTheSurrogatesBox) {
