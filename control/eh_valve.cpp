@@ -68,12 +68,13 @@ solvers::TransferFunction small_signal_tf(const EhValveParams& p) {
 double deadband_saturation(const EhValveParams& p, double x, double* dxv_dx) {
   const double a = std::abs(x), s = x < 0.0 ? -1.0 : 1.0, d = p.deadband;
   double xv = 0.0, slope = 0.0;
+  const bool open = a > d || d == 0.0;  // no deadband: x_v = x through 0
   if (p.deadband_form == DeadbandForm::kJump) {
-    if (a > d) {
+    if (open) {
       xv = s * std::min(a, 1.0);
       slope = a < 1.0 ? 1.0 : 0.0;
     }
-  } else if (a > d) {
+  } else if (open) {
     xv = s * (std::min(a, 1.0) - d) / (1.0 - d);
     slope = a < 1.0 ? 1.0 / (1.0 - d) : 0.0;
   }

@@ -305,6 +305,14 @@ TEST(EhValve, ShiftedOverlapIsContinuousAndReachesFullOpening) {
   EhValveSpool vj("valve", p, 850);
   EXPECT_TRUE(vj.on_event(0.0, 1, 1, x));
   EXPECT_FALSE(vj.on_event(0.0, 3, 1, x));  // the stop is a kink in either form
+  // Without a deadband x_v = x through zero, in either form.
+  p.deadband = 0;
+  for (DeadbandForm f : {DeadbandForm::kJump, DeadbandForm::kShiftedOverlap}) {
+    p.deadband_form = f;
+    EXPECT_EQ(deadband_saturation(p, 0.0, &s), 0.0);
+    EXPECT_EQ(s, 1.0);
+    EXPECT_EQ(deadband_saturation(p, -0.25), -0.25);
+  }
 }
 
 // Central differences of one component's derivatives and outputs against its analytic blocks.
