@@ -80,7 +80,8 @@ void check_surrogates_for_pump(const engine::PlantSurrogates& s, const engine::P
                                const std::string& source);
 
 // Adds the plant to `b` and connects its inputs to the signals named in `in` (only those its load
-// needs: omega always; load_a, load_b, q_demand for kCycle). Checks the surrogates against the
+// needs: omega always; load_a, load_b for kCycle, and q_demand when it also has a line volume;
+// without one, check_plant_state reports a flow demand). Checks the surrogates against the
 // pump first (check_surrogates_for_pump) and the options (InputError naming the file or the
 // "plant" section).
 PlantSignals add_simplified_plant(engine::SystemBuilder& b, const SimplifiedPlantParams& p,
@@ -90,7 +91,8 @@ PlantSignals add_simplified_plant(engine::SystemBuilder& b, const SimplifiedPlan
 // F(p) = p - P_load(Q_A*(p)), safeguarded: every iterate narrows a bracket F(lo) < 0 < F(hi),
 // and a step that leaves it (or an F that does not increase with p, possible where the polynomial
 // extrapolates) is replaced by bisection, or by a doubling search while one side is open.
-// Converged when the step is below 1e-13 of max(|p|, 1 bar); p_guess warms the start.
+// Converged when a Newton step is below 1e-7 of max(|p|, 1 bar) (the residual after it is then
+// below round-off; the step is applied to p and Q_A*); p_guess warms the start.
 struct DeliverySolution {
   double p = 0, q = 0;                                       // p_A [Pa gauge], Q_A* [m^3/s]
   double dp_domega = 0, dp_dbeta = 0, dp_da = 0, dp_db = 0;  // implicit-function derivatives
