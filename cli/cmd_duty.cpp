@@ -1,6 +1,7 @@
 // vdvp duty SYSTEM.json --cycle FILE.csv: a control system (baseline block, PI or FBLZ) over a
 // duty cycle on the simplified or the full plant, with the per-event and per-cycle metrics.
 #include <iostream>
+#include <limits>
 #include <memory>
 
 #include "cli/commands.hpp"
@@ -16,6 +17,8 @@ namespace {
 struct DutyArgs {
   std::string system, cycle, plant = "simplified", timeseries;
   bool json = false;
+  double from = std::numeric_limits<double>::quiet_NaN();
+  double to = std::numeric_limits<double>::quiet_NaN();
 };
 
 std::string fmt(const std::optional<double>& v, double scale, const char* unit) {
@@ -62,6 +65,8 @@ std::function<int()> setup(CLI::App& sub) {
   sub.add_option("--timeseries", a->timeseries,
                  "write the run as CSV: t_s, speed_rpm, p_ref_bar, p_a_bar (gauge), beta_deg, "
                  "p_d_bar, q_d_lpm, q_a_lpm, x_v");
+  sub.add_option("--from", a->from, "start the run at this cycle time [s] (default: its start)");
+  sub.add_option("--to", a->to, "end the run at this cycle time [s] (default: its end)");
   return [a]() {
     const control::DutySystem sys = control::load_duty_system(a->system);
     control::CycleReadOptions ro;
@@ -70,6 +75,8 @@ std::function<int()> setup(CLI::App& sub) {
     const control::DutyCycle cycle = control::read_duty_cycle(a->cycle, ro);
     control::DutyRunOptions o;
     o.plant = a->plant == "full" ? control::PlantKind::kFull : control::PlantKind::kSimplified;
+    o.t_from = a->from;
+    o.t_to = a->to;
     const control::DutyRunResult r = control::run_duty(sys, cycle, o);
     if (!a->timeseries.empty()) {
       const auto& cols = r.trace.columns;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include "common/error.hpp"
 #include "common/units.hpp"
@@ -11,6 +12,8 @@
 #include "control/eh_valve.hpp"
 #include "control/pi_controller.hpp"
 #include "control/simplified_plant.hpp"
+#include "control/full_plant.hpp"
+#include "engine/simulate.hpp"
 #include "engine/system.hpp"
 
 namespace vdvp::control {
@@ -100,6 +103,7 @@ DutyRunResult run_duty(const DutySystem& sys, const DutyCycle& full_cycle,
   PlantSignals plant;
   Start st;
   SimplifiedPlantParams sp;
+  std::optional<engine::Case> full_case;
   if (o.plant == PlantKind::kSimplified) {
     sp = simplified_params(sys, cycle);
     st = plant_start(sp, cycle, t0);
@@ -108,7 +112,31 @@ DutyRunResult run_duty(const DutySystem& sys, const DutyCycle& full_cycle,
     sp.p_a0_gauge = st.p_a;
     plant = add_simplified_plant(b, sp, in);
   } else {
-    throw InputError(sys.where, "the full plant is not available in this build");
+    // The full model starts where the simplified plant would be at rest (the surrogates give
+    // the steady displacement and holding pressure cheaply).
+    if (sys.surrogates) {
+      st = plant_start(simplified_params(sys, cycle), cycle, t0);
+    } else {
+      throw InputError(sys.where, "the full plant starts from the surrogates' steady state: "
+                                  "give \"surrogates\"");
+    }
+    engine::Case c;
+    c.pump = sys.pump;
+    c.where = sys.where;
+    c.op.omega = st.omega;
+    c.op.speed_rpm = units::rad_per_s_to_rpm(st.omega);
+    c.op.p_out = st.p_ref;
+    c.op.beta = st.beta;
+    c.op.temperature_C = cycle.meta.temperature_C;
+    c.op.air_fraction = cycle.meta.air_fraction;
+    c.outlet.kind = engine::OutletModel::Kind::kImpedance;  // a, b come from the cycle
+    c.outlet.a = st.a;
+    c.outlet.b = st.b;
+    c.stator.kind = engine::StatorMode::Kind::kFreeFlow;
+    c.stator.p_D0 = st.p_d;
+    plant = add_full_plant(b, c, engine::build_geometry_tables(c),
+                           engine::build_area_table(*c.pump, c.run.tables), in);
+    full_case = c;
   }
 
   std::string x_v, q_d;
@@ -143,6 +171,15 @@ DutyRunResult run_duty(const DutySystem& sys, const DutyCycle& full_cycle,
   to.dt_out = o.dt_out;
   to.ode.rtol = o.rtol;
   to.stop_times = cycle.step_times();
+  if (sys.controller == ControllerKind::kBaseline)  // the reference reaches V3 after the delay
+    for (double ts : cycle.step_times()) to.stop_times.push_back(ts + sys.baseline.delay_s);
+  if (full_case) {
+    // The full model's step limit in shaft angle (Case::solver), at the cycle's top speed.
+    double w_max = 0;
+    for (double w : cycle.values[static_cast<int>(Column::kSpeed)]) w_max = std::max(w_max, w);
+    to.ode.max_step = units::deg_to_rad(full_case->solver.max_step_deg) / w_max;
+    to.ode.rtol = std::max(o.rtol, full_case->solver.rtol);
+  }
   to.outputs = {"cycle.omega",   "cycle.p_ref", plant.p_a_gauge, plant.beta,
                 plant.p_d_gauge, q_d,           plant.q_a};
   if (!x_v.empty()) to.outputs.push_back(x_v);

@@ -21,6 +21,26 @@ std::string resolve(const std::string& p, const std::string& base_dir) {
       .string();
 }
 
+// "pump": a pump file, or {"file": ..., "adjustment": {...}, "note"}: the file with its adjustment
+// section patched (RFC 7396 merge), e.g. a calibrated control chamber, checked like the file.
+engine::Pump read_pump(const JsonReader& r, const std::string& base_dir) {
+  const nlohmann::json& p = r.raw().at("pump");
+  if (p.is_string()) return engine::load_pump(resolve(p.get<std::string>(), base_dir));
+  const JsonReader o = r.object("pump");
+  o.only({"file", "adjustment", "note"});
+  const std::string file = resolve(o.string("file"), base_dir);
+  nlohmann::json j = read_json_file(file, "pump");
+  if (o.has("adjustment")) {
+    if (!o.raw().at("adjustment").is_object())
+      throw InputError(o.path("adjustment"), "expected an object patching the pump's adjustment");
+    if (!j.contains("adjustment"))
+      throw InputError(file, "no \"adjustment\" section to patch (from " + r.where() + ")");
+    j["adjustment"].merge_patch(o.raw().at("adjustment"));
+  }
+  return engine::parse_pump(j, file + " as patched by " + o.where(),
+                            std::filesystem::path(file).parent_path().string());
+}
+
 }  // namespace
 
 DutySystem parse_duty_system(const nlohmann::json& j, const std::string& where,
