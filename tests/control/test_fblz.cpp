@@ -652,6 +652,85 @@ TEST(FblzSupervisory, ReferenceIsTheClampedSumInRadians) {
   EXPECT_NEAR(y[FblzSupervisor::kBetaD], 5.6 * kPi / 180 * 0.1, 1e-15);
 }
 
+// --- state-variable filters ---------------------------------------------------------------------
+
+TEST(FblzFilters, StepResponsesAndDerivativesFollowTheClosedForms) {
+  const double f = 50, w = 2 * kPi * f;
+  for (int order : {2, 3}) {
+    engine::SystemBuilder b("svf");
+    b.add(std::make_unique<Source>(
+        std::vector<std::pair<std::string, std::function<double(double)>>>{{"one", constant(1)}}));
+    b.add(std::make_unique<StateVariableFilter>("svf", order, f, 0.0, "-"));
+    b.connect("src.one", "svf.u");
+    auto sys = b.build();
+    std::vector<std::string> outs = {"svf.y", "svf.d1", "svf.d2"};
+    if (order == 3) outs.push_back("svf.d3");
+    const auto r = run(*sys, 0.05, 1e-4, outs);
+    double worst = 0;
+    for (size_t i = 0; i < r.t.size(); ++i) {
+      const double x = w * r.t[i], e = std::exp(-x);
+      std::vector<double> ref;
+      if (order == 2)
+        ref = {1 - (1 + x) * e, w * x * e, w * w * (1 - x) * e};
+      else
+        ref = {1 - (1 + x + x * x / 2) * e, w * x * x / 2 * e, w * w * (x - x * x / 2) * e,
+               w * w * w * (1 - 2 * x + x * x / 2) * e};
+      for (size_t k = 0; k < ref.size(); ++k)
+        worst = std::max(worst, std::abs(r.values[k][i] - ref[k]) / std::pow(w, double(k)));
+    }
+    EXPECT_LT(worst, 1e-6) << "order " << order;
+  }
+}
+
+TEST(FblzFilters, ComposedJacobianMatchesDifferencesOfTheRightHandSide) {
+  // The filters' analytic blocks and the composer's differences of the laws and the test plant
+  // (forward differences: 2e-4 relative), together.
+  DispSetup s;
+  FblzParams p;
+  p.valve = valve_model();
+  p.adjustment = s.a;
+  engine::SystemBuilder bld("jacobian");
+  bld.add(std::make_unique<Source>(
+      std::vector<std::pair<std::string, std::function<double(double)>>>{{"m1", constant(-3)},
+                                                                         {"omega", constant(300)},
+                                                                         {"p_ref", constant(8e5)},
+                                                                         {"p_a", constant(9e5)},
+                                                                         {"zero", constant(0)}}));
+  bld.add(std::make_unique<DisplacementPlant>(s.a, s.K, s.beta0, s.hold_pd()));
+  bld.add(std::make_unique<ValvePlant>(p.valve, -0.1, 3.0));
+  bld.connect("src.m1", "plant.m1");
+  bld.connect("valve.q_d", "plant.q_d");
+  bld.connect("src.p_a", "valve.p_a");
+  bld.connect("plant.p_d", "valve.p_d");
+  PlantSignals ps{"plant.beta", "plant.beta_dot", "src.p_a",   "plant.p_d", "",
+                  "src.m1",     "plant.k_mix",    "plant.v_d", "plant.q_d"};
+  add_fblz_controller(bld, p, ps, "src.p_ref", {"src.omega", "src.zero", "src.zero", "src.zero"},
+                      {"valve.x1", "valve.x2", "valve.u"});
+  auto sys = bld.build();
+  const int n = sys->size();
+  std::vector<double> y(n), f(n), fp(n), fm(n);
+  sys->initial_state(y.data());
+  // Move every state off its initial value so no term is trivially zero.
+  for (int j = 0; j < n; ++j) y[j] += 1e-3 * (j + 1) * (std::abs(y[j]) + 1e-3);
+  ASSERT_TRUE(sys->rhs(0.01, y.data(), f.data()));
+  Eigen::MatrixXd J(n, n);
+  ASSERT_TRUE(sys->jacobian(0.01, y.data(), f.data(), J));
+  const auto tol = sys->abs_tolerances();
+  for (int j = 0; j < n; ++j) {
+    std::vector<double> a = y, c = y;
+    const double h = 1e-6 * std::max(std::abs(y[j]), 1e3 * tol[j]);
+    a[j] += h;
+    c[j] -= h;
+    ASSERT_TRUE(sys->rhs(0.01, a.data(), fp.data()));
+    ASSERT_TRUE(sys->rhs(0.01, c.data(), fm.data()));
+    for (int i = 0; i < n; ++i) {
+      const double fd = (fp[i] - fm[i]) / (2 * h);
+      EXPECT_NEAR(J(i, j), fd, 2e-4 * std::abs(fd) + 1e-9 * J.row(i).cwiseAbs().maxCoeff())
+          << "d f" << i << " / d y" << j;
+    }
+  }
+}
+
 // --- the whole controller wired by add_fblz_controller ------------------------------------------
 
 // A load that takes the theoretical flow: p_A = a Q^2 + b Q, Q = n V_max beta/beta_max.
