@@ -10,6 +10,7 @@
 #include "common/units.hpp"
 #include "control/baseline_block.hpp"
 #include "control/eh_valve.hpp"
+#include "control/fblz.hpp"
 #include "control/pi_controller.hpp"
 #include "control/simplified_plant.hpp"
 #include "control/full_plant.hpp"
@@ -140,6 +141,9 @@ DutyRunResult run_duty(const DutySystem& sys, const DutyCycle& full_cycle,
   }
 
   std::string x_v, q_d;
+  // M_1M for a controller that models the mean moment only (the simplified plant's surrogate).
+  const std::string plant_m1_mean =
+      o.plant == PlantKind::kSimplified ? sp.prefix + "_surrogates.m1_mean" : "";
   switch (sys.controller) {
     case ControllerKind::kPi: {
       const PiSignals pi = add_pi_controller(b, "pi", sys.pi, "cycle.p_ref", plant.p_a_gauge);
@@ -160,8 +164,20 @@ DutyRunResult run_duty(const DutySystem& sys, const DutyCycle& full_cycle,
       q_d = bs.q_d;
       break;
     }
-    case ControllerKind::kFblz:
-      throw InputError(sys.where, "the fblz controller is not available in this build");
+    case ControllerKind::kFblz: {
+      // The valve's command input is left open for the controller (Fig. 87); the controller
+      // measures the spool's position and rate (9.1).
+      FblzParams fp = sys.fblz;
+      fp.valve.rho = rho;
+      const EhValveSignals v = add_eh_valve(b, "valve", sys.valve, rho, "", plant);
+      const FblzOutputs f =
+          add_fblz_controller(b, fp, plant, "cycle.p_ref", in, {v.x_spool, v.v_spool, v.command},
+                              plant_m1_mean);
+      (void)f;
+      x_v = v.x_v;
+      q_d = v.q_d;
+      break;
+    }
   }
   std::unique_ptr<engine::System> system = b.build();
 

@@ -10,6 +10,7 @@
 #include "control/baseline_params.hpp"
 #include "control/baseline_schedules.hpp"
 #include "control/eh_valve.hpp"
+#include "control/fblz.hpp"
 #include "control/pi_controller.hpp"
 #include "control/simplified_plant.hpp"
 #include "engine/pump.hpp"
@@ -38,6 +39,7 @@ struct DutySystem {
   EhValveParams valve;
   std::string valve_name;
   PiParams pi;
+  FblzParams fblz;
 };
 
 }  // namespace vdvp::control

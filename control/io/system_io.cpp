@@ -5,9 +5,12 @@
 
 #include "common/error.hpp"
 #include "common/json.hpp"
+#include "common/units.hpp"
 #include "control/io/baseline_io.hpp"
+#include "control/io/fblz_io.hpp"
 #include "control/io/plant_io.hpp"
 #include "control/io/valve_io.hpp"
+#include "engine/geometry.hpp"
 #include "engine/io/pump_io.hpp"
 
 namespace vdvp::control {
@@ -78,7 +81,19 @@ DutySystem parse_duty_system(const nlohmann::json& j, const std::string& where,
       s.controller = ControllerKind::kPi;
       s.pi = parse_pi_controller(c.raw(), c.where());
     } else {
-      throw InputError(c.path("type"), "the fblz controller is not available in this build");
+      // The controller's models of the pump and valve come from their sections (Ch. 9
+      // linearises the plant it is given); the controller section may override them.
+      s.controller = ControllerKind::kFblz;
+      FblzParams d;
+      const engine::Pump& pump = *s.pump;
+      d.adjustment = pump.adjustment;
+      d.beta_max = pump.geometry.beta_max;
+      d.displacement_m3_per_rev = engine::displacement(pump.geometry, pump.geometry.beta_max);
+      d.valve.omega = 2 * units::kPi * v.params.spool_f_hz;
+      d.valve.zeta = v.params.spool_zeta;
+      d.valve.area = v.params.area;
+      d.valve.rho = v.rating_density;
+      s.fblz = parse_fblz(c.raw(), c.where(), d);
     }
   } else {
     throw InputError(c.path("type"),
