@@ -6,12 +6,13 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # Patterns, each specific to one equation (comments spelling the law without '*' do not match):
-#   tanh of a product             the spring law k = a - b tanh(c beta - d) (6.7); not the
-#                                 orifice's tanh(x) of (3.19)
+#   tanh of a product minus       the spring law k = a - b tanh(c beta - d) (6.7); not the
+#                                 orifice's tanh(x) of (3.19) nor the switches tanh(k x) of
+#                                 (7.9) and (8.10)
 #   b_L * sin(                    the spring length b_L sin beta + l_0, its compression (6.1)
 #   0.97 * ... / k_stop * (       the branches of the end-stop moment M_st (6.2)
 patterns=(
-  'tanh\(\s*[A-Za-z0-9_.>\[\]-]+\s*\*'
+  'tanh\(\s*[A-Za-z0-9_.>\[\]-]+\s*\*[^)]*-'
   'b_L\s*\*\s*(std::)?sin\('
   '0\.97\s*\*'
   'k_stop\s*\*\s*\('
@@ -21,7 +22,7 @@ own=(engine/spring.cpp engine/stator.cpp)
 exceptions=()
 bad=0
 dirs=()
-for d in common solvers engine results fits studies cli benchmarks; do [ -d "$d" ] && dirs+=("$d"); done
+for d in common solvers engine results fits control studies cli benchmarks; do [ -d "$d" ] && dirs+=("$d"); done
 for pat in "${patterns[@]}"; do
   while IFS= read -r hit; do
     file=${hit%%:*}
