@@ -261,26 +261,4 @@ SteadyDisplacement steady_displacement(const DutyCycle& d, const engine::PlantSu
   return r;
 }
 
-double integrate_across_steps(solvers::CvodeIntegrator& cv, const std::vector<double>& steps,
-                              double t_end, const std::function<void(double)>& after_step) {
-  double t = cv.time();
-  auto next = std::upper_bound(steps.begin(), steps.end(), t);
-  // Starting on a step (an earlier call ended there): its history is from before the jump.
-  if (next != steps.begin() && *(next - 1) == t) cv.reinit(t, cv.state());
-  while (t < t_end && !cv.terminated()) {
-    const bool at_step = next != steps.end() && *next < t_end;
-    const double stop = at_step ? *next : t_end;
-    cv.set_stop_time(stop);
-    while (t < stop && !cv.terminated()) {
-      t = cv.one_step(stop);
-      if (after_step) after_step(t);
-    }
-    if (at_step && t >= stop && !cv.terminated()) {
-      cv.reinit(t, cv.state());  // the held values change here: a new initial-value problem
-      ++next;
-    }
-  }
-  return t;
-}
-
 }  // namespace vdvp::control

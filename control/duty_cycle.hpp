@@ -174,13 +174,4 @@ struct SteadyDisplacement {
 SteadyDisplacement steady_displacement(const DutyCycle& d, const engine::PlantSurrogates& s,
                                        const std::string& where);
 
-// Integrates from cv's time to t_end, stopping exactly at every time of `steps` on the way
-// (CVODE's stop time) and restarting there (reinit), so that no internal step straddles a jump of
-// a hold column. The root events of CycleSource restart the integrator too, but only after a step
-// across the jump has passed the error test (at the cost of rejected steps); this avoids those.
-// `after_step(t)` is called after every internal step (output sampling, say). Leaves the stop time
-// at t_end. Returns the time reached (earlier than t_end only at a terminal event).
-double integrate_across_steps(solvers::CvodeIntegrator& cv, const std::vector<double>& steps,
-                              double t_end, const std::function<void(double)>& after_step = {});
-
 }  // namespace vdvp::control

@@ -11,9 +11,9 @@
 #include "control/baseline_block.hpp"
 #include "control/eh_valve.hpp"
 #include "control/fblz.hpp"
+#include "control/full_plant.hpp"
 #include "control/pi_controller.hpp"
 #include "control/simplified_plant.hpp"
-#include "control/full_plant.hpp"
 #include "engine/simulate.hpp"
 #include "engine/system.hpp"
 
@@ -118,8 +118,9 @@ DutyRunResult run_duty(const DutySystem& sys, const DutyCycle& full_cycle,
     if (sys.surrogates) {
       st = plant_start(simplified_params(sys, cycle), cycle, t0);
     } else {
-      throw InputError(sys.where, "the full plant starts from the surrogates' steady state: "
-                                  "give \"surrogates\"");
+      throw InputError(sys.where,
+                       "the full plant starts from the surrogates' steady state: "
+                       "give \"surrogates\"");
     }
     engine::Case c;
     c.pump = sys.pump;
@@ -170,9 +171,8 @@ DutyRunResult run_duty(const DutySystem& sys, const DutyCycle& full_cycle,
       FblzParams fp = sys.fblz;
       fp.valve.rho = rho;
       const EhValveSignals v = add_eh_valve(b, "valve", sys.valve, rho, "", plant);
-      const FblzOutputs f =
-          add_fblz_controller(b, fp, plant, "cycle.p_ref", in, {v.x_spool, v.v_spool, v.command},
-                              plant_m1_mean);
+      const FblzOutputs f = add_fblz_controller(b, fp, plant, "cycle.p_ref", in,
+                                                {v.x_spool, v.v_spool, v.command}, plant_m1_mean);
       (void)f;
       x_v = v.x_v;
       q_d = v.q_d;

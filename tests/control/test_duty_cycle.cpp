@@ -7,6 +7,7 @@
 #include "common/units.hpp"
 #include "control/duty_cycle.hpp"
 #include "engine/system.hpp"
+#include "engine/transient.hpp"
 #include "solvers/ode.hpp"
 
 namespace vdvp::control {
@@ -174,13 +175,37 @@ struct RunResult {
   long error_test_failures;
 };
 
-// across_steps: with integrate_across_steps, in two calls split at `split` (0: one call).
+// across_steps: the transient driver stopping at the cycle's step times (TransientOptions::
+// stop_times), in two runs split at `split` (0: one run); else CVODE across them.
 RunResult integrate(const DutyCycle& d, bool across_steps, double split = 0) {
   engine::SystemBuilder b("cycle-test");
   auto& src = b.add(std::make_unique<CycleSource>(d));
   b.add(std::make_unique<Integrator>());
   b.connect("cycle.p_ref", "int.u");
   auto sys = b.build();
+  RunResult r{};
+  if (across_steps) {
+    engine::TransientOptions o;
+    o.ode.rtol = 1e-10;
+    o.dt_out = 0.5;
+    o.outputs = {"int.x"};
+    o.stop_times = src.event_times();
+    std::vector<double> y0;
+    if (split > 0) {
+      o.t_end = split;
+      const engine::TransientResult first = engine::run_transient(*sys, o);
+      y0 = {first.values[0].back()};
+      r.error_test_failures += first.solver.error_test_failures;
+      for (const auto& e : first.events) r.fired.push_back(e.t);
+      o.t0 = split;
+    }
+    o.t_end = 6.0;
+    const engine::TransientResult res = engine::run_transient(*sys, o, y0);
+    r.x6 = res.values[0].back();
+    r.error_test_failures += res.solver.error_test_failures;
+    for (const auto& e : res.events) r.fired.push_back(e.t);
+    return r;
+  }
   solvers::OdeOptions o;
   o.rtol = 1e-10;
   o.atol = sys->abs_tolerances();
@@ -188,11 +213,7 @@ RunResult integrate(const DutyCycle& d, bool across_steps, double split = 0) {
   std::vector<double> y0(1);
   sys->initial_state(y0.data());
   cv.reset(0, y0.data());
-  if (across_steps && split > 0) integrate_across_steps(cv, src.event_times(), split);
-  const double t =
-      across_steps ? integrate_across_steps(cv, src.event_times(), 6.0) : cv.step_to(6.0);
-  EXPECT_GE(t, 6.0);
-  RunResult r{};
+  EXPECT_GE(cv.step_to(6.0), 6.0);
   double y[1];
   cv.interpolate(6.0, y);
   r.x6 = y[0];
