@@ -332,7 +332,12 @@ TEST_F(BadDatabase, MissingFileForReading) {
   expect_refused(dir.file("absent.db"), "no such database", ro);
 }
 
-TEST_F(BadDatabase, DirectoryInsteadOfFile) { expect_refused(dir.path().string(), "directory"); }
+// A directory inside the test's own, so the listing compared is not the shared /tmp's.
+TEST_F(BadDatabase, DirectoryInsteadOfFile) {
+  const std::string sub = dir.file("a-directory.db");
+  std::filesystem::create_directory(sub);
+  expect_refused(sub, "directory");
+}
 
 TEST_F(BadDatabase, LockedByAnotherWriter) {
   const std::string p = dir.file("busy.db");
