@@ -51,8 +51,7 @@ DutySystem parse_duty_system(const nlohmann::json& j, const std::string& where,
   s.where = where;
   s.name = r.string("name", std::filesystem::path(where).stem().string());
   s.description = r.string("description", "");
-  s.pump =
-      std::make_shared<const engine::Pump>(engine::load_pump(resolve(r.string("pump"), base_dir)));
+  s.pump = std::make_shared<const engine::Pump>(read_pump(r, base_dir));
   if (r.has("surrogates")) {
     s.surrogate_source = resolve(r.string("surrogates"), base_dir);
     s.surrogates = load_plant_surrogates(s.surrogate_source, *s.pump);
