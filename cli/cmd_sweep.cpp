@@ -4,6 +4,7 @@
 
 #include "cli/commands.hpp"
 #include "common/error.hpp"
+#include "studies/duty_evaluator.hpp"
 #include "studies/evaluate.hpp"
 #include "studies/mpi_runner.hpp"
 #include "studies/runner.hpp"
@@ -55,6 +56,9 @@ std::function<int()> setup(CLI::App& sub) {
       // Test hook (results/README.md): a cheap deterministic evaluator instead of the model.
       evaluate = studies::synthetic_evaluator(studies::synthetic_options_from_env());
       opt.model_version = studies::kSyntheticModelVersion;
+    } else if (study.kind == studies::StudyKind::duty) {
+      evaluate = studies::duty_evaluator();  // control::run_duty per point
+      opt.model_version = studies::duty_model_version();
     } else {
       evaluate = studies::engine_evaluator(study.record_profiles);
       opt.model_version = studies::model_version();

@@ -14,6 +14,7 @@
 #include "engine/simulate.hpp"
 #include "studies/canonical.hpp"
 #include "studies/design.hpp"
+#include "studies/duty_evaluator.hpp"
 #include "studies/json_io.hpp"
 
 namespace vdvp::studies {
@@ -347,11 +348,20 @@ const std::set<std::string> kExportColumns = {"index",       "key",      "status
 
 // An output that echoes an operating-point input (speed_rpm, p_out_bar, beta_deg, ...) may be the
 // column of the factor setting that very input; any other factor named like an output shadows it.
-void check_not_shadowing(const Factor& f, const std::string& file) {
+void check_not_shadowing(const Factor& f, const std::string& file, StudyKind kind) {
   static const std::set<std::string> outputs = output_names();
   if (kExportColumns.count(f.column)) {
     throw InputError(file, f.where + ": column \"" + f.column +
                                "\" is one of the export's own columns; set \"column\"");
+  }
+  if (kind == StudyKind::duty) {
+    const bool event_like = f.column.rfind(kDutyEventPrefix, 0) == 0 && f.column.size() > 5 &&
+                            std::isdigit(static_cast<unsigned char>(f.column[5]));
+    if (duty_output_names().count(f.column) || event_like)
+      throw InputError(file, f.where + ": column \"" + f.column +
+                                 "\" would shadow the duty run's output of that name in the "
+                                 "database and exports; set \"column\" to another name");
+    return;
   }
   if (outputs.count(f.column) && f.path != "operating_point." + f.column) {
     throw InputError(file, f.where + ": column \"" + f.column +
@@ -373,7 +383,10 @@ void check_cases(const Study& study, const std::string& path) {
   const std::string cwd = std::filesystem::current_path().string();
   for (const DesignPoint& p : study.points) {
     try {
-      engine::parse_case(p.resolved_case, "case", cwd);
+      if (study.kind == StudyKind::duty)
+        check_duty_case(p.resolved_case, "case");
+      else
+        engine::parse_case(p.resolved_case, "case", cwd);
     } catch (const InputError& e) {
       throw InputError(path, "design point " + std::to_string(p.index) + " (" + point_factors(p) +
                                  "): " + e.what());
@@ -385,7 +398,13 @@ void check_cases(const Study& study, const std::string& path) {
 
 Study parse_study(const json& j, const std::string& path, CaseCheck check) {
   if (!j.is_object()) throw InputError(path, "a study must be a JSON object");
-  check_keys(j, {"name", "description", "base_case", "factors", "design", "record"}, path, "study");
+  // A duty study has base_duty where an engine study has base_case (a typo names the latter).
+  if (j.contains("base_duty"))
+    check_keys(j, {"name", "description", "base_case", "base_duty", "factors", "design", "record"},
+               path, "study");
+  else
+    check_keys(j, {"name", "description", "base_case", "factors", "design", "record"}, path,
+               "study");
   Study study;
   study.source_path = path;
   study.definition = j;
@@ -396,10 +415,15 @@ Study parse_study(const json& j, const std::string& path, CaseCheck check) {
   if (j.contains("description") && !j["description"].is_string()) {
     throw InputError(path, "\"description\" must be a string");
   }
-  if (!j.contains("base_case")) {
-    throw InputError(path, "study needs \"base_case\" (a case file name or an inline case)");
+  if (j.contains("base_case") == j.contains("base_duty")) {
+    throw InputError(path,
+                     "study needs either \"base_case\" (a case file name or an inline case) or "
+                     "\"base_duty\" (a control system over a duty cycle), not " +
+                         std::string(j.contains("base_case") ? "both" : "neither"));
   }
-  const json base = resolve_case(j["base_case"], path);
+  study.kind = j.contains("base_duty") ? StudyKind::duty : StudyKind::engine;
+  const json base = study.kind == StudyKind::duty ? resolve_duty_base(j["base_duty"], path)
+                                                  : resolve_case(j["base_case"], path);
 
   if (j.contains("record")) {
     const json& r = j["record"];
@@ -408,6 +432,8 @@ Study parse_study(const json& j, const std::string& path, CaseCheck check) {
     if (r.contains("profiles")) {
       if (!r["profiles"].is_boolean()) throw InputError(path, "record.profiles must be true/false");
       study.record_profiles = r["profiles"].get<bool>();
+      if (study.record_profiles && study.kind == StudyKind::duty)
+        throw InputError(path, "record.profiles: a duty study has no per-revolution profiles");
     }
   }
 
@@ -445,7 +471,7 @@ Study parse_study(const json& j, const std::string& path, CaseCheck check) {
     if (!columns.insert(f.column).second) {
       throw InputError(path, f.where + ": column \"" + f.column + "\" given twice");
     }
-    check_not_shadowing(f, path);
+    check_not_shadowing(f, path, study.kind);
     if (!alternate_of(f.path).empty()) displacement.insert(f.path);
     factors.push_back(std::move(f));
   }

@@ -15,8 +15,13 @@ struct DesignPoint {
   std::vector<std::pair<std::string, double>> factors;  // typed factor columns, design order
 };
 
+// What a study's points are: engine cases ("base_case", run by engine_evaluator) or duty-cycle
+// runs of a control system ("base_duty", run by duty_evaluator, studies/duty_evaluator.hpp).
+enum class StudyKind { engine, duty };
+
 struct Study {
   std::string name;
+  StudyKind kind = StudyKind::engine;
   std::string source_path;
   nlohmann::json definition;                // the study JSON as given (for provenance)
   std::vector<std::string> factor_columns;  // column names, design order
