@@ -65,7 +65,10 @@ json inline_system(const json& ref, const std::string& study_path, json& files) 
     obj[key] = p;
     files[p] = sha256_hex(file_text(p, sys_file + ": " + key));
   };
-  path_key(sys, "pump", "");
+  if (sys.contains("pump") && sys["pump"].is_object())
+    path_key(sys["pump"], "file", "");  // a pump file with its adjustment patched
+  else
+    path_key(sys, "pump", "");
   path_key(sys, "surrogates", "");
   if (sys.contains("valve")) {
     if (sys["valve"].is_string()) {
