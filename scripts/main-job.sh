@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job on the built-in reference pump: the Table 2 point, the surrogate DOE of Sec. 8.2.2
-# (64 runs + 32 validation runs) into the default SQLite database vdvp.db, and the surrogate fit.
+# (64 runs + 32 validation runs) into the default SQLite database vdvp.db, the surrogate fit, and
+# the control systems over the shipped duty cycle.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -11,3 +12,8 @@ mkdir -p out
 ./build/cli/vdvp sweep studies/doe/surrogate-validation.json --db vdvp.db
 ./build/cli/vdvp fit surrogate --db vdvp.db --train surrogate --validate surrogate-validation \
   --out out/coeffs.json --parity-csv out/parity.csv
+# The control systems of Ch. 7-9: the Sec. 7.4 analysis of today's valve block, then the PI
+# system on the simplified plant over the shipped duty cycle (metrics per event and per cycle).
+./build/cli/vdvp analyze baseline
+./build/cli/vdvp duty studies/control/pi-20hz.json --cycle studies/cycles/transmission.csv \
+  --timeseries out/duty-pi-20hz.csv
