@@ -7,11 +7,11 @@ cd "$(dirname "$0")/.."
 rank() {
   case "$1" in
     common) echo 0 ;; solvers) echo 1 ;; engine | results) echo 2 ;; fits | control) echo 3 ;;
-    studies) echo 4 ;; cli) echo 5 ;; *) echo -1 ;;
+    studies) echo 4 ;; cli | python) echo 5 ;; *) echo -1 ;;
   esac
 }
 bad=0
-for dir in common solvers engine results fits control studies cli; do
+for dir in common solvers engine results fits control studies cli python; do
   [ -d "$dir" ] || continue
   own=$(rank "$dir")
   while IFS=: read -r file line text; do
@@ -25,5 +25,5 @@ for dir in common solvers engine results fits control studies cli; do
     fi
   done < <(grep -rnE '^#include "[a-z_]+/' "$dir" --include='*.hpp' --include='*.cpp' || true)
 done
-[ "$bad" -eq 0 ] && echo "include direction ok: cli > studies > fits, control > engine, results > solvers > common"
+[ "$bad" -eq 0 ] && echo "include direction ok: cli, python > studies > fits, control > engine, results > solvers > common"
 exit "$bad"

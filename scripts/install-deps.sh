@@ -4,7 +4,8 @@
 set -euo pipefail
 pkgs=(cmake ninja-build g++ pkg-config git libeigen3-dev libsundials-dev libtbb-dev libsqlite3-dev
       sqlite3 nlohmann-json3-dev libnlopt-cxx-dev coinor-libipopt-dev libcli11-dev libgtest-dev
-      libbenchmark-dev libopenmpi-dev openmpi-bin python3)
+      libbenchmark-dev libopenmpi-dev openmpi-bin python3
+      python3-dev pybind11-dev python3-numpy python3-pandas python3-pytest python3-matplotlib)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
