@@ -51,7 +51,7 @@ else()
         \"import sys; d = sys.argv[1] + '/lib/${pyver}/'; print(d + ('dist-packages' if d + 'dist-packages' in sys.path else 'site-packages'))\"
         \"\${CMAKE_INSTALL_PREFIX}\"
       OUTPUT_VARIABLE vdvp_py_dir OUTPUT_STRIP_TRAILING_WHITESPACE COMMAND_ERROR_IS_FATAL ANY)
-    file(INSTALL DESTINATION \"\$ENV{DESTDIR}\${vdvp_py_dir}/vdvp\" TYPE FILE
+    file(INSTALL DESTINATION \"\${vdvp_py_dir}/vdvp\" TYPE FILE
          FILES ${VDVP_PY_SOURCES} \"$<TARGET_FILE:vdvp_python>\")
   ")
 endif()
