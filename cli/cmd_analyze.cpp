@@ -16,6 +16,7 @@
 #include "control/io/baseline_io.hpp"
 
 namespace vdvp::cli {
+std::function<int()> add_analyze_flow_gain(CLI::App& analyze);  // cli/cmd_analyze_flow_gain.cpp
 namespace {
 
 using nlohmann::json;
@@ -244,13 +245,17 @@ std::function<int()> setup(CLI::App& sub) {
   b->add_flag("--tangent", a->tangent,
               "incremental gains d(K p)/dp instead of the text's secant gains");
   b->add_flag("--pump-off", a->pump_off, "use the pump-off V3 gains (K3A x 0.58, K3B x 0.40)");
-  return [a, pg]() {
+  const std::function<int()> flow_gain = add_analyze_flow_gain(sub);
+  return [a, pg, b, flow_gain]() {
+    if (!b->parsed()) return flow_gain();
     a->p_gain_given = pg->count() > 0;
     return run_baseline(*a);
   };
 }
 
-const Registrar reg{{"analyze", setup, "linear analyses (baseline valve block: Sec. 7.4)"}};
+const Registrar reg{
+    {"analyze", setup,
+     "linear analyses (baseline valve block: Sec. 7.4; valve flow gain: Sec. 8.1)"}};
 
 }  // namespace
 }  // namespace vdvp::cli

@@ -174,7 +174,23 @@ DesiredTrajectory steady_desired_beta(const DutySystem& sys, const DutyCycle& cy
       furthest = std::abs(ss.beta_rad[i] - d.beta0_rad);
       d.beta1_rad = ss.beta_rad[i];
     }
+  // Arrival time: the rise-time target, or later when the steady inverse itself only gets
+  // there later (a speed ramp longer than T_k is followed, not hurried).
+  std::size_t i_far = 0;
+  for (std::size_t i = 1; i < ss.beta_rad.size(); ++i)
+    if (ss.beta_rad[i] == d.beta1_rad) {
+      i_far = i;
+      break;
+    }
+  const double t_far = i_far > 0 ? g.t[i_far] - e.t_start_s : 0.0;
+  d.rise_time_s = std::max(d.rise_time_s, t_far);
   d.rate_rad_s = furthest / d.rise_time_s;
+  d.beta_target_rad = ss.beta_rad.back();
+  for (std::size_t i = 0; i < d.t_s.size(); ++i)
+    if (d.t_s[i] >= e.t_start_s + d.rise_time_s - 1e-9) {
+      d.beta_target_rad = ss.beta_rad[i + 1];
+      break;
+    }
   // The slew limiter: a step becomes the constant-rate ramp that arrives in exactly T_k.
   d.beta_rad.resize(d.t_s.size());
   double b = d.beta0_rad;
@@ -310,20 +326,19 @@ FlowGainReport flow_gain_requirement(const DutySystem& sys, const DutyCycle& cyc
     rep.events.push_back(std::move(r));
   }
 
-  // Governing: the largest requirement over the rate-feasible events; an infeasible event (no
-  // valve meets it) governs instead, the first one.
+  // Governing: the largest requirement over the rate-feasible events (no valve meets an
+  // infeasible one: first_infeasible names it).
   double rated = -1, lin = -1;
   for (std::size_t k = 0; k < rep.events.size(); ++k) {
     const EventFlowGain& r = rep.events[k];
-    if (!r.rate_feasible) continue;
+    if (!r.rate_feasible) {
+      if (rep.rate_feasible) rep.first_infeasible = k;
+      rep.rate_feasible = false;
+      continue;
+    }
     if (r.rated_flow_lpm_at_5bar > rated) rated = r.rated_flow_lpm_at_5bar, rep.governing = k;
     if (r.flow_gain_lpm_per_bar > lin) lin = r.flow_gain_lpm_per_bar, rep.governing_linear = k;
   }
-  for (std::size_t k = rep.events.size(); k-- > 0;)
-    if (!rep.events[k].rate_feasible) {
-      rep.rate_feasible = false;
-      rep.governing = rep.governing_linear = k;
-    }
   rated = std::max(rated, 0.0);
   lin = std::max(lin, 0.0);
   rep.rated_flow_lpm_at_5bar = o.margin * rated;

@@ -11,11 +11,12 @@
 //    event window, passed through a slew limiter: beta_0 = beta_ss just before the window,
 //    r_k = max_t |beta_ss(t) - beta_0| / T_k, beta_{i+1} = beta_i + clamp(beta_ss,i+1 - beta_i,
 //    +-r_k dt). A step to the event's furthest value is therefore the constant-rate ramp that
-//    arrives in exactly T_k; a slower change (a speed ramp) passes unchanged. T_k is the event's
-//    rise-time target, or default_rise_time_s for an event without one (flow steps, speed
-//    transients). p_A is 8.15 solved at the desired beta (the load line; p_ref for a flow-sink
-//    cycle). 8.2 takes the C_S beta' term; not I_S beta'' (the ramp's acceleration is an impulse
-//    at its corners, and 8.2 drops inertia).
+//    arrives in exactly T_k. T_k is the event's rise-time target, or default_rise_time_s for an
+//    event without one (flow steps, speed transients), and at least the time beta_ss itself
+//    takes to reach its furthest value (a speed ramp longer than T_k is followed at its mean
+//    rate, not hurried; the NLP bound gets the same arrival time). p_A is 8.15 solved at the
+//    desired beta (the load line; p_ref for a flow-sink cycle). 8.2 takes the C_S beta' term; not
+//    I_S beta'' (the ramp's acceleration is an impulse at its corners, and 8.2 drops inertia).
 //  - kModel: the system simulated over the cycle (run_duty on the simplified plant, as the text
 //    took Fig. 75's beta from its model); beta(t) and p_A(t) from the trace, beta smoothed by a
 //    centred moving average of model_smooth_s (the 7/rev ripple would otherwise dominate beta'),
@@ -78,14 +79,17 @@ struct EventFlowGain {
 
 struct FlowGainReport {
   std::vector<EventFlowGain> events;
-  std::size_t governing = 0;  // index into events of the largest requirement (rated flow)
+  // Index into events of the largest requirement (orifice-law rated flow) over the rate-feasible
+  // events; an infeasible event needs an unbounded valve and is named by first_infeasible.
+  std::size_t governing = 0;
   double margin = 1.0;
   // governing x margin: the largest orifice-law rated flow over the rate-feasible events, and
   // the largest 8.4 linear gain over them (event governing_linear), each times the margin.
   double flow_gain_lpm_per_bar = 0, rated_flow_lpm_at_5bar = 0;
   // Added.
   std::size_t governing_linear = 0;
-  bool rate_feasible = true;  // every event rate-feasible
+  bool rate_feasible = true;         // every event rate-feasible
+  std::size_t first_infeasible = 0;  // the first event that is not (when rate_feasible is false)
   DesiredBeta desired = DesiredBeta::kSteadyInverse;
   double rated_dp_Pa = 5e5, rho = 0;  // density of the conversions [kg/m^3]
 };
@@ -125,6 +129,9 @@ class SizingPhysics {
 struct DesiredTrajectory {
   std::vector<double> t_s, beta_rad;
   double beta0_rad = 0, beta1_rad = 0, rise_time_s = 0, rate_rad_s = 0;
+  // beta_ss at t_start + rise_time_s: where the stator must be when the target time is up (the
+  // NLP bound's end condition; beta1_rad, the furthest value, unless beta_ss turns back).
+  double beta_target_rad = 0;
 };
 DesiredTrajectory steady_desired_beta(const DutySystem& sys, const DutyCycle& cycle,
                                       std::size_t event, const FlowGainOptions& o);

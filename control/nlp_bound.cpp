@@ -45,18 +45,18 @@ NlpBound nlp_bound(const DutySystem& sys, const DutyCycle& cycle, std::size_t ev
   const DesiredTrajectory d = steady_desired_beta(sys, cycle, event, fo);
   const int N = o.nodes;
   const double T = d.rise_time_s, t0 = cycle.events[event].t_start_s;
-  const double b0 = d.beta0_rad, db = d.beta1_rad - d.beta0_rad;
+  const double b0 = d.beta0_rad, db = d.beta_target_rad - d.beta0_rad;
   NlpBound r;
   r.nodes = N;
   r.rise_time_s = T;
   r.beta0_rad = b0;
-  r.beta1_rad = d.beta1_rad;
+  r.beta1_rad = d.beta_target_rad;
   const double vd = ph.dvd_dbeta();
   const int dir = vd * db > 0 ? +1 : -1;
   r.direction = dir;
   const double rated = o.rated_dp_Pa;
 
-  auto eval = [&](int k, double s, double v, double P) {
+  auto eval_node = [&](int k, double s, double v, double P) {
     NodeEval e;
     const double t = t0 + T * k / N;
     e.beta = b0 + db * s;
@@ -68,6 +68,18 @@ NlpBound nlp_bound(const DutySystem& sys, const DutyCycle& cycle, std::size_t ev
     e.q = vd * e.beta_dot + ph.leakage(pd, &e.dq_dpd);
     e.dp = dir > 0 ? e.p_a - pd : pd - ph.p_tank();  // (8.1)
     return e;
+  };
+  // Ipopt asks for the constraints and their Jacobian at the same x: keep the last evaluation of
+  // each node (8.15 is a Newton solve).
+  struct Cached {
+    double s = NAN, v = NAN, P = NAN;
+    NodeEval e;
+  };
+  std::vector<Cached> cache(static_cast<std::size_t>(N + 1));
+  auto eval = [&](int k, double s, double v, double P) {
+    Cached& c = cache[static_cast<std::size_t>(k)];
+    if (c.s != s || c.v != v || c.P != P) c = {s, v, P, eval_node(k, s, v, P)};
+    return c.e;
   };
   auto fill_trajectory = [&](const std::vector<double>& x) {
     r.t_s.clear(), r.beta_rad.clear(), r.p_d_Pa.clear(), r.beta_dot_rad_s.clear();
@@ -128,7 +140,7 @@ NlpBound nlp_bound(const DutySystem& sys, const DutyCycle& cycle, std::size_t ev
                                             std::sqrt(rated / std::max(f.dp, o.dp_min_Pa))
                                       : 0.0;
     q0 = std::max(q0, need);
-    p.x_lo[3 * k] = -0.5, p.x_hi[3 * k] = 1.5;
+    p.x_lo[3 * k] = 0.0, p.x_hi[3 * k] = 1.0;  // implied by s_0 = 0, s_N = 1, v >= 0
     p.x_lo[3 * k + 1] = 0.0, p.x_hi[3 * k + 1] = kVMax;
   }
   p.x_lo[0] = p.x_hi[0] = 0.0;
@@ -219,7 +231,7 @@ NlpBound nlp_bound(const DutySystem& sys, const DutyCycle& cycle, std::size_t ev
   } else {
     r.rated_flow_lpm_at_5bar = 0;
     r.message += ": no trajectory from " + fmt(units::rad_to_deg(b0)) + " to " +
-                 fmt(units::rad_to_deg(d.beta1_rad)) + " deg within " + fmt(T * 1e3) +
+                 fmt(units::rad_to_deg(d.beta_target_rad)) + " deg within " + fmt(T * 1e3) +
                  " ms keeps the drop (8.1) above " + fmt(o.dp_min_Pa / kBar) + " bar";
   }
   return r;
