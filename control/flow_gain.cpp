@@ -10,6 +10,7 @@
 #include "control/duty_run.hpp"
 #include "control/eh_valve.hpp"
 #include "control/simplified_plant.hpp"
+#include "engine/geometry.hpp"
 #include "engine/pump_components.hpp"
 #include "engine/stator.hpp"
 
@@ -124,14 +125,17 @@ double SizingPhysics::p_d_star(double t, double beta, double beta_dot, double be
   const engine::AdjustmentSystem& a = sys_.pump->adjustment;
   const double omega = cycle_.value(Column::kSpeed, t);
   const engine::PlantSurrogates::Eval m1 = sys_.surrogates->m1_mean_grad(omega, p_a, beta);
-  const double ms = engine::spring_moment(a, beta);
-  // (8.2): 6.1 solved for p_D with the end stops dropped, p_SC = 0, the engine's sign of M_1.
-  const double num = a.I_S * beta_ddot - ms + a.C_S * beta_dot - m1.value;
+  // (8.2): 6.1 solved for p_D with the end stops dropped (free zone) and p_SC = 0, the engine's
+  // sign of M_1: I_S beta'' = M(p_D = 0) + tau_RC p_D, with M the one stator moment of 6.1.
+  const engine::StatorRange range{sys_.pump->geometry.beta_min, sys_.pump->geometry.beta_max};
+  engine::StatorLoad load;
+  load.m_1 = m1.value;
+  const engine::StatorMoment m0 =
+      engine::stator_moment(a, range, engine::StopZone::kFree, beta, beta_dot, load);
   if (dpd_dbeta)
-    *dpd_dbeta =
-        (-engine::spring_moment_dbeta(a, beta) - m1.d_beta - m1.d_p * dpa_dbeta) / a.tau_rc;
-  if (dpd_dbeta_dot) *dpd_dbeta_dot = a.C_S / a.tau_rc;
-  return num / a.tau_rc;
+    *dpd_dbeta = -(m0.dM_dbeta + m0.dM_dm1 * (m1.d_beta + m1.d_p * dpa_dbeta)) / a.tau_rc;
+  if (dpd_dbeta_dot) *dpd_dbeta_dot = -m0.dM_dbeta_dot / a.tau_rc;
+  return (a.I_S * beta_ddot - m0.M) / a.tau_rc;
 }
 
 double SizingPhysics::leakage(double p_d, double* dq_dpd) const {
@@ -222,8 +226,15 @@ FlowGainReport flow_gain_requirement(const DutySystem& sys, const DutyCycle& cyc
   DutyRunResult run;
   std::vector<double> run_t, run_beta, run_pa;
   if (o.desired == DesiredBeta::kModel) {
+    // Only the stretch the events cover, started half a second early so the run has left its
+    // initial rest state when the first event begins.
+    double t_from = cycle.t_end(), t_to = cycle.t_begin();
+    for (const CycleEvent& e : cycle.events)
+      t_from = std::min(t_from, e.t_start_s), t_to = std::max(t_to, e.t_end_s);
     DutyRunOptions ro;
     ro.dt_out = o.dt_s;
+    ro.t_from = std::max(cycle.t_begin(), t_from - 0.5);
+    ro.t_to = std::min(cycle.t_end(), t_to);
     run = run_duty(sys, cycle, ro);
     run_t = trace_column(run.trace, "t_s");
     const std::vector<double>& bd = trace_column(run.trace, "beta_deg");

@@ -17,7 +17,8 @@
 //    rate, not hurried; the NLP bound gets the same arrival time). p_A is 8.15 solved at the
 //    desired beta (the load line; p_ref for a flow-sink cycle). 8.2 takes the C_S beta' term; not
 //    I_S beta'' (the ramp's acceleration is an impulse at its corners, and 8.2 drops inertia).
-//  - kModel: the system simulated over the cycle (run_duty on the simplified plant, as the text
+//  - kModel: the system simulated over the cycle (run_duty on the simplified plant, from 0.5 s
+//    before the first event to the end of the last, as the text
 //    took Fig. 75's beta from its model); beta(t) and p_A(t) from the trace, beta smoothed by a
 //    centred moving average of model_smooth_s (the 7/rev ripple would otherwise dominate beta'),
 //    beta', beta'' by central differences, and 8.2 with both the C_S beta' and I_S beta'' terms.
