@@ -154,9 +154,13 @@ TEST(PiLoop, ShippedSystemsMargins) {
   // stator would be held there below tank pressure), and two of the shipped transmission
   // cycle's segments (idle 700 rpm 6 bar, cruise 4000 rpm 5 bar; its 4500 rpm 18 bar event is
   // not a steady point: p_D = -0.42 bar gauge would hold it).
-  const Point points[] = {{1000, 5, nan, nan},           {2000, 12, nan, nan},
-                          {4000, 5, nan, nan},           {4000, 18, nan, nan},
-                          {700, 6, 0.0277778, 0.183333}, {4000, 5, 0.00189036, 0.0478261}};
+  const Point points[] = {{1000, 5, nan, nan},
+                          {2000, 6, nan, nan},
+                          {2000, 12, nan, nan},
+                          {4000, 5, nan, nan},
+                          {4000, 18, nan, nan},
+                          {700, 6, 0.0277778, 0.183333},
+                          {4000, 5, 0.00189036, 0.0478261}};
   const double ka = units::kPaPerBar / (units::kM3sPerLpm * units::kM3sPerLpm),
                kb = units::kPaPerBar / units::kM3sPerLpm;
   for (const char* f : {"pi-20hz.json", "pi-60hz.json", "pi-moog.json"}) {
