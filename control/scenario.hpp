@@ -18,9 +18,11 @@
 // What it cannot change: the surrogates M_1M, M_1A, Q_A* (8.17-8.19) were fitted from the full
 // model at the DOE's one temperature and air fraction (50 degC, 3 %, control-notes Sec. 3); their
 // interface is (n, p_A, beta) only, so a scenario leaves them as they are (a test checks the
-// coefficients are untouched). The viscosity's effect on the pump's internal leakage (Q_A*) and
-// the displacement chambers' moment (M_1) is therefore not in the simplified plant; the full
-// model carries it (the sizing study's full-model verification).
+// coefficients are untouched). The full model says what that leaves out (2000 rpm, 10 bar,
+// beta 3.5 deg; studies/control/README.md, Scenarios): 0..130 degC moves Q_A and M_1M by under
+// 0.2 % (its chamber flows are turbulent orifices), but 9 % air instead of 3 % costs 20 % of Q_A
+// and raises |M_1M| by 43 %. An aerated corner is therefore only partly seen by the simplified
+// plant (through K_mix); the full-model verification is where it counts.
 //
 // Temperature range: the engine's HLP32 model is stated for 0..130 degC (engine/oil.hpp). The
 // issue's envelope is -40..150 degC (Sec. 2, L259), so ExtendedOil below carries it there.
