@@ -194,6 +194,20 @@ std::complex<double> loop_response(const StateSpace& ss, double omega) {
 
 // --- the operating point --------------------------------------------------------------------
 
+PiLoopOptions pi_loop_options(const DutyCycle& c, double t_s) {
+  if (c.flow_demand() && c.value(Column::kQDemand, t_s) > 0)
+    throw InputError(c.meta.name, "at t = " + fmt(t_s) +
+                                      " s the cycle draws a flow demand: no load law for the "
+                                      "PI loop's operating point");
+  PiLoopOptions o;
+  o.load_a = c.value(Column::kLoadA, t_s);
+  o.load_b = c.value(Column::kLoadB, t_s);
+  o.temperature_C = c.meta.temperature_C;
+  o.air_fraction = c.meta.air_fraction;
+  o.p_tank_abs_Pa = c.meta.p_tank_abs_Pa;
+  return o;
+}
+
 PiLoopPoint pi_loop_point(const DutySystem& sys, double speed_rpm, double p_ref_bar,
                           const PiLoopOptions& o) {
   if (!sys.pump) throw InputError(sys.where, "no pump");

@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "control/duty_cycle.hpp"
 #include "control/duty_system.hpp"
 #include "solvers/transfer_function.hpp"
 
@@ -37,6 +38,11 @@ struct PiLoopOptions {
   double temperature_C = 50, air_fraction = 0.03;  // the cycle header's oil state
   double p_tank_abs_Pa = 101325;
 };
+
+// The options at time t of a cycle: that segment's load (a, b) and the header's oil state (after
+// apply_scenario, the scenario's). InputError naming the cycle where it draws a flow demand
+// (q_demand > 0): a flow sink has no load law to linearise about.
+PiLoopOptions pi_loop_options(const DutyCycle& c, double t_s);
 
 // The steady state the loop is linearised about (SI; gauge pressures).
 struct PiLoopPoint {

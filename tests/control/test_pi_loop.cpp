@@ -9,8 +9,10 @@
 #include "common/error.hpp"
 #include "common/units.hpp"
 #include "control/duty_run.hpp"
+#include "control/io/duty_cycle_io.hpp"
 #include "control/io/system_io.hpp"
 #include "control/pi_loop.hpp"
+#include "control/scenario.hpp"
 #include "solvers/lti.hpp"
 
 namespace vdvp::control {
@@ -207,6 +209,34 @@ TEST(PiLoop, GainMarginFallsWithTheFlowGain) {
   const PiLoopMargins b = pi_loop_margins(s, 2000, 10);
   ASSERT_TRUE(std::isfinite(a.gain_margin_db) && std::isfinite(b.gain_margin_db));
   EXPECT_NEAR(a.gain_margin_db - b.gain_margin_db, 20 * std::log10(2.0), 1e-6);
+}
+
+// The options of a cycle segment after a scenario: its load and the scenario's oil state. The
+// cold, aerated corner softens the chamber (K_mix) and moves the margins.
+TEST(PiLoop, OptionsFromACycleAndAScenario) {
+  const DutySystem s = load_duty_system(kDir + "pi-moog.json");
+  CycleReadOptions ro;
+  ro.range = range_from_surrogates(*s.surrogates, s.surrogate_source);
+  DutyCycle c =
+      read_duty_cycle(std::string(VDVP_SOURCE_DIR) + "/studies/cycles/transmission.csv", ro);
+  const PiLoopOptions o = pi_loop_options(c, 24.5);  // cruise, 4000 rpm 5 bar
+  EXPECT_DOUBLE_EQ(o.load_a, c.value(Column::kLoadA, 24.5));
+  EXPECT_DOUBLE_EQ(o.temperature_C, 50);
+  Scenario sc;
+  sc.name = "cold-aerated";
+  sc.temperature_C = -40;
+  sc.air_fraction = 0.09;
+  const DutySystem cold = apply_scenario(s, sc, &c);
+  const PiLoopOptions oc = pi_loop_options(c, 24.5);
+  EXPECT_DOUBLE_EQ(oc.temperature_C, -40);
+  EXPECT_DOUBLE_EQ(oc.air_fraction, 0.09);
+  const PiLoopMargins a = pi_loop_margins(s, 4000, 5, o);
+  const PiLoopMargins b = pi_loop_margins(cold, 4000, 5, oc);
+  std::printf(
+      "pi-moog 4000 rpm 5 bar cruise load: nominal GM %.1f dB PM %.1f deg; -40 degC 9 %% "
+      "air GM %.1f dB PM %.1f deg\n",
+      a.gain_margin_db, a.phase_margin_deg, b.gain_margin_db, b.phase_margin_deg);
+  EXPECT_NE(a.phase_margin_deg, b.phase_margin_deg);
 }
 
 TEST(PiLoop, Refusals) {
