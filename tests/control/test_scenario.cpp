@@ -8,6 +8,7 @@
 #include <set>
 
 #include "common/error.hpp"
+#include "control/duty_run.hpp"
 #include "control/io/duty_cycle_io.hpp"
 #include "control/io/system_io.hpp"
 #include "control/scenario.hpp"
@@ -196,6 +197,34 @@ TEST(Scenario, RefusalsNameTheKey) {
   Scenario k2;
   k2.spring_rate_factor = 1.1;
   EXPECT_EQ(msg(k2, nullptr), "") << "the pump's factors need no cycle";
+}
+
+// The corners run: the duty runner takes the cold, aerated, soft-spring system and its cycle
+// (the plant checks the oil's range at -40 degC against the extended model) and the result moves.
+TEST(Scenario, CornersRunThroughTheDutyRunner) {
+  const DutySystem s = load_duty_system(kDir + "control/pi-moog.json");
+  DutyRunOptions o;
+  o.t_from = 24.0;  // cruise, 4000 rpm 5 bar
+  o.t_to = 24.5;
+  const DutyCycle c0 = cycle(s);
+  const DutyRunResult nominal = run_duty(s, c0, o);
+  for (double T : {-40.0, 150.0}) {
+    DutyCycle c = c0;
+    Scenario sc;
+    sc.name = "corner";
+    sc.temperature_C = T;
+    sc.air_fraction = 0.09;
+    sc.spring_rate_factor = 0.83;
+    sc.tau_rc_factor = 1.05;
+    sc.v_d0_factor = 0.9;
+    const DutySystem x = apply_scenario(s, sc, &c);
+    const DutyRunResult r = run_duty(x, c, o);
+    std::printf(
+        "pi-moog 24-24.5 s: nominal rms error %.3f bar, corner %g degC 9 %% air k 0.83: "
+        "%.3f bar\n",
+        nominal.metrics.rms_error_Pa / 1e5, T, r.metrics.rms_error_Pa / 1e5);
+    EXPECT_NE(r.metrics.rms_error_Pa, nominal.metrics.rms_error_Pa);
+  }
 }
 
 TEST(ScenarioGrid, WorstCaseCornersAreTheProduct) {
