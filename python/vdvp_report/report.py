@@ -1,0 +1,598 @@
+"""vdvp report: one HTML page with its figures beside it and a manifest (figures.json)."""
+
+import concurrent.futures
+import datetime
+import hashlib
+import html
+import json
+import os
+import platform
+import time
+
+import matplotlib
+import numpy as np
+
+from . import BadInput, data, figures, style
+from .figures import Missing
+
+# The dissertation's own numbers, drawn as reference marks (Sec. 7.4, Figs. 73, 91-93).
+REF_BASELINE = {"bandwidth_hz": 1.84, "gain_margin": 10.5, "gain_margin_hz": 4.1}
+REF_STEP = {"rise_ms": 190, "delay_ms": 40}
+REF_SPOOL = [("text: PI ≥ 50 % of the time within ±20 %", 50.0),
+             ("text: FBLZ ≈ 80 % within ±50 %", 80.0)]
+REF_RESPONSE_MS = {"pi-20hz": "≈100 (Sec. 8.2.4)", "fblz-20hz": "80 (Fig. 91)",
+                   "fblz-60hz": "≈50 (Fig. 92)", "baseline": "190 (Fig. 73)"}
+
+DUTY_SYSTEMS = ("baseline", "pi-20hz", "fblz-20hz")
+ZOOM_LABELS = ("clutch fill 1", "Fig. 73", "18 bar event")
+TABLE3_OUTPUTS = (("q_a_mean_lpm", "Q_A [L/min]", 2), ("eta_v", "η_V [-]", 3),
+                  ("m1_mean_nm", "mean M_1 [N m]", 3), ("m_dc_mean_nm", "mean M_DC [N m]", 3),
+                  ("m_vo_mean_nm", "mean M_vo [N m]", 3), ("torque_mean_nm", "torque [N m]", 3),
+                  ("eta_t", "η_T [-]", 3))
+FACTOR_COLUMNS = (("speed_rpm", "speed [rpm]"), ("p_out_bar", "p_out [bar]"),
+                  ("displacement_fraction", "displacement [-]"),
+                  ("temperature_C", "T [°C]"), ("air_fraction", "air [-]"))
+SMALL_STUDY = 10  # up to this many cases, every case is profiled and tabulated
+
+
+def esc(s):
+    return html.escape(str(s))
+
+
+def fmt(v, digits=3):
+    if v is None or (isinstance(v, float) and not np.isfinite(v)):
+        return "–"
+    if isinstance(v, (int, np.integer)):
+        return str(v)
+    return f"{v:.{digits}g}" if abs(v) >= 1e4 or (v != 0 and abs(v) < 1e-3) else f"{v:.{digits}f}"
+
+
+class Report:
+    def __init__(self, out_dir, cli):
+        self.out = out_dir
+        self.cli = cli
+        self.sections = []  # (id, title, [html parts])
+        self.manifest = []
+        self.notes = []  # figures left out and why
+        self.commands = []
+
+    def section(self, sid, title):
+        parts = []
+        self.sections.append((sid, title, parts))
+        return parts
+
+    def figure(self, parts, name, title, build, caption=""):
+        """Draws one figure, or leaves it out with a note when its data is missing."""
+        try:
+            fig = build()
+        except Missing as e:
+            note = f"“{title}” left out: {e}."
+            self.notes.append(note)
+            parts.append(f'<p class="note">{esc(note)}</p>')
+            return False
+        path = os.path.join(self.out, name + ".png")
+        entry = style.save(fig, path, title)
+        entry["id"] = name
+        entry["section"] = self.sections[-1][0]
+        self.manifest.append(entry)
+        parts.append(f'<figure id="fig-{esc(name)}"><img src="{esc(entry["file"])}" width='
+                     f'"{entry["width_px"]}" height="{entry["height_px"]}" alt="{esc(title)}">'
+                     f'<figcaption><b>{esc(title)}.</b> {caption}</figcaption></figure>')
+        return True
+
+    def note(self, parts, text):
+        self.notes.append(text)
+        parts.append(f'<p class="note">{esc(text)}</p>')
+
+
+def case_label(study_row, case):
+    """OAT studies name their cases (the study's labels); others by index and factors."""
+    try:
+        d = json.loads(study_row["definition"])
+    except (ValueError, TypeError):
+        d = {}
+    design = d.get("design", {})
+    if design.get("type") == "one_at_a_time":
+        labels = [design.get("base_label", "base")]
+        for f in d.get("factors", []):
+            lv = f.get("levels", [])
+            labels += (f.get("labels") or [f"{f.get('path')} = {v}" for v in lv])[:len(lv)]
+        if case["idx"] < len(labels):
+            return labels[case["idx"]]
+    fs = case["factors"]
+    short = ", ".join(f"{k} {fmt(v)}" for k, v in fs.items())
+    return f"case {case['idx']}" + (f" ({short})" if short else "")
+
+
+def representative(done):
+    """The done case nearest the Table 2 point (1500 rpm, 5.2 bar, full displacement)."""
+    def dist(c):
+        f = {**c["scalars"], **c["factors"]}
+        return (abs(f.get("speed_rpm", 1500) - 1500) / 1500 + abs(f.get("p_out_bar", 5.2) - 5.2)
+                / 5.2 + abs(f.get("displacement_fraction", 1.0) - 1.0))
+    return min(done, key=dist)
+
+
+def pump_windows(cli, params, beta_deg, cache):
+    """DC 1's port windows at beta from the pump's area table (vdvp geometry)."""
+    pump = params.get("pump")
+    if not isinstance(pump, dict):
+        raise Missing("the case does not carry its pump inline")
+    text = json.dumps(pump, sort_keys=True)
+    h = hashlib.sha256(text.encode()).hexdigest()[:12]
+    if h not in cache:
+        pf = os.path.join(cli.workdir, f"pump-{h}.json")
+        with open(pf, "w") as f:
+            f.write(text)
+        tdir = os.path.join(cli.workdir, f"tables-{h}")
+        rc, _, err = cli.run(["geometry", pf, "--export-tables", tdir])
+        if rc != 0:
+            raise Missing(f"vdvp geometry failed ({err.strip()[:200]})")
+        cache[h] = data.read_csv(os.path.join(tdir, "areas.csv"))
+    grooves = pump.get("ports", {}).get("relief_grooves", []) if isinstance(
+        pump.get("ports"), dict) else []
+    g = max([gr.get("area_mm2", 0.0) for gr in grooves] or [0.0])
+    return figures.port_windows(cache[h], beta_deg, g)
+
+
+def model_section(rep, con, srow, area_cache):
+    name = srow["name"]
+    parts = rep.section(f"study-{name}", f"Study “{name}”: the full model")
+    cs = data.cases(con, name)
+    counts = {}
+    for c in cs:
+        counts[c["status"]] = counts.get(c["status"], 0) + 1
+    parts.append("<p>" + esc(f"{len(cs)} cases: " + ", ".join(
+        f"{v} {k}" for k, v in sorted(counts.items()))) + f". Source: <code>"
+                 f"{esc(srow.get('source_path') or '–')}</code>.</p>")
+    done = [c for c in cs if c["status"] == "done"]
+    if not done:
+        rep.note(parts, f"Study “{name}” has no done case: no model figure.")
+        return cs
+    chosen = done if len(cs) <= SMALL_STUDY else [representative(done)]
+    profiles, sources = [], set()
+    for c in chosen:
+        prof = data.stored_profile(con, c["case_id"])
+        if prof is not None:
+            sources.add("stored in the database")
+        else:
+            try:
+                _, prof = rep.cli.simulate_profile(c["params"], f"{name}-{c['idx']}")
+                rep.commands.append(f"vdvp simulate <case {c['idx']} of {name}> --json --profile")
+                sources.add("re-simulated by vdvp simulate from the stored case")
+            except (RuntimeError, BadInput) as e:
+                rep.note(parts, f"Case {c['idx']} of “{name}”: no profile ({e}).")
+                continue
+        profiles.append((case_label(srow, c), prof, c))
+    src = "; ".join(sorted(sources)) or "none"
+    if profiles:
+        label, prof, c = profiles[0]
+        beta = c["scalars"].get("beta_deg")
+        windows = None
+        try:
+            windows = pump_windows(rep.cli, json.loads(c["params"]), beta, area_cache)
+        except Missing as e:
+            rep.note(parts, f"Port windows not shaded: {e}.")
+        rep.figure(parts, f"pressure-{name}", f"Chamber pressure over a revolution, {label}",
+                   lambda: figures.chamber_pressure(prof, windows, f"DC 1 pressure, {label} "
+                                                    f"(β = {fmt(beta)}°)"),
+                   "As Figs. 37 and 40: DC 1's pressure, the port pressures, and the port and "
+                   "relief-groove windows from the pump's area table at this β (darker: "
+                   "groove only; grey: connected to neither port). Profile " + esc(src) + ".")
+    if len(profiles) > 1 or (profiles and len(cs) <= SMALL_STUDY):
+        pl = [(lab, p) for lab, p, _ in profiles]
+        rep.figure(parts, f"qa-{name}", f"Q_A over a revolution, study {name}",
+                   lambda: figures.over_revolution(pl, "q_a_lpm", "outlet flow $Q_A$ [L/min]",
+                                                   f"outlet flow $Q_A$ per case ({name})"),
+                   "As Figs. 39 and 45.")
+        rep.figure(parts, f"m1-{name}", f"M_1 over a revolution, study {name}",
+                   lambda: figures.over_revolution(
+                       pl, "m_1_nm", "internal moment $M_1$ [N m]",
+                       f"internal moment $M_1$ per case ({name})",
+                       "M_1 > 0 increases β (Eq. 6.1); the text's Table 3 and Figs. 44-45 use "
+                       "the opposite sign"),
+                   "As Figs. 44 and 45; sign as Eq. 6.1 (positive increases β).")
+    if len(cs) <= SMALL_STUDY:
+        parts.append(table3(srow, cs))
+    return cs
+
+
+def table3(srow, cs):
+    base = next((c for c in cs if c["idx"] == 0 and c["status"] == "done"), None)
+    head = "".join(f"<th>{esc(h)}</th>" for _, h in FACTOR_COLUMNS)
+    head += "".join(f"<th>{esc(h)}</th>" for _, h, _ in TABLE3_OUTPUTS)
+    head += "<th>ΔQ_A vs case 0</th><th>ΔM_1 vs case 0</th>"
+    rows = []
+    for c in cs:
+        v = {**c["scalars"], **c["factors"]}
+        r = f"<td>{esc(case_label(srow, c))}</td><td>{esc(c['status'])}</td>"
+        r += "".join(f"<td>{fmt(v.get(k))}</td>" for k, _ in FACTOR_COLUMNS)
+        r += "".join(f"<td>{fmt(v.get(k), d)}</td>" for k, _, d in TABLE3_OUTPUTS)
+        for k in ("q_a_mean_lpm", "m1_mean_nm"):
+            b = base["scalars"].get(k) if base else None
+            x = c["scalars"].get(k)
+            r += (f"<td>{100 * (x - b) / abs(b):+.1f} %</td>" if b and x is not None
+                  else "<td>–</td>")
+        rows.append(f"<tr>{r}</tr>")
+    return ('<table class="t3"><caption>Table 3 style: means over the last averaging block '
+            '(M_1 > 0 increases β, Eq. 6.1; the text prints the opposite sign)</caption>'
+            f'<tr><th>case</th><th>status</th>{head}</tr>{"".join(rows)}</table>')
+
+
+MODEL_TITLES = {"m1_mean": ("mean internal moment", r"$\bar M_1$"),
+                "m1_amplitude": ("internal moment amplitude", r"$\hat M_1$"),
+                "q_a": ("mean outlet flow", r"$\bar Q_A$")}
+
+
+def parity_models(con, fit):
+    """Observed (the stored full-model scalars) and predicted (the stored coefficients)
+    values of every surrogate in a fit, for its train and validation cases."""
+    res = fit["result"]
+    tr, va = res.get("train_case_ids", []), res.get("validate_case_ids", [])
+    sc = data.scalars_by_case_id(con, list(tr) + list(va))
+    models = []
+    for key, m in res.get("models", {}).items():
+        resp = m["response"]["name"]
+        t = MODEL_TITLES.get(key, (key, key))
+        ent = {"title": t[0], "symbol": t[1], "unit": m["response"]["unit"],
+               "equation": m.get("equation", "?"), "metrics": m.get("metrics", {})}
+        for setname, ids in (("train", tr), ("validate", va)):
+            rows = [sc[i] for i in ids if i in sc and resp in sc[i]
+                    and all(v["name"] in sc[i] for v in m["variables"])]
+            if rows:
+                ent[setname] = (
+                    np.array([r[resp] for r in rows], float),
+                    data.surrogate_predict(m, {v["name"]: [r[v["name"]] for r in rows]
+                                               for v in m["variables"]}))
+        if "train" in ent or "validate" in ent:
+            models.append(ent)
+    return models
+
+
+def surrogate_section(rep, con):
+    parts = rep.section("surrogates", "Surrogates (Sec. 8.2.2, Eqs. 8.17-8.19)")
+    fit = data.latest_fit(con, "surrogate")
+    if fit is None:
+        rep.note(parts, "No surrogate fit in the database (vdvp fit surrogate writes one): "
+                        "no parity plot.")
+        return
+    models = parity_models(con, fit)
+    rep.figure(parts, "parity", "Surrogate parity: full model vs surrogate",
+               lambda: figures.parity(models),
+               f"Fit {fit['fit_id']} (train “{esc(fit['train_study'])}”, validation "
+               f"“{esc(fit['validate_study'])}”, {esc(fit['created_at'])}); predictions "
+               "recomputed from the stored coefficients, validation points as filled triangles.")
+    warn = [w for m in fit["result"].get("models", {}).values() for w in m.get("warnings", [])]
+    if warn:
+        parts.append("<p>Fit warnings:</p><ul>" + "".join(f"<li>{esc(w)}</li>" for w in warn)
+                     + "</ul>")
+
+
+def baseline_section(rep):
+    parts = rep.section("baseline", "Baseline valve block, linear analysis (Sec. 7.4)")
+    try:
+        an, bode = rep.cli.analyze_baseline()
+        rep.commands.append("vdvp analyze baseline --json --bode bode.csv")
+    except (RuntimeError, BadInput) as e:
+        rep.note(parts, f"vdvp analyze baseline failed ({e}): no Bode plot, no pole-zero map.")
+        return
+    gc = an.get("g_cmd", {})
+    rep.figure(parts, "bode", "Bode diagram of G_A and G_CMD",
+               lambda: figures.bode(bode, an, REF_BASELINE),
+               "As Fig. 70, schedules " + esc(an.get("schedules", "")) + " (reconstructed). "
+               f"Computed: bandwidth {fmt(gc.get('bandwidth_hz'))} Hz, gain margin "
+               f"{fmt(gc.get('gain_margin'))} at {fmt(gc.get('gain_margin_hz'))} Hz, rise time "
+               f"(7.14) {fmt(1e3 * gc.get('rise_time_s', float('nan')))} ms; the text: 1.84 Hz, "
+               "10.5 at 4.1 Hz (dotted).")
+    rep.figure(parts, "pole-zero", "Pole-zero map of G_A at both gain products",
+               lambda: figures.pole_zero(an), "As Fig. 71.")
+
+
+def duty_section(rep, control_dir, cycle, t_from, t_to):
+    parts = rep.section("duty", "Control systems over the duty cycle (Ch. 7-9)")
+    if not os.path.isfile(cycle):
+        rep.note(parts, f"No duty cycle at {cycle}: no duty-cycle figure.")
+        return
+    systems = [(s, os.path.join(control_dir, s + ".json")) for s in DUTY_SYSTEMS]
+    results, failed = {}, []
+
+    def run(item):
+        name, path = item
+        return name, rep.cli.duty(path, cycle, t_to=t_to, t_from=t_from)
+
+    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as ex:
+        futs = [ex.submit(run, s) for s in systems if os.path.isfile(s[1])]
+        for s in systems:
+            if not os.path.isfile(s[1]):
+                failed.append(f"{s[0]}: no system file {s[1]}")
+        for f in futs:
+            try:
+                name, (j, ts) = f.result()
+                results[name] = (j, ts)
+            except (RuntimeError, BadInput) as e:
+                failed.append(str(e))
+    for f in failed:
+        rep.note(parts, f"Duty run left out: {f}.")
+    win = "" if t_from is None and t_to is None else \
+        f" (window {fmt(t_from) if t_from is not None else 'start'} – " \
+        f"{fmt(t_to) if t_to is not None else 'end'} s)"
+    rep.commands.append(f"vdvp duty studies/control/{{{','.join(results)}}}.json --cycle "
+                        f"{os.path.basename(cycle)} --json --timeseries{win}")
+    parts.append(f"<p>Cycle <code>{esc(cycle)}</code>{esc(win)}, simplified plant "
+                 "(8.13-8.16).</p>")
+    runs = [(n, results[n][1]) for n in DUTY_SYSTEMS if n in results]
+    if not runs:
+        return
+    parts.append(duty_table(results))
+    if "baseline" in results:
+        j, ts = results["baseline"]
+        rep.figure(parts, "duty-cycle", "Duty cycle and predicted displacement",
+                   lambda: figures.duty_cycle(ts, "baseline"),
+                   "As Figs. 75-76 with the baseline's β. K_v(t) and the flow-gain line are "
+                   "not in the duty time series, so they are not drawn.")
+        ev = [e for e in j.get("events", []) if e.get("kind") == "p_ref_step"]
+        step = next((e for e in ev if "Fig. 73" in e.get("label", "")), None) or \
+            next((e for e in ev if e.get("rise_time_s") is not None), None)
+        if step is None:
+            rep.note(parts, "No set-point step in the run window: no Fig. 73-style step.")
+        else:
+            rep.figure(parts, "step", "Baseline set-point step with delay and rise",
+                       lambda: figures.step_response(ts, step, REF_STEP),
+                       "As Fig. 73; delay and 10-90 % rise from vdvp duty's event metrics; the "
+                       "text's 190 ms and ≈40 ms dotted.")
+    first = runs[0][1]
+    t0, t1 = float(first["t_s"][0]), float(first["t_s"][-1])
+    allev = next(iter(results.values()))[0].get("events", [])
+    zooms = []
+    for key in ZOOM_LABELS:
+        e = next((e for e in allev if key in e.get("label", "") and t0 <= e["t_s"] <= t1), None)
+        if e is not None:
+            zooms.append((max(t0, e["t_s"] - 0.2), min(t1, e["t_s"] + 1.0), e["label"]))
+    rep.figure(parts, "responses", "Pressure responses of baseline, PI and FBLZ",
+               lambda: figures.responses(runs, zooms), "As Figs. 78 and 90-92.")
+    rep.figure(parts, "tracking", "Flow and displacement tracking",
+               lambda: figures.tracking(runs), "As Figs. 88-89.")
+    rep.figure(parts, "spool", "Spool position of the electrohydraulic valves",
+               lambda: figures.spool_traces(runs), "As Fig. 93; the baseline has no such valve.")
+    shares = []
+    for n, ts in runs:
+        x = ts.get("x_v")
+        if x is None or not np.any(np.isfinite(x)):
+            continue
+        ax = np.abs(x[np.isfinite(x)])
+        shares.append((n, float(np.mean(ax <= 0.2)), float(np.mean(ax <= 0.5)),
+                       float(np.mean(ax >= 0.99))))
+    rep.figure(parts, "spool-shares", "Spool time shares",
+               lambda: figures.spool_shares(shares, REF_SPOOL),
+               "Shares over the time-series samples; vdvp duty's spool_within_20/50 are in the "
+               "table above.")
+
+
+def duty_table(results):
+    rows = []
+    for n in DUTY_SYSTEMS:
+        if n not in results:
+            continue
+        j = results[n][0]
+        med = j.get("response_time_median_s")
+        sw20, sw50 = j.get("spool_within_20"), j.get("spool_within_50")
+        rows.append(
+            f"<tr><td>{esc(n)}</td><td>{fmt(1e3 * med if med is not None else None, 0)}</td>"
+            f"<td>{esc(REF_RESPONSE_MS.get(n, '–'))}</td><td>{fmt(j.get('rms_error_bar'))}</td>"
+            f"<td>{fmt(j.get('max_error_bar'))}</td>"
+            f"<td>{fmt(100 * sw20 if sw20 is not None else None, 0)} / "
+            f"{fmt(100 * sw50 if sw50 is not None else None, 0)}</td>"
+            f"<td>{fmt(j.get('real_time_factor'), 2)}</td></tr>")
+    return ('<table><caption>vdvp duty --json per system</caption><tr><th>system</th>'
+            '<th>median response [ms]</th><th>text [ms]</th><th>RMS error [bar]</th>'
+            '<th>max error [bar]</th><th>spool within ±20 / ±50 % [%]</th>'
+            '<th>real-time factor</th></tr>' + "".join(rows) + "</table>")
+
+
+def sizing_section(rep, sizing_dir):
+    parts = rep.section("sizing", "Valve sizing trade-off (Ch. 8, Eqs. 8.1-8.4)")
+    files = []
+    if sizing_dir and os.path.isdir(sizing_dir):
+        files = sorted(f for f in os.listdir(sizing_dir) if f.endswith(".csv"))
+    if not files:
+        rep.note(parts, "No valve-sizing result (vdvp size-valve trade-off CSVs"
+                        + (f" in {sizing_dir}" if sizing_dir else "; give --sizing DIR")
+                        + "): the trade-off curves are left out.")
+        return
+    curves, xl, yl = [], None, None
+    for f in files:
+        d = data.read_csv(os.path.join(sizing_dir, f))
+        cols = [c for c in d if np.all(np.isfinite(d[c]))]
+        if len(cols) < 2:
+            continue
+        xl, yl = xl or cols[0], yl or cols[1]
+        if cols[0] != xl or cols[1] != yl:
+            continue
+        curves.append((os.path.splitext(f)[0], d[cols[0]], d[cols[1]]))
+
+    def unit_label(c):
+        for suf, u in (("_lpm_per_bar", "(L/min)/bar"), ("_lpm", "L/min"), ("_bar", "bar"),
+                       ("_hz", "Hz"), ("_ms", "ms"), ("_s", "s"), ("_pct", "%")):
+            if c and c.endswith(suf):
+                return f"{c[:-len(suf)]} [{u}]"
+        return f"{c} [-]"
+
+    rep.figure(parts, "sizing", "Valve-sizing trade-off curves",
+               lambda: figures.tradeoff(curves, unit_label(xl), unit_label(yl), []),
+               f"From {esc(sizing_dir)}: " + esc(", ".join(files)) + ".")
+
+
+def schedules_section(rep, control_dir):
+    parts = rep.section("schedules", "Reconstructed gain schedules (Figs. 58, 60, 64, 66)")
+    path = os.path.join(control_dir, "baseline-schedules.csv")
+    try:
+        s = data.read_csv(path)
+    except BadInput as e:
+        rep.note(parts, f"No schedules: {e}.")
+        return
+    rep.figure(parts, "schedules", "Baseline gain schedules (RECONSTRUCTED)",
+               lambda: figures.schedules(s),
+               "<b>Reconstructed</b>: the text prints these figures without numbers; this is "
+               "the project's reconstruction (<code>studies/control/baseline-schedules.csv</code>"
+               ", studies/control/README.md), not the author's data.")
+
+
+def failures_section(rep, con, all_cases):
+    parts = rep.section("failures", "Failed and warned cases")
+    rows = []
+    for sname, cs in all_cases:
+        for c in cs:
+            if c["status"] == "failed":
+                rows.append((sname, c["idx"], "failed", c.get("exit_class") or "–",
+                             c.get("error") or "(no message)"))
+            elif c["status"] == "done":
+                for w in data.case_warnings(c):
+                    rows.append((sname, c["idx"], "warned", "–", w))
+            elif c["status"] in ("pending", "running"):
+                rows.append((sname, c["idx"], c["status"], "–",
+                             "not evaluated yet (interrupted or running sweep)"))
+    if not rows:
+        parts.append("<p>No failed or warned case.</p>")
+        return
+    parts.append('<table class="fails"><tr><th>study</th><th>case</th><th>status</th>'
+                 '<th>exit class</th><th>reason</th></tr>' + "".join(
+                     f"<tr><td>{esc(a)}</td><td>{b}</td><td>{esc(c)}</td><td>{esc(d)}</td>"
+                     f"<td>{esc(e)}</td></tr>" for a, b, c, d, e in rows) + "</table>")
+
+
+def provenance_section(rep, con, db_path, srows):
+    parts = rep.section("provenance", "Provenance")
+    v = rep.cli.version()
+    meta = {r["key"]: r["value"] for r in con.execute("SELECT key, value FROM meta")}
+    items = [("report written", datetime.datetime.now(datetime.timezone.utc).isoformat(
+        timespec="seconds")), ("database", os.path.abspath(db_path)),
+        ("database schema", meta.get("schema_version", "?")),
+        ("database created", meta.get("created_at", "?")),
+        ("vdvp (report)", f"{v.get('version', '?')}, git {v.get('git_sha', '?')}"
+                          f"{' (dirty)' if v.get('git_dirty') else ''}, model "
+                          f"{v.get('model_version', '?')}"),
+        ("plotting", f"matplotlib {matplotlib.__version__} (Agg), numpy {np.__version__}, "
+                     f"Python {platform.python_version()}")]
+    parts.append("<table>" + "".join(f"<tr><th>{esc(k)}</th><td>{esc(x)}</td></tr>"
+                                     for k, x in items) + "</table>")
+    rows = []
+    for s in srows:
+        st = data.solver_statistics(con, s["name"])
+        rows.append(
+            f"<tr><td>{esc(s['name'])}</td><td>{s['n_cases']}</td><td>{st['done'] or 0}/"
+            f"{st['failed'] or 0}/{st['open'] or 0}</td><td>{esc(s['model_version'])}</td>"
+            f"<td>{esc(s['vdvp_version'])} {esc(s['git_sha'][:12])}"
+            f"{' dirty' if s['git_dirty'] else ''}</td><td>{esc(s['created_at'])}</td>"
+            f"<td>{esc(s['finished_at'] or 'unfinished')}</td>"
+            f"<td>{fmt(st['wall_s'])} / {fmt(st['mean_wall_s'])}</td>"
+            f"<td>{st['steps'] or 0:,} / {st['rhs_evals'] or 0:,} / {st['jac_evals'] or 0:,} / "
+            f"{st['solver_failures'] or 0}</td><td>{len(data.runs(con, s['name']))}</td></tr>")
+    parts.append('<table><caption>Studies and solver statistics (sums over cases)</caption><tr>'
+                 '<th>study</th><th>cases</th><th>done/failed/open</th><th>model</th>'
+                 '<th>vdvp, git</th><th>created</th><th>finished</th>'
+                 '<th>wall time total / mean [s]</th><th>steps / RHS / Jacobians / failures</th>'
+                 '<th>sweep runs</th></tr>' + "".join(rows) + "</table>")
+    for s in srows:
+        try:
+            d = json.dumps(json.loads(s["definition"]), indent=1)
+        except (ValueError, TypeError):
+            d = str(s["definition"])
+        parts.append(f"<details><summary>study definition “{esc(s['name'])}”</summary><pre>"
+                     f"{esc(d)}</pre></details>")
+    parts.append("<details><summary>vdvp commands run for this report</summary><pre>"
+                 + esc("\n".join(rep.commands)) + "</pre></details>")
+
+
+CSS = """
+body{font-family:sans-serif;max-width:1400px;margin:1em auto;padding:0 1em;color:#222}
+h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;margin-top:1.6em}
+figure{margin:1em 0}img{max-width:100%;height:auto;border:1px solid #ddd}
+figcaption{font-size:.9em;color:#444;max-width:1000px}
+table{border-collapse:collapse;margin:.6em 0;font-size:.85em}
+td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}th{background:#f3f3f3}
+td:first-child,th:first-child{text-align:left}caption{text-align:left;font-style:italic}
+.note{color:#8a5a00;background:#fff7e0;padding:3px 6px;border-left:3px solid #e0a000}
+nav a{margin-right:1em}pre{font-size:.8em;background:#f7f7f7;padding:.5em;overflow:auto}
+"""
+
+# Records script errors, console.error calls and failed image loads into the page, so a
+# headless browser's --dump-dom shows them (the report's test asserts there are none).
+ERROR_PROBE_HEAD = """<script>
+window.vdvpErrors = [];
+window.addEventListener('error', function (e) {
+  var t = e.target;
+  window.vdvpErrors.push(t && t !== window && t.src ? 'failed to load ' + t.src
+                         : String(e.message));
+}, true);
+(function () { var orig = console.error; console.error = function () {
+  window.vdvpErrors.push('console.error: ' + Array.prototype.join.call(arguments, ' '));
+  return orig.apply(console, arguments); }; })();
+</script>"""
+ERROR_PROBE_TAIL = """<script>
+window.addEventListener('load', function () {
+  var imgs = document.images, bad = 0;
+  for (var i = 0; i < imgs.length; i++) if (!imgs[i].complete || imgs[i].naturalWidth === 0) {
+    bad++; window.vdvpErrors.push('image not decoded: ' + imgs[i].src); }
+  var s = document.getElementById('vdvp-status');
+  s.setAttribute('data-loaded', '1');
+  s.setAttribute('data-images', String(imgs.length));
+  s.setAttribute('data-errors', String(window.vdvpErrors.length));
+  s.textContent = window.vdvpErrors.join('\\n');
+});
+</script>"""
+
+
+def write_html(rep, title, subtitle):
+    nav = " ".join(f'<a href="#{esc(sid)}">{esc(t)}</a>' for sid, t, _ in rep.sections)
+    body = []
+    for sid, t, parts in rep.sections:
+        body.append(f'<section id="{esc(sid)}"><h2>{esc(t)}</h2>{"".join(parts)}</section>')
+    doc = (f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>{esc(title)}'
+           f'</title><style>{CSS}</style>{ERROR_PROBE_HEAD}</head><body><h1>{esc(title)}</h1>'
+           f'<p>{subtitle}</p><nav>{nav}</nav>{"".join(body)}'
+           '<pre id="vdvp-status" data-loaded="0" hidden></pre>'
+           f'{ERROR_PROBE_TAIL}</body></html>')
+    path = os.path.join(rep.out, "index.html")
+    tmp = path + ".tmp"
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(doc)
+    os.replace(tmp, path)
+    return path
+
+
+def build(args, cli):
+    t_start = time.monotonic()
+    con = data.open_db(args.db)
+    srows = data.studies(con)
+    if args.study:
+        srows = [data.study(con, args.study, args.db)]
+    try:
+        os.makedirs(args.out, exist_ok=True)
+    except OSError as e:
+        raise BadInput(args.out, f"cannot create the output directory ({e.strerror})")
+    rep = Report(args.out, cli)
+    area_cache = {}
+    all_cases = []
+    for s in srows:
+        all_cases.append((s["name"], model_section(rep, con, s, area_cache)))
+    surrogate_section(rep, con)
+    if not args.no_control:
+        baseline_section(rep)
+        duty_section(rep, cli.data("control"), args.cycle or cli.data("cycles", "transmission.csv"),
+                     args.duty_from, args.duty_to)
+        sizing_section(rep, args.sizing)
+        schedules_section(rep, cli.data("control"))
+    failures_section(rep, con, all_cases)
+    provenance_section(rep, con, args.db, srows)
+    subtitle = (f"Database <code>{esc(os.path.abspath(args.db))}</code>, studies: "
+                + esc(", ".join(s["name"] for s in srows))
+                + f". {len(rep.manifest)} figures; {len(rep.notes)} left out or noted. Angles φ "
+                "are DC 1's, clockwise from its ODC at maximum eccentricity, as the text draws "
+                "them; pressures gauge unless marked abs.")
+    path = write_html(rep, "vdvp report", subtitle)
+    man = {"report": os.path.basename(path), "figures": rep.manifest, "notes": rep.notes,
+           "seconds": round(time.monotonic() - t_start, 2)}
+    with open(os.path.join(args.out, "figures.json"), "w") as f:
+        json.dump(man, f, indent=1)
+    con.close()
+    return path
