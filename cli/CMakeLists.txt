@@ -14,3 +14,16 @@ add_custom_command(
   BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/vdvp.1 ${CMAKE_CURRENT_BINARY_DIR}/vdvp.bash
   COMMENT "vdvp: man page and bash completion from the CLI options"
   VERBATIM)
+
+# vdvp report / plot run python/vdvp_report (matplotlib) from the source tree in the build tree
+# and from <prefix>/share/vdvp/python once installed (cli/run_python.cpp picks whichever exists).
+target_compile_definitions(vdvp PRIVATE VDVP_PYTHON_SOURCE_DIR="${PROJECT_SOURCE_DIR}/python"
+                                        VDVP_STUDIES_SOURCE_DIR="${PROJECT_SOURCE_DIR}/studies")
+include(GNUInstallDirs)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/python/vdvp_report
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/vdvp/python
+        PATTERN "__pycache__" EXCLUDE)
+# The shipped inputs the report runs (control systems, cycles, pumps), without the C++ sources.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/studies/
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/vdvp/studies
+        FILES_MATCHING PATTERN "*.json" PATTERN "*.csv" PATTERN "*.md")

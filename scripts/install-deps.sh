@@ -5,6 +5,8 @@ set -euo pipefail
 pkgs=(cmake ninja-build g++ pkg-config git libeigen3-dev libsundials-dev libtbb-dev libsqlite3-dev
       sqlite3 nlohmann-json3-dev libnlopt-cxx-dev coinor-libipopt-dev libcli11-dev libgtest-dev
       libbenchmark-dev libopenmpi-dev openmpi-bin python3)
+# vdvp report / plot draw with matplotlib; the report's test opens the page in headless Chromium.
+pkgs+=(python3-matplotlib python3-numpy chromium)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -17,3 +17,6 @@ mkdir -p out
 ./build/cli/vdvp analyze baseline
 ./build/cli/vdvp duty studies/control/pi-20hz.json --cycle studies/cycles/transmission.csv \
   --timeseries out/duty-pi-20hz.csv
+# The report of everything above (model, surrogates, Sec. 7.4 analysis, baseline / PI / FBLZ over
+# the duty cycle, provenance): vdvp report prints the path of the page it wrote.
+./build/cli/vdvp report --db vdvp.db --out out/report

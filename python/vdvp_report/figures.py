@@ -217,15 +217,12 @@ def bode(b, analysis, reference):
         ax[1, 0].semilogx(f, np.unwrap(np.radians(b[f"g_a_{name}_phase_deg"])) * 180 / np.pi,
                           color=color, ls=ls, label=lab)
         for c in ga.get(name, {}).get("crossovers", []):
-            ax[0, 0].plot(c["hz"], 0.0, "o", color=color, ms=5)
-            ax[0, 0].annotate(f"PM {c['phase_margin_deg']:.0f}° @ {c['hz']:.3g} Hz",
-                              (c["hz"], 0.0), textcoords="offset points", xytext=(5, 6 if
-                                                                                   name == "min_gain" else -12),
-                              fontsize=7.5, color=color)
+            ax[0, 0].plot(c["hz"], 0.0, "o", color=color, ms=5, mfc="none",
+                          label=f"crossover {c['hz']:.3g} Hz, PM {c['phase_margin_deg']:.0f}°")
     ax[0, 0].axhline(0.0, color="k", lw=0.6)
     ax[0, 0].set_ylabel("|G_A| [dB re 1 (L/min)/bar]")
     ax[1, 0].set_ylabel("phase of G_A [deg]")
-    ax[0, 0].set_title("$G_A$: p_A to Q* (Eq. 7.11)")
+    ax[0, 0].set_title("$G_A$: $p_A$ to Q* (Eq. 7.11)")
     ax[0, 0].legend(loc="lower left")
 
     gc = analysis.get("g_cmd", {})
@@ -256,8 +253,8 @@ def bode(b, analysis, reference):
                                   f"{reference['gain_margin_hz']} Hz")
         style.mark_reference(ax[1, 1], x=reference["gain_margin_hz"], color="tab:purple")
     pm = gc.get("phase_margin_deg")
-    ax[0, 1].set_title("$G_{CMD}$: CMD to Q* (Eq. 7.12); phase margin "
-                       + ("infinite (|G| < 1)" if pm is None else f"{pm:.0f}°"))
+    ax[0, 1].set_title("$G_{CMD}$: CMD to Q* (Eq. 7.12), phase margin "
+                       + ("infinite" if pm is None else f"{pm:.0f}°"))
     ax[0, 1].set_ylabel("|G_CMD| [dB re 1 (L/min)/V]")
     ax[1, 1].set_ylabel("phase of G_CMD [deg]")
     ax[0, 1].legend(loc="lower left")
@@ -307,30 +304,29 @@ def step_response(ts, event, reference, window=(-0.25, 0.9)):
     fig, ax = style.figure("wide")
     a = ax[0, 0]
     a.plot(t * 1e3, ts["p_ref_bar"][m], color="0.4", ls="--", label="reference $p_{ref}$")
-    a.plot(t * 1e3, ts["p_a_bar"][m], "k", lw=1.4, label="simulated $p_A$ (baseline)")
+    a.plot(t * 1e3, ts["p_a_bar"][m], "k", lw=0.8, label="simulated $p_A$ (baseline, with ripple)")
     pre = ts["p_a_bar"][m][t < 0]
     p_start = float(np.mean(pre[-20:])) if len(pre) else float(ts["p_a_bar"][m][0])
     p_end = float(ts["p_ref_bar"][m][-1])
     d, r = event.get("delay_s"), event.get("rise_time_s")
     dp = p_end - p_start
     y10, y90 = p_start + 0.1 * dp, p_start + 0.9 * dp
+    # vdvp duty's metrics (control/metrics.hpp): the delay is the time to 10 % of the step, the
+    # rise the 10-90 % time after it, both on the 20 Hz zero-phase-filtered p_A (no ripple).
+    a.axhline(y10, color="tab:green", lw=0.6, ls="-.")
+    a.axhline(y90, color="tab:green", lw=0.6, ls="-.")
     if d is not None:
-        a.annotate("", xy=(d * 1e3, p_start), xytext=(0, p_start),
-                   arrowprops=dict(arrowstyle="<->", color="tab:purple"))
-        a.text(d * 500, p_start + 0.03 * dp, f"delay {d * 1e3:.0f} ms", color="tab:purple",
-               ha="center", va="bottom", fontsize=8.5)
-    if r is not None:
-        # The 10 % crossing after the delay; the rise ends r later at 90 %.
-        tt, pa = t, ts["p_a_bar"][m]
-        after = np.nonzero((tt >= 0) & ((pa - y10) * np.sign(dp) >= 0))[0]
-        if len(after):
-            t10 = tt[after[0]]
-            a.axhline(y10, color="tab:green", lw=0.6, ls="-.")
-            a.axhline(y90, color="tab:green", lw=0.6, ls="-.")
-            a.annotate("", xy=((t10 + r) * 1e3, y90), xytext=(t10 * 1e3, y90),
-                       arrowprops=dict(arrowstyle="<->", color="tab:green"))
-            a.text((t10 + r / 2) * 1e3, y90 + 0.03 * dp, f"10-90 % rise {r * 1e3:.0f} ms",
-                   color="tab:green", ha="center", va="bottom", fontsize=8.5)
+        a.annotate("", xy=(d * 1e3, y10), xytext=(0, y10),
+                   arrowprops=dict(arrowstyle="<->", color="tab:purple", lw=1.4))
+        a.text(d * 500, y10 + 0.03 * dp, f"delay {d * 1e3:.0f} ms", color="tab:purple",
+               ha="center", va="bottom", fontsize=9)
+        a.axvline(d * 1e3, color="tab:purple", lw=0.8)
+        if r is not None:
+            a.annotate("", xy=((d + r) * 1e3, y90), xytext=(d * 1e3, y90),
+                       arrowprops=dict(arrowstyle="<->", color="tab:green", lw=1.4))
+            a.text((d + r / 2) * 1e3, y90 + 0.03 * dp, f"10-90 % rise {r * 1e3:.0f} ms",
+                   color="tab:green", ha="center", va="bottom", fontsize=9)
+            a.axvline((d + r) * 1e3, color="tab:green", lw=0.8)
     if reference:
         a.plot([], [], **style.REFERENCE_STYLE,
                label=f"text (Fig. 73): rise {reference['rise_ms']} ms, "
@@ -456,8 +452,8 @@ def spool_shares(shares, reference):
     a.set_xlabel("system (categories)")
     a.set_ylabel("share of the run [%]")
     a.set_ylim(0, 110)
-    for txt, y in reference:
-        style.mark_reference(a, y=y, text=txt)
+    for txt, y, c in reference:
+        style.mark_reference(a, y=y, text=txt, color=c)
     a.set_title("spool use (Fig. 93)")
     a.legend(loc="upper right", fontsize=7.5)
     return fig
@@ -467,7 +463,22 @@ def spool_shares(shares, reference):
 
 
 SCHEDULE_LABELS = {"k2": "$K_2$ (Fig. 58) [-]", "k3a": "$K_{3A}$ (Fig. 60) [-]",
-                   "k3b": "$K_{3B}$ [bar/V]", "k_o_bar": "$K_O$ (Figs. 64, 66) [bar]"}
+                   "k3b_bar_per_v": "$K_{3B}$ [bar/V]", "k_o_bar": "$K_O$ (Figs. 64, 66) [bar]",
+                   "k3a_pump_off": "$K_{3A}$, pump off [-]",
+                   "k3b_pump_off_bar_per_v": "$K_{3B}$, pump off [bar/V]",
+                   "p_d_hold_abs_bar": "$p_{D,hold}$ [bar abs]",
+                   "q_se_d_lpm": "$Q_{SE,D}$ [L/min]"}
+UNIT_SUFFIXES = (("_bar_per_v", "bar/V"), ("_abs_bar", "bar abs"), ("_lpm_per_bar", "(L/min)/bar"),
+                 ("_bar", "bar"), ("_lpm", "L/min"), ("_hz", "Hz"), ("_ms", "ms"), ("_s", "s"),
+                 ("_deg", "deg"), ("_rpm", "rpm"), ("_nm", "N m"), ("_pct", "%"))
+
+
+def unit_label(column):
+    """A column name with its unit suffix (vdvp's naming) as 'name [unit]'; '[-]' otherwise."""
+    for suf, u in UNIT_SUFFIXES:
+        if column.endswith(suf) and len(column) > len(suf):
+            return f"{column[:-len(suf)]} [{u}]"
+    return f"{column} [-]"
 
 
 def schedules(s):
@@ -479,13 +490,15 @@ def schedules(s):
     nc = 2 if n > 1 else 1
     nr = (n + nc - 1) // nc
     fig, ax = style.figure("tall", nr, nc, sharex=True)
+    fig.suptitle("Baseline gain schedules: RECONSTRUCTED from Figs. 58, 60, 64, 66 (not the "
+                 "author's data)", color="tab:red")
     for k, c in enumerate(cols):
         a = ax[k // nc, k % nc]
         a.plot(s["p_abs_bar"], s[c], "k.-", ms=3, lw=1)
-        a.set_ylabel(SCHEDULE_LABELS.get(c, f"{c} [-]" if "_" not in c else
-                                         f"{c.split('_')[0]} [{c.split('_', 1)[1]}]"))
-        a.set_title(f"{c} — RECONSTRUCTED, not the author's data", fontsize=9, color="tab:red")
-        a.set_xlabel("node pressure [bar abs]")
+        a.set_ylabel(SCHEDULE_LABELS.get(c, unit_label(c)))
+        a.set_title(f"{c}: RECONSTRUCTED", fontsize=9, color="tab:red")
+        if k // nc == nr - 1 or k + nc >= n:
+            a.set_xlabel("node pressure [bar abs]")
     for k in range(n, nr * nc):
         ax[k // nc, k % nc].set_visible(False)
     return fig

@@ -18,8 +18,8 @@ from .figures import Missing
 # The dissertation's own numbers, drawn as reference marks (Sec. 7.4, Figs. 73, 91-93).
 REF_BASELINE = {"bandwidth_hz": 1.84, "gain_margin": 10.5, "gain_margin_hz": 4.1}
 REF_STEP = {"rise_ms": 190, "delay_ms": 40}
-REF_SPOOL = [("text: PI ≥ 50 % of the time within ±20 %", 50.0),
-             ("text: FBLZ ≈ 80 % within ±50 %", 80.0)]
+REF_SPOOL = [("text: PI ≥ 50 % of the time within ±20 %", 50.0, "tab:green"),
+             ("text: FBLZ ≈ 80 % within ±50 %", 80.0, "tab:orange")]
 REF_RESPONSE_MS = {"pi-20hz": "≈100 (Sec. 8.2.4)", "fblz-20hz": "80 (Fig. 91)",
                    "fblz-60hz": "≈50 (Fig. 92)", "baseline": "190 (Fig. 73)"}
 
@@ -45,6 +45,10 @@ def fmt(v, digits=3):
     if isinstance(v, (int, np.integer)):
         return str(v)
     return f"{v:.{digits}g}" if abs(v) >= 1e4 or (v != 0 and abs(v) < 1e-3) else f"{v:.{digits}f}"
+
+
+def fmt_input(v):
+    return "–" if v is None else f"{v:.6g}"
 
 
 class Report:
@@ -204,13 +208,17 @@ def table3(srow, cs):
     head += "<th>ΔQ_A vs case 0</th><th>ΔM_1 vs case 0</th>"
     rows = []
     for c in cs:
-        v = {**c["scalars"], **c["factors"]}
+        # Outputs of done cases only: a failed case's partial scalars are not results.
+        done = c["status"] == "done"
+        v = {**(c["scalars"] if done else {}), **c["factors"]}
+        inputs = json.loads(c["params"]).get("operating_point", {}) if c.get("params") else {}
         r = f"<td>{esc(case_label(srow, c))}</td><td>{esc(c['status'])}</td>"
-        r += "".join(f"<td>{fmt(v.get(k))}</td>" for k, _ in FACTOR_COLUMNS)
+        r += "".join(f"<td>{esc(fmt_input(v.get(k, inputs.get(k))))}</td>"
+                     for k, _ in FACTOR_COLUMNS)
         r += "".join(f"<td>{fmt(v.get(k), d)}</td>" for k, _, d in TABLE3_OUTPUTS)
         for k in ("q_a_mean_lpm", "m1_mean_nm"):
             b = base["scalars"].get(k) if base else None
-            x = c["scalars"].get(k)
+            x = c["scalars"].get(k) if done else None
             r += (f"<td>{100 * (x - b) / abs(b):+.1f} %</td>" if b and x is not None
                   else "<td>–</td>")
         rows.append(f"<tr>{r}</tr>")
@@ -410,15 +418,8 @@ def sizing_section(rep, sizing_dir):
             continue
         curves.append((os.path.splitext(f)[0], d[cols[0]], d[cols[1]]))
 
-    def unit_label(c):
-        for suf, u in (("_lpm_per_bar", "(L/min)/bar"), ("_lpm", "L/min"), ("_bar", "bar"),
-                       ("_hz", "Hz"), ("_ms", "ms"), ("_s", "s"), ("_pct", "%")):
-            if c and c.endswith(suf):
-                return f"{c[:-len(suf)]} [{u}]"
-        return f"{c} [-]"
-
     rep.figure(parts, "sizing", "Valve-sizing trade-off curves",
-               lambda: figures.tradeoff(curves, unit_label(xl), unit_label(yl), []),
+               lambda: figures.tradeoff(curves, figures.unit_label(xl), figures.unit_label(yl), []),
                f"From {esc(sizing_dir)}: " + esc(", ".join(files)) + ".")
 
 
