@@ -5,6 +5,7 @@ Exit codes as vdvp's: 0 ok, 2 bad input (the message names the file and what was
 """
 
 import argparse
+import importlib.util
 import os
 import shutil
 import sys
@@ -40,20 +41,23 @@ def parser():
 
 def main(argv=None):
     args = parser().parse_args(argv)
-    try:
-        import matplotlib  # noqa: F401
-        import numpy  # noqa: F401
-    except ImportError as e:
-        print(f"vdvp: {sys.executable} cannot import {e.name}: install the Debian packages "
-              "python3-matplotlib python3-numpy (bash scripts/install-deps.sh) or set "
-              "VDVP_PYTHON to an interpreter that has them", file=sys.stderr)
-        return 1
+    for mod in ("matplotlib", "numpy"):
+        if importlib.util.find_spec(mod) is None:
+            print(f"vdvp: {sys.executable} cannot import {mod}: install the Debian packages "
+                  "python3-matplotlib python3-numpy (bash scripts/install-deps.sh) or set "
+                  "VDVP_PYTHON to an interpreter that has them", file=sys.stderr)
+            return 1
     from . import data  # after argparse: --help stays fast
     data_dir = args.data_dir or os.path.join(os.path.dirname(os.path.dirname(
         os.path.dirname(os.path.abspath(__file__)))), "studies")
     cli = data.Cli(args.vdvp, data_dir)
     try:
         if args.command == "report":
+            # Bad input first: the database is checked before matplotlib is imported.
+            con = data.open_db(args.db)
+            if args.study:
+                data.study(con, args.study, args.db)
+            con.close()
             from . import report
             path = report.build(args, cli)
             print(os.path.abspath(path))

@@ -372,9 +372,12 @@ def responses(runs, zooms):
         a.remove()
     top = fig.add_subplot(gs[0, :])
     first = runs[0][1]
-    top.plot(first["t_s"], first["p_ref_bar"], color="0.3", ls="--", lw=1.0, label="$p_{ref}$")
-    for name, ts in runs:
-        top.plot(ts["t_s"], ts["p_a_bar"], color=_sys_color(name), lw=0.8, label=name)
+    # The oscillating systems first, so the baseline and the reference stay visible on top.
+    for k, (name, ts) in enumerate(runs):
+        top.plot(ts["t_s"], ts["p_a_bar"], color=_sys_color(name), lw=0.8, label=name,
+                 zorder=3 + (len(runs) - k))
+    top.plot(first["t_s"], first["p_ref_bar"], color="k", ls="--", lw=1.0, label="$p_{ref}$",
+             zorder=10)
     for (a0, a1, _) in zooms:
         top.axvspan(a0, a1, color="gold", alpha=0.25, lw=0)
     top.set_xlabel("cycle time [s]")
@@ -387,10 +390,11 @@ def responses(runs, zooms):
     for k, (a0, a1, label) in enumerate(zooms):
         a = ax[1, k]
         m = (first["t_s"] >= a0) & (first["t_s"] <= a1)
-        a.plot(first["t_s"][m], first["p_ref_bar"][m], color="0.3", ls="--", lw=1.0)
-        for name, ts in runs:
+        for j, (name, ts) in enumerate(runs):
             mm = (ts["t_s"] >= a0) & (ts["t_s"] <= a1)
-            a.plot(ts["t_s"][mm], ts["p_a_bar"][mm], color=_sys_color(name), lw=1.0)
+            a.plot(ts["t_s"][mm], ts["p_a_bar"][mm], color=_sys_color(name), lw=1.0,
+                   zorder=3 + (len(runs) - j))
+        a.plot(first["t_s"][m], first["p_ref_bar"][m], color="k", ls="--", lw=1.0, zorder=10)
         a.set_xlabel("cycle time [s]")
         a.set_ylabel("$p_A$ (gauge) [bar]")
         a.set_title(label, fontsize=8.5)
@@ -402,10 +406,13 @@ def tracking(runs):
     if not runs:
         raise Missing("no duty run")
     fig, ax = style.figure("tall", 2, 1, sharex=True)
-    for name, ts in runs:
+    for k, (name, ts) in enumerate(runs):
         _need(ts, "t_s", "q_a_lpm", "beta_deg", what=f"the {name} time series")
-        ax[0, 0].plot(ts["t_s"], ts["q_a_lpm"], color=_sys_color(name), lw=0.8, label=name)
-        ax[1, 0].plot(ts["t_s"], ts["beta_deg"], color=_sys_color(name), lw=0.8, label=name)
+        z = 3 + len(runs) - k  # the baseline (first) on top of the oscillating systems
+        ax[0, 0].plot(ts["t_s"], ts["q_a_lpm"], color=_sys_color(name), lw=0.8, label=name,
+                      zorder=z)
+        ax[1, 0].plot(ts["t_s"], ts["beta_deg"], color=_sys_color(name), lw=0.8, label=name,
+                      zorder=z)
     ax[0, 0].set_ylabel("delivered flow $Q_A$ [L/min]")
     ax[0, 0].set_title("flow and displacement tracking")
     ax[0, 0].legend(loc="upper right", ncol=len(runs))

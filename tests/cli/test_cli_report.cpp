@@ -78,39 +78,33 @@ class CliReport : public ::testing::Test {
     write_json(dir_->file("tiny.json"), tiny_study(dir_->file("tiny-base.json")));
     sweep_ = new RunResult(run_vdvp({"sweep", dir_->file("tiny.json"), "--db", db_, "-q"}, 120));
     out_ = dir_->file("report");
-    // The control sections over 16.5-19 s of the shipped cycle: the Fig. 73-like step at 17 s
-    // (its metrics need the run to reach the next event at 19 s).
-    report_ = new RunResult(run_vdvp(
-        {"report", "--db", db_, "--out", out_, "--duty-from", "16.5", "--duty-to", "19"}, 300));
   }
   static void TearDownTestSuite() {
-    delete report_;
     delete sweep_;
     delete dir_;
   }
   static TempDir* dir_;
   static std::string db_, out_;
-  static RunResult *sweep_, *report_;
+  static RunResult* sweep_;
 };
 TempDir* CliReport::dir_ = nullptr;
 std::string CliReport::db_, CliReport::out_;
 RunResult* CliReport::sweep_ = nullptr;
-RunResult* CliReport::report_ = nullptr;
 
 TEST_F(CliReport, SweepHasFailedCases) {
   // Exit 3: the sweep completed but cases failed (results/README.md).
   EXPECT_EQ(sweep_->exit_code, 3) << describe(*sweep_);
 }
 
-TEST_F(CliReport, WritesThePageAndEveryFigureOfTheManifest) {
-  ASSERT_EQ(report_->exit_code, 0) << describe(*report_);
-  const std::string page = (fs::path(out_) / "index.html").string();
-  EXPECT_NE(report_->out.find(page), std::string::npos) << "prints the page's path\n"
-                                                        << describe(*report_);
-  const json man = read_json((fs::path(out_) / "figures.json").string());
+// The page and every figure of the manifest: PNGs of the manifest's size, axes with units.
+void check_figures(const std::string& out_dir, const RunResult& report) {
+  const std::string page = (fs::path(out_dir) / "index.html").string();
+  EXPECT_NE(report.out.find(page), std::string::npos) << "prints the page's path\n"
+                                                      << describe(report);
+  const json man = read_json((fs::path(out_dir) / "figures.json").string());
   std::set<std::string> ids;
   for (const json& f : man.at("figures")) {
-    const std::string id = f.at("id"), file = (fs::path(out_) / f.at("file").get<std::string>());
+    const std::string id = f.at("id"), file = (fs::path(out_dir) / f.at("file").get<std::string>());
     ids.insert(id);
     ASSERT_TRUE(fs::exists(file)) << file;
     EXPECT_GT(fs::file_size(file), 10000u) << id << ": a drawn figure, not an empty canvas";
@@ -147,10 +141,10 @@ TEST_F(CliReport, WritesThePageAndEveryFigureOfTheManifest) {
   EXPECT_FALSE(ids.count("sizing")) << "no sizing result: no trade-off plot";
 }
 
-TEST_F(CliReport, PageShowsFailuresReferencesAndProvenance) {
-  ASSERT_EQ(report_->exit_code, 0) << describe(*report_);
-  const std::string html = read_text((fs::path(out_) / "index.html").string());
-  const json man = read_json((fs::path(out_) / "figures.json").string());
+// Failed cases with reasons, notes for missing data, reference marks, provenance.
+void check_page(const std::string& out_dir) {
+  const std::string html = read_text((fs::path(out_dir) / "index.html").string());
+  const json man = read_json((fs::path(out_dir) / "figures.json").string());
   // The failing case with its reason as the database stores it.
   EXPECT_NE(html.find("Step Budget Too Small"), std::string::npos);
   EXPECT_NE(html.find("<td>failed</td>"), std::string::npos);
@@ -176,16 +170,15 @@ TEST_F(CliReport, PageShowsFailuresReferencesAndProvenance) {
 // The page in headless Chromium: the page's own probe (report.py, ERROR_PROBE_*) records
 // window errors, console.error calls and undecoded images into #vdvp-status, which --dump-dom
 // prints after load; then a screenshot of the page.
-TEST_F(CliReport, OpensInHeadlessChromiumWithoutErrors) {
-  ASSERT_EQ(report_->exit_code, 0) << describe(*report_);
+void check_in_chromium(const std::string& out_dir, const TempDir& dir) {
   ASSERT_EQ(shell("sh -c 'command -v chromium' >/dev/null"), 0)
       << "chromium is not installed (bash scripts/install-deps.sh)";
-  const std::string page = "file://" + (fs::path(out_) / "index.html").string();
-  const std::string dom = dir_->file("dom.html"), shot = dir_->file("screenshot.png");
+  const std::string page = "file://" + (fs::path(out_dir) / "index.html").string();
+  const std::string dom = dir.file("dom.html"), shot = dir.file("screenshot.png");
   const std::string flags =
       "--headless --no-sandbox --disable-gpu --disable-dev-shm-usage --no-first-run "
       "--user-data-dir=" +
-      dir_->file("chromium-profile") + " --virtual-time-budget=10000 ";
+      dir.file("chromium-profile") + " --virtual-time-budget=10000 ";
   ASSERT_EQ(shell("chromium " + flags + "--dump-dom " + page + " > " + dom + " 2>/dev/null"), 0);
   const std::string d = read_text(dom);
   const std::smatch m = [&] {
@@ -199,7 +192,7 @@ TEST_F(CliReport, OpensInHeadlessChromiumWithoutErrors) {
   EXPECT_NE(tag.find("data-errors=\"0\""), std::string::npos)
       << tag << "\n"
       << d.substr(m.position() + m.length(), 2000);
-  const json man = read_json((fs::path(out_) / "figures.json").string());
+  const json man = read_json((fs::path(out_dir) / "figures.json").string());
   EXPECT_NE(tag.find("data-images=\"" + std::to_string(man.at("figures").size()) + "\""),
             std::string::npos)
       << tag;
@@ -213,6 +206,27 @@ TEST_F(CliReport, OpensInHeadlessChromiumWithoutErrors) {
   // Kept for a look by hand: VDVP_REPORT_SCREENSHOT=path.
   if (const char* keep = std::getenv("VDVP_REPORT_SCREENSHOT"))
     fs::copy_file(shot, keep, fs::copy_options::overwrite_existing);
+}
+
+// One report (it is the slow part: three duty runs and a dozen figures), checked three ways.
+// The control sections run over 16.5-19 s of the shipped cycle: the Fig. 73-like step at 17 s
+// (its metrics need the run to reach the next event at 19 s).
+TEST_F(CliReport, ReportOfATinyStudyAndTheShippedCycle) {
+  const RunResult report = run_vdvp(
+      {"report", "--db", db_, "--out", out_, "--duty-from", "16.5", "--duty-to", "19"}, 300);
+  ASSERT_EQ(report.exit_code, 0) << describe(report);
+  {
+    SCOPED_TRACE("figures");
+    check_figures(out_, report);
+  }
+  {
+    SCOPED_TRACE("page");
+    check_page(out_);
+  }
+  {
+    SCOPED_TRACE("chromium");
+    check_in_chromium(out_, *dir_);
+  }
 }
 
 TEST(CliReportBadInput, EmptyForeignAndMissingDatabasesExit2) {
