@@ -22,6 +22,14 @@ def _need(d, *cols, what="data"):
         raise Missing(f"{what} has no column {', '.join(missing)}")
 
 
+# Drawing order: the widest oscillation (PI's limit cycle) at the bottom, the baseline on top.
+SYSTEM_Z = {"baseline": 7, "fblz": 6, "pi": 5}
+
+
+def _sys_z(name):
+    return next((z for k, z in SYSTEM_Z.items() if name.startswith(k)), 4)
+
+
 def _sys_color(name):
     for k, c in SYSTEM_COLORS.items():
         if name.startswith(k):
@@ -375,7 +383,7 @@ def responses(runs, zooms):
     # The oscillating systems first, so the baseline and the reference stay visible on top.
     for k, (name, ts) in enumerate(runs):
         top.plot(ts["t_s"], ts["p_a_bar"], color=_sys_color(name), lw=0.8, label=name,
-                 zorder=3 + (len(runs) - k))
+                 zorder=_sys_z(name))
     top.plot(first["t_s"], first["p_ref_bar"], color="k", ls="--", lw=1.0, label="$p_{ref}$",
              zorder=10)
     for (a0, a1, _) in zooms:
@@ -393,7 +401,7 @@ def responses(runs, zooms):
         for j, (name, ts) in enumerate(runs):
             mm = (ts["t_s"] >= a0) & (ts["t_s"] <= a1)
             a.plot(ts["t_s"][mm], ts["p_a_bar"][mm], color=_sys_color(name), lw=1.0,
-                   zorder=3 + (len(runs) - j))
+                   zorder=_sys_z(name))
         a.plot(first["t_s"][m], first["p_ref_bar"][m], color="k", ls="--", lw=1.0, zorder=10)
         a.set_xlabel("cycle time [s]")
         a.set_ylabel("$p_A$ (gauge) [bar]")
@@ -408,7 +416,7 @@ def tracking(runs):
     fig, ax = style.figure("tall", 2, 1, sharex=True)
     for k, (name, ts) in enumerate(runs):
         _need(ts, "t_s", "q_a_lpm", "beta_deg", what=f"the {name} time series")
-        z = 3 + len(runs) - k  # the baseline (first) on top of the oscillating systems
+        z = _sys_z(name)
         ax[0, 0].plot(ts["t_s"], ts["q_a_lpm"], color=_sys_color(name), lw=0.8, label=name,
                       zorder=z)
         ax[1, 0].plot(ts["t_s"], ts["beta_deg"], color=_sys_color(name), lw=0.8, label=name,
