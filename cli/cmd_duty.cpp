@@ -16,7 +16,7 @@ namespace {
 
 struct DutyArgs {
   std::string system, cycle, plant = "simplified", timeseries;
-  bool json = false;
+  bool json = false, allow_oscillation = false;
   double from = std::numeric_limits<double>::quiet_NaN();
   double to = std::numeric_limits<double>::quiet_NaN();
 };
@@ -44,6 +44,11 @@ void print_text(const control::DutySystem& sys, const control::DutyRunOptions& o
   std::cout << "  median response time " << fmt(m.response_time_median_s, 1e3, "ms")
             << ", RMS error " << m.rms_error_Pa / units::kPaPerBar << " bar, max error "
             << m.max_error_Pa / units::kPaPerBar << " bar\n";
+  std::cout << "  sustained oscillation (p_A 10-100 Hz): RMS "
+            << m.oscillation_rms_Pa / units::kPaPerBar << " bar, largest over 0.5 s "
+            << m.oscillation_peak_rms_Pa / units::kPaPerBar << " bar at "
+            << m.oscillation_peak_from_s << "-" << m.oscillation_peak_to_s << " s (limit "
+            << sys.oscillation_limit_Pa / units::kPaPerBar << " bar)\n";
   if (!m.spool_within.empty())
     std::cout << "  spool within +-20 %: " << 100 * m.spool_within[0]
               << " % of the time, +-50 %: " << 100 * m.spool_within[1] << " %\n";
@@ -61,10 +66,14 @@ std::function<int()> setup(CLI::App& sub) {
       ->check(CLI::IsMember({"simplified", "full"}));
   sub.add_flag("--json", a->json,
                "print the metrics as one JSON object: events, response_time_median_s, "
-               "rms_error_bar, max_error_bar, spool_within_20, spool_within_50, real_time_factor");
+               "rms_error_bar, max_error_bar, spool_within_20, spool_within_50, real_time_factor, "
+               "oscillation_rms_bar, oscillation_peak_rms_bar");
   sub.add_option("--timeseries", a->timeseries,
                  "write the run as CSV: t_s, speed_rpm, p_ref_bar, p_a_bar (gauge), beta_deg, "
                  "p_d_bar, q_d_lpm, q_a_lpm, x_v");
+  sub.add_flag("--allow-oscillation", a->allow_oscillation,
+               "report a sustained oscillation above the system's limit (oscillation_rms_bar) "
+               "instead of failing with exit 3");
   sub.add_option("--from", a->from, "start the run at this cycle time [s] (default: its start)");
   sub.add_option("--to", a->to, "end the run at this cycle time [s] (default: its end)");
   return [a]() {
@@ -77,6 +86,7 @@ std::function<int()> setup(CLI::App& sub) {
     o.plant = a->plant == "full" ? control::PlantKind::kFull : control::PlantKind::kSimplified;
     o.t_from = a->from;
     o.t_to = a->to;
+    o.fail_on_oscillation = !a->allow_oscillation;
     const control::DutyRunResult r = control::run_duty(sys, cycle, o);
     if (!a->timeseries.empty()) {
       const auto& cols = r.trace.columns;

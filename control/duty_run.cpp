@@ -1,10 +1,13 @@
 #include "control/duty_run.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <memory>
 #include <optional>
+#include <sstream>
 
 #include "common/error.hpp"
 #include "common/units.hpp"
@@ -85,6 +88,52 @@ Start plant_start(const SimplifiedPlantParams& p, const DutyCycle& cycle, double
   return st;
 }
 
+// Range of trace column k over [a, b]: "lo..hi".
+std::string range_over(const DutyTrace& d, std::size_t k, double a, double b, int prec) {
+  double lo = 1e300, hi = -1e300;
+  for (std::size_t i = 0; i < d.columns[0].size(); ++i)
+    if (d.columns[0][i] >= a && d.columns[0][i] <= b) {
+      lo = std::min(lo, d.columns[k][i]);
+      hi = std::max(hi, d.columns[k][i]);
+    }
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(prec) << lo << ".." << hi;
+  return s.str();
+}
+
+std::string oscillation_message(const DutySystem& sys, const DutyRunOptions& o,
+                                const DutyRunResult& r) {
+  const CycleMetrics& m = r.metrics;
+  const DutyTrace& d = r.trace;
+  const double a = m.oscillation_peak_from_s, b = m.oscillation_peak_to_s;
+  auto index = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(d.names.begin(), d.names.end(), name) -
+                                    d.names.begin());
+  };
+  std::ostringstream s;
+  s.precision(3);
+  s << sys.where << ": the controller does not settle on the " << plant_name(o.plant)
+    << " plant: sustained oscillation of p_A, RMS " << m.oscillation_peak_rms_Pa / units::kPaPerBar
+    << " bar in the 10-100 Hz band over t = " << std::fixed << a << "-" << b
+    << " s, above the limit oscillation_rms_bar = " << std::defaultfloat
+    << sys.oscillation_limit_Pa / units::kPaPerBar << " bar; state there: beta "
+    << range_over(d, index("beta_deg"), a, b, 3) << " deg, p_A "
+    << range_over(d, index("p_a_bar"), a, b, 2) << " bar";
+  const std::size_t kx = index("x_v");
+  if (kx < d.names.size()) {
+    double on_stops = 0;
+    int n = 0;
+    for (std::size_t i = 0; i < d.columns[0].size(); ++i)
+      if (d.columns[0][i] >= a && d.columns[0][i] <= b) {
+        ++n;
+        if (std::abs(d.columns[kx][i]) >= 0.99) ++on_stops;
+      }
+    s << ", x_v " << range_over(d, kx, a, b, 2) << " (on its stops " << std::fixed
+      << std::setprecision(0) << (n > 0 ? 100 * on_stops / n : 0.0) << " % of the time)";
+  }
+  return s.str();
+}
+
 }  // namespace
 
 DutyRunResult run_duty(const DutySystem& sys, const DutyCycle& full_cycle,
@@ -137,7 +186,7 @@ DutyRunResult run_duty(const DutySystem& sys, const DutyCycle& full_cycle,
     c.stator.kind = engine::StatorMode::Kind::kFreeFlow;
     c.stator.p_D0 = st.p_d;
     plant = add_full_plant(b, c, engine::build_geometry_tables(c),
-                           engine::build_area_table(*c.pump, c.run.tables), in);
+                           engine::build_area_table(*c.pump, c.run.tables), in, sys.plant.pivot);
     full_case = c;
   }
 
@@ -253,7 +302,11 @@ DutyRunResult run_duty(const DutySystem& sys, const DutyCycle& full_cycle,
   ct.t = tr.t;
   ct.p_a = tr.values[2];
   if (!x_v.empty()) ct.x_v = tr.values[7];
-  r.metrics = compute_metrics(cycle, ct, o.metrics);
+  MetricsOptions mo = o.metrics;
+  if (mo.ripple_per_rev == 0) mo.ripple_per_rev = sys.pump->geometry.n_dc();
+  r.metrics = compute_metrics(cycle, ct, mo);
+  if (o.fail_on_oscillation && r.metrics.oscillation_peak_rms_Pa > sys.oscillation_limit_Pa)
+    throw SolverError(oscillation_message(sys, o, r));
   return r;
 }
 
@@ -264,6 +317,7 @@ nlohmann::json duty_result_json(const DutySystem& sys, const DutyRunOptions& o,
   j["system"] = sys.name;
   j["controller"] = controller_name(sys.controller);
   j["plant"] = plant_name(o.plant);
+  j["oscillation_limit_bar"] = sys.oscillation_limit_Pa / units::kPaPerBar;
   j["simulated_s"] = r.simulated_s;
   j["outside_surrogate_box_s"] = r.outside_box_s;
   j["wall_time_s"] = r.wall_time_s;

@@ -20,11 +20,17 @@ struct DutyRunOptions {
   // Part of the cycle only (tests): [t_from, t_to] inside the cycle; NaN: the whole cycle.
   double t_from = std::numeric_limits<double>::quiet_NaN();
   double t_to = std::numeric_limits<double>::quiet_NaN();
-  MetricsOptions metrics;
+  MetricsOptions metrics;  // ripple_per_rev 0 is taken as the pump's vane count
   // Check the plant's state against the surrogates' box at every sample (simplified plant).
   bool check_box = true;
   // How far (share of each range) the state may leave the fitted box before the run stops.
   double box_margin = 1.0;
+  // true: a sustained oscillation above the system's limit (DutySystem::oscillation_limit_Pa)
+  // fails the run (SolverError, exit 3), as `vdvp duty` does unless --allow-oscillation. false:
+  // the metric is only reported, for a sweep or the sizing optimiser, which read it as a data
+  // point or constraint (the batch engine, studies/duty_evaluator, keeps this default: most
+  // shipped electrohydraulic systems limit-cycle, studies/control/README.md).
+  bool fail_on_oscillation = false;
 };
 
 // The recorded columns, SI, in this order.
@@ -44,11 +50,17 @@ struct DutyRunResult {
 
 // InputError (exit 2) for a system the plant cannot run (no surrogates for the simplified plant,
 // a cycle outside the surrogates' box), SolverError (exit 3) naming the time and the state when
-// the run fails (a controller gone unstable drives the state out of range).
+// the run fails (a controller gone unstable drives the state out of range), or, with
+// fail_on_oscillation, when the largest 0.5 s RMS of the band-passed p_A (CycleMetrics::
+// oscillation_peak_rms_Pa) exceeds the system's limit: a loop that settles into a bounded limit
+// cycle (a saturating valve keeps it bounded) is unstable too. The message names the system
+// file, the window and the state there (beta, p_A and x_v ranges, the share of time on the
+// valve's stops).
+// The full plant takes the system's pivot (PlantOptions::pivot) as the simplified plant does.
 DutyRunResult run_duty(const DutySystem& sys, const DutyCycle& cycle, const DutyRunOptions& o);
 
 // The metrics and run figures as the JSON (metrics_to_json plus real_time_factor, the
-// system, the plant and the solver counters).
+// system, the plant, the oscillation limit "oscillation_limit_bar" and the solver counters).
 nlohmann::json duty_result_json(const DutySystem& sys, const DutyRunOptions& o,
                                 const DutyRunResult& r);
 

@@ -23,6 +23,12 @@ enum class PlantKind { kSimplified, kFull };
 const char* controller_name(ControllerKind k);  // "baseline", "pi", "fblz"
 const char* plant_name(PlantKind k);            // "simplified", "full"
 
+// The default limit on the sustained-oscillation metric (the largest 0.5 s RMS of p_A band-passed
+// 10-100 Hz, control/metrics.hpp) above which a run fails as an unstable controller; the system
+// file's "limits": {"oscillation_rms_bar"} overrides it. Chosen from the shipped systems' figures
+// (studies/control/README.md, "Sustained oscillation").
+inline constexpr double kDefaultOscillationLimitPa = 0.5e5;
+
 struct DutySystem {
   std::string where;  // the system file, for messages
   std::string name, description;
@@ -40,6 +46,8 @@ struct DutySystem {
   std::string valve_name;
   PiParams pi;
   FblzParams fblz;
+  // Limits the runner checks (control/duty_run.hpp).
+  double oscillation_limit_Pa = kDefaultOscillationLimitPa;
 };
 
 }  // namespace vdvp::control

@@ -6,11 +6,18 @@ namespace vdvp::control {
 
 PlantSignals add_full_plant(engine::SystemBuilder& b, const engine::Case& c,
                             std::shared_ptr<const engine::GeometryTables> geo,
-                            std::shared_ptr<const engine::AreaTable> areas, const PlantInputs& in) {
+                            std::shared_ptr<const engine::AreaTable> areas, const PlantInputs& in,
+                            std::optional<PivotLeakage> pivot) {
   using engine::LoadCoefficients;
   using engine::ShaftSpeed;
   using engine::StatorMode;
-  engine::add_pump(b, c, engine::case_fluid(c), std::move(geo), std::move(areas),
+  engine::Case pc = c;
+  if (pivot) {  // the system's pivot, not the pump file's (header)
+    auto pump = std::make_shared<engine::Pump>(*c.pump);
+    pump->adjustment.leakage.pivot_enabled = *pivot == PivotLeakage::kGrooved;
+    pc.pump = std::move(pump);
+  }
+  engine::add_pump(b, pc, engine::case_fluid(pc), std::move(geo), std::move(areas),
                    {StatorMode::Kind::kFreeFlow, ShaftSpeed::kInput, LoadCoefficients::kInputs});
   b.connect(in.omega, "dc.omega");
   b.connect(in.load_a, "outlet.load_a");

@@ -13,10 +13,11 @@ namespace {
 // One second-order section, transposed direct form II.
 struct Biquad {
   double b0, b1, b2, a1, a2;
+  double dc = 1;  // DC gain: 1 low-pass, 0 high-pass
   double z1 = 0, z2 = 0;
-  void settle(double x) {  // the steady state for a constant input x (DC gain 1)
-    z1 = (1 - b0) * x;
-    z2 = (b2 - a2) * x;
+  void settle(double x) {  // the steady state for a constant input x: y = dc x
+    z1 = (dc - b0) * x;
+    z2 = (b2 - a2 * dc) * x;
   }
   double step(double x) {
     const double y = b0 * x + z1;
@@ -36,6 +37,20 @@ std::vector<Biquad> butterworth4(double dt, double fc) {
     const double d0 = 1 + a * K + K * K;
     const double b = K * K / d0;
     s.push_back({b, 2 * b, b, (2 * K * K - 2) / d0, (1 - a * K + K * K) / d0});
+  }
+  return s;
+}
+
+// 4th-order Butterworth high-pass: the same prototype with s -> 1/s, i.e. s^2 / (s^2 + 2 cos(phi_k)
+// s + 1), bilinear and pre-warped to f_c (the denominator of the low-pass, numerator (1 - z^-1)^2).
+std::vector<Biquad> butterworth4_highpass(double dt, double fc) {
+  const double K = std::tan(units::kPi * fc * dt);
+  std::vector<Biquad> s;
+  for (double phi : {units::kPi / 8, 3 * units::kPi / 8}) {
+    const double a = 2 * std::cos(phi);
+    const double d0 = 1 + a * K + K * K;
+    const double b = 1 / d0;
+    s.push_back({b, -2 * b, b, (2 * K * K - 2) / d0, (1 - a * K + K * K) / d0, 0.0});
   }
   return s;
 }
@@ -152,21 +167,66 @@ bool meets(const EventMetrics& m, const CycleEvent& ev, const Grid& g) {
 
 }  // namespace
 
-std::vector<double> zero_phase_lowpass(const std::vector<double>& x, double dt, double fc) {
+namespace {
+
+// Forward-backward through `secs` with odd reflection at both ends, three periods of f_pad long
+// (or the whole series).
+std::vector<double> zero_phase(const std::vector<double>& x, double dt, double f_pad,
+                               std::vector<Biquad> secs) {
   const size_t n = x.size();
-  if (n < 2 || fc <= 0) return x;
-  // Odd reflection at both ends, three cut-off periods long (or the whole series).
-  const size_t pad = std::min(n - 1, std::max<size_t>(15, static_cast<size_t>(3.0 / (fc * dt))));
+  const size_t pad = std::min(n - 1, std::max<size_t>(15, static_cast<size_t>(3.0 / (f_pad * dt))));
   std::vector<double> e;
   e.reserve(n + 2 * pad);
   for (size_t i = pad; i >= 1; --i) e.push_back(2 * x[0] - x[i]);
   e.insert(e.end(), x.begin(), x.end());
   for (size_t i = 1; i <= pad; ++i) e.push_back(2 * x[n - 1] - x[n - 1 - i]);
-  auto secs = butterworth4(dt, fc);
   run(secs, e, false);
   run(secs, e, true);
   return std::vector<double>(e.begin() + static_cast<long>(pad),
                              e.begin() + static_cast<long>(pad + n));
+}
+
+// The sustained-oscillation figures of the header comment on the raw p (grid g_t).
+void oscillation(const DutyCycle& cycle, const std::vector<double>& t, std::vector<double> p,
+                 const MetricsOptions& o, double t_from, CycleMetrics& m);
+
+}  // namespace
+
+std::vector<double> zero_phase_lowpass(const std::vector<double>& x, double dt, double fc) {
+  if (x.size() < 2 || fc <= 0) return x;
+  return zero_phase(x, dt, fc, butterworth4(dt, fc));
+}
+
+std::vector<double> zero_phase_bandpass(const std::vector<double>& x, double dt, double f_lo,
+                                        double f_hi) {
+  if (x.size() < 2) return x;
+  return zero_phase(zero_phase_lowpass(x, dt, f_hi), dt, f_lo, butterworth4_highpass(dt, f_lo));
+}
+
+std::vector<double> moving_average(const std::vector<double>& x, double dt,
+                                   const std::vector<double>& period) {
+  const size_t n = x.size();
+  if (n < 2) return x;
+  std::vector<double> S(n, 0.0);  // trapezoid integral from the first sample
+  for (size_t k = 1; k < n; ++k) S[k] = S[k - 1] + 0.5 * (x[k - 1] + x[k]) * dt;
+  const double t_end = static_cast<double>(n - 1) * dt;
+  auto integral = [&](double t) {  // exact for the piecewise-linear series
+    if (t <= 0) return 0.0;
+    if (t >= t_end) return S[n - 1];
+    const size_t k = std::min(n - 2, static_cast<size_t>(t / dt));
+    const double s = t - static_cast<double>(k) * dt;
+    const double slope = (x[k + 1] - x[k]) / dt;
+    return S[k] + x[k] * s + 0.5 * slope * s * s;
+  };
+  std::vector<double> y(n);
+  for (size_t k = 0; k < n; ++k) {
+    // Centred; near the ends the whole window shifted inside the series (a shortened window
+    // would let the ripple through there).
+    const double t = static_cast<double>(k) * dt, w = std::min(period[k], t_end);
+    const double a = std::clamp(t - 0.5 * w, 0.0, t_end - w), b = a + w;
+    y[k] = b > a ? (integral(b) - integral(a)) / (b - a) : x[k];
+  }
+  return y;
 }
 
 double share_within(const std::vector<double>& t, const std::vector<double>& x, double c,
@@ -259,11 +319,57 @@ CycleMetrics compute_metrics(const DutyCycle& cycle, const CycleTrace& tr,
   }
   if (count > 0) m.rms_error_Pa = std::sqrt(se / static_cast<double>(count));
   m.evaluated_s = static_cast<double>(count) * o.dt_s;
+  oscillation(cycle, g.t, p, o, t_from, m);
   if (!tr.x_v.empty())
     for (double band : o.spool_bands)
       m.spool_within.push_back(share_within(tr.t, tr.x_v, band, t_from));
   return m;
 }
+
+namespace {
+
+void oscillation(const DutyCycle& cycle, const std::vector<double>& t, std::vector<double> p,
+                 const MetricsOptions& o, double t_from, CycleMetrics& m) {
+  const size_t n = t.size();
+  if (!(o.oscillation_lo_hz > 0 && o.oscillation_hi_hz > o.oscillation_lo_hz))
+    throw InputError("metrics options", "the oscillation band needs 0 < lo < hi");
+  if (o.ripple_per_rev > 0) {
+    std::vector<double> period(n);
+    for (size_t k = 0; k < n; ++k)  // one ripple period, floored at 1 rad/s of shaft speed
+      period[k] =
+          2 * units::kPi / (o.ripple_per_rev * std::max(1.0, cycle.value(Column::kSpeed, t[k])));
+    p = moving_average(p, o.dt_s, period);
+  }
+  const std::vector<double> y =
+      zero_phase_bandpass(p, o.dt_s, o.oscillation_lo_hz, o.oscillation_hi_hz);
+  // Counted: after the warm-up, not within the guard around a jump of a held column.
+  const std::vector<double> jumps = cycle.step_times();
+  std::vector<double> sq(n + 1, 0.0), cnt(n + 1, 0.0);  // prefix sums of y^2 and of counted
+  for (size_t k = 0; k < n; ++k) {
+    bool counted = t[k] >= t_from;
+    const auto it =
+        std::lower_bound(jumps.begin(), jumps.end(), t[k] - o.oscillation_guard_after_s);
+    if (it != jumps.end() && *it <= t[k] + o.oscillation_guard_before_s) counted = false;
+    sq[k + 1] = sq[k] + (counted ? y[k] * y[k] : 0.0);
+    cnt[k + 1] = cnt[k] + (counted ? 1.0 : 0.0);
+  }
+  m.oscillation_counted_s = cnt[n] * o.dt_s;
+  if (cnt[n] > 0) m.oscillation_rms_Pa = std::sqrt(sq[n] / cnt[n]);
+  const size_t w =
+      std::max<size_t>(1, static_cast<size_t>(std::lround(o.oscillation_window_s / o.dt_s)));
+  for (size_t k = 0; k + w <= n; ++k) {
+    const double c = cnt[k + w] - cnt[k];
+    if (c < 0.5 * static_cast<double>(w) || c <= 0) continue;
+    const double r = std::sqrt((sq[k + w] - sq[k]) / c);
+    if (r > m.oscillation_peak_rms_Pa) {
+      m.oscillation_peak_rms_Pa = r;
+      m.oscillation_peak_from_s = t[k];
+      m.oscillation_peak_to_s = t[k + w - 1];
+    }
+  }
+}
+
+}  // namespace
 
 nlohmann::json metrics_to_json(const CycleMetrics& m, const MetricsOptions& o) {
   auto opt = [](const std::optional<double>& v, double scale = 1.0) -> nlohmann::json {
@@ -281,13 +387,21 @@ nlohmann::json metrics_to_json(const CycleMetrics& m, const MetricsOptions& o) {
                   {"settling_s", opt(e.settling_s)},
                   {"max_error_bar", e.max_error_Pa * bar},
                   {"meets_targets", e.meets_targets}});
-  nlohmann::json j = {{"events", ev},
-                      {"response_time_median_s", opt(m.response_time_median_s)},
-                      {"rms_error_bar", m.rms_error_Pa * bar},
-                      {"max_error_bar", m.max_error_Pa * bar},
-                      {"time_below_ref_s", m.time_below_ref_s},
-                      {"time_below_floor_s", m.time_below_floor_s},
-                      {"time_outside_band_s", m.time_outside_band_s}};
+  nlohmann::json j = {
+      {"events", ev},
+      {"response_time_median_s", opt(m.response_time_median_s)},
+      {"rms_error_bar", m.rms_error_Pa * bar},
+      {"max_error_bar", m.max_error_Pa * bar},
+      {"time_below_ref_s", m.time_below_ref_s},
+      {"time_below_floor_s", m.time_below_floor_s},
+      {"time_outside_band_s", m.time_outside_band_s},
+      {"oscillation_rms_bar", m.oscillation_rms_Pa * bar},
+      {"oscillation_peak_rms_bar", m.oscillation_peak_rms_Pa * bar},
+      {"oscillation_peak_window_s",
+       m.oscillation_peak_rms_Pa > 0
+           ? nlohmann::json::array({m.oscillation_peak_from_s, m.oscillation_peak_to_s})
+           : nlohmann::json(nullptr)},
+      {"oscillation_counted_s", m.oscillation_counted_s}};
   for (size_t i = 0; i < o.spool_bands.size(); ++i) {
     const std::string key =
         "spool_within_" + std::to_string(static_cast<int>(std::lround(o.spool_bands[i] * 100)));

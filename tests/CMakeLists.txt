@@ -4,6 +4,8 @@ function(vdvp_add_test_dir dir lib)
   if(srcs)
     add_executable(test_${dir} ${srcs})
     target_link_libraries(test_${dir} PRIVATE ${lib} GTest::gtest_main)
+    # Fixtures shared by several test files (tests/support/*.hpp).
+    target_include_directories(test_${dir} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
     target_compile_definitions(test_${dir} PRIVATE VDVP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                VDVP_BINARY_DIR="${PROJECT_BINARY_DIR}")
     gtest_discover_tests(test_${dir} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

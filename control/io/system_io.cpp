@@ -49,7 +49,8 @@ engine::Pump read_pump(const JsonReader& r, const std::string& base_dir) {
 DutySystem parse_duty_system(const nlohmann::json& j, const std::string& where,
                              const std::string& base_dir) {
   const JsonReader r(j, where);
-  r.only({"name", "description", "note", "pump", "surrogates", "plant", "valve", "controller"});
+  r.only({"name", "description", "note", "pump", "surrogates", "plant", "valve", "controller",
+          "limits"});
   DutySystem s;
   s.where = where;
   s.name = r.string("name", std::filesystem::path(where).stem().string());
@@ -60,6 +61,12 @@ DutySystem parse_duty_system(const nlohmann::json& j, const std::string& where,
     s.surrogates = load_plant_surrogates(s.surrogate_source, *s.pump);
   }
   if (r.has("plant")) s.plant = parse_plant_options(r.raw().at("plant"), r.path("plant"));
+  if (r.has("limits")) {
+    const JsonReader l = r.object("limits");
+    l.only({"oscillation_rms_bar", "note"});
+    s.oscillation_limit_Pa = units::bar_to_pa(l.number_in(
+        "oscillation_rms_bar", 1e-6, 1e3, kDefaultOscillationLimitPa / units::kPaPerBar));
+  }
 
   const JsonReader c = r.object("controller");
   const std::string type = c.string("type");

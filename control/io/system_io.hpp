@@ -6,7 +6,9 @@
 //    "surrogates": "reference-surrogates.json",          // coefficients for the simplified plant
 //    "plant": {...},                                     // control/io/plant_io.hpp (optional)
 //    "valve": "valves/design-20hz.json" | {...},         // control/io/valve_io.hpp (pi, fblz)
-//    "controller": {"type": "baseline" | "pi" | "fblz", ...}}
+//    "controller": {"type": "baseline" | "pi" | "fblz", ...},
+//    "limits": {"oscillation_rms_bar": 0.5}}           // optional: the run fails (exit 3) when
+//                                                      // the sustained-oscillation peak exceeds it
 //
 // Paths are relative to the file that holds them. Strict: unknown keys are refused, InputError
 // (exit 2) names the file and key.

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <fstream>
 
+#include "small_cycle.hpp"
 #include "tests/cli/cli_runner.hpp"
 
 namespace vdvp::cli::testing {
@@ -13,27 +14,16 @@ namespace {
 
 using nlohmann::json;
 
-const char* kCsvHeader = "t_s,speed_rpm,p_ref_bar,load_a_bar_per_lpm2,load_b_bar_per_lpm\n";
+const char* kCsvHeader = test_support::kSmallCycleHeader;
 
 // A 1 s cycle at 2000 rpm, 6 bar on the 8.23 load, one sample per 0.1 s (lines 2..12).
 std::string small_csv() {
-  std::string s = std::string("# a small cycle\n") + kCsvHeader;
+  std::string s = std::string(test_support::kSmallCycleComment) + kCsvHeader;
   for (int i = 0; i <= 10; ++i) s += std::to_string(i / 10.0) + ",2000,6,0.01,0.11\n";
   return s;
 }
 
-const char* kSidecar = R"J({
-  "name": "small", "provenance": "synthetic", "source": "test_cli_duty", "pump": "reference",
-  "temperature_C": 50, "air_fraction": 0.03, "p_tank_bar_abs": 1.01325,
-  "warmup_s": 0, "max_gap_s": 0.2,
-  "columns": {
-    "t_s": {"unit": "s"},
-    "speed_rpm": {"unit": "rpm", "interpolation": "linear"},
-    "p_ref_bar": {"unit": "bar", "interpolation": "hold"},
-    "load_a_bar_per_lpm2": {"unit": "bar/(L/min)^2", "interpolation": "hold"},
-    "load_b_bar_per_lpm": {"unit": "bar/(L/min)", "interpolation": "hold"}
-  }
-})J";
+const std::string kSidecar = test_support::small_cycle_sidecar("test_cli_duty", "0", "0.2");
 
 class CliDuty : public ::testing::Test {
  protected:
@@ -71,14 +61,17 @@ void expect_in(const std::string& text, const std::string& what) {
 
 TEST_F(CliDuty, JsonKeysOnAShortWindow) {
   // The 6 -> 12 bar step of the shipped speed sweep at 16 s, on the Moog valve.
-  const RunResult r = run_vdvp(
-      {"duty", source_path("studies/control/pi-moog.json"), "--cycle",
-       source_path("studies/cycles/speed-sweep.csv"), "--from", "15.9", "--to", "17.0", "--json"},
-      60);
+  const RunResult r =
+      run_vdvp({"duty", source_path("studies/control/pi-moog.json"), "--cycle",
+                source_path("studies/cycles/speed-sweep.csv"), "--from", "15.9", "--to", "17.0",
+                "--json", "--allow-oscillation"},  // the loop limit-cycles after the step (below)
+               60);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);
-  for (const char* k : {"events", "response_time_median_s", "rms_error_bar", "max_error_bar",
-                        "spool_within_20", "spool_within_50", "real_time_factor"})
+  for (const char* k :
+       {"events", "response_time_median_s", "rms_error_bar", "max_error_bar", "spool_within_20",
+        "spool_within_50", "real_time_factor", "oscillation_rms_bar", "oscillation_peak_rms_bar",
+        "oscillation_peak_window_s", "oscillation_limit_bar"})
     EXPECT_TRUE(j.contains(k)) << k;
   ASSERT_EQ(j["events"].size(), 1u) << j.dump(2);
   const json& e = j["events"][0];
@@ -186,6 +179,32 @@ TEST_F(CliDuty, ValveMissingForPi) {
   EXPECT_EQ(r.exit_code, 2) << r.err;
   expect_in(r.err, f);
   expect_in(r.err, "\"valve\"");
+}
+
+// A controller that goes unstable at run time (issue 9 item 10): K_p = 500 on the Moog valve limit-
+// cycles between the valve's stops, bounded, from the start of the speed sweep's ramp: exit 3
+// naming the system file, the window and the state. The shipped gains pass on the same window;
+// with --allow-oscillation the run reports the figure instead.
+TEST_F(CliDuty, AnUnstableControllerExitsThree) {
+  json sys = pi_system();
+  sys["controller"]["kp"] = 500;
+  const std::string f = dir_.file("pi-kp500.json");
+  write_json(f, sys);
+  const std::string sweep = source_path("studies/cycles/speed-sweep.csv");
+  const std::vector<std::string> window = {"--from", "2", "--to", "3.5"};
+  const RunResult r = duty(f, sweep, window);
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  for (const char* k : {"pi-kp500.json", "sustained oscillation", "over t = ",
+                        "oscillation_rms_bar", "beta ", "p_A ", "x_v ", "on its stops"})
+    expect_in(r.err, k);
+  const RunResult ok = duty(system_, sweep, window);
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+  std::vector<std::string> args = window;
+  args.insert(args.end(), {"--json", "--allow-oscillation"});
+  const RunResult rep = duty(f, sweep, args);
+  ASSERT_EQ(rep.exit_code, 0) << rep.err;
+  const json j = json::parse(rep.out);
+  EXPECT_GT(j["oscillation_peak_rms_bar"].get<double>(), j["oscillation_limit_bar"].get<double>());
 }
 
 // Duty runs as batch cases: a 2-point base_duty study (kp) over the transmission cycle's

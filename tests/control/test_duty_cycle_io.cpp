@@ -9,6 +9,7 @@
 #include "common/units.hpp"
 #include "control/io/duty_cycle_io.hpp"
 #include "engine/surrogate.hpp"
+#include "small_cycle.hpp"
 #include "tests/support.hpp"
 
 namespace vdvp::control {
@@ -20,24 +21,14 @@ using units::rpm_to_rad_per_s;
 
 const char* kCsv =
     "# a small cycle\n"                                                 // line 1
-    "t_s,speed_rpm,p_ref_bar,load_a_bar_per_lpm2,load_b_bar_per_lpm\n"  // line 2
+    "t_s,speed_rpm,p_ref_bar,load_a_bar_per_lpm2,load_b_bar_per_lpm\n"  // line 2 (the fixture's)
     "0.0,1000,6,0.01,0.11\n"                                            // line 3
     "0.5,1500,6,0.01,0.11\n"                                            // line 4
     "1.0,2000,10,0.01,0.11\n"                                           // line 5
     "1.5,2000,10,0.02,0.11\n"                                           // line 6
     "2.0,2000,10,0.02,0.11\n";                                          // line 7
 
-const char* kJson = R"J({
-  "name": "small", "provenance": "synthetic", "source": "the test", "pump": "reference",
-  "temperature_C": 50, "air_fraction": 0.03, "p_tank_bar_abs": 1.01325,
-  "warmup_s": 0.2, "max_gap_s": 0.5,
-  "columns": {
-    "t_s": {"unit": "s"},
-    "speed_rpm": {"unit": "rpm", "interpolation": "linear"},
-    "p_ref_bar": {"unit": "bar", "interpolation": "hold"},
-    "load_a_bar_per_lpm2": {"unit": "bar/(L/min)^2", "interpolation": "hold"},
-    "load_b_bar_per_lpm": {"unit": "bar/(L/min)", "interpolation": "hold"}
-  },
+const std::string kJson = test_support::small_cycle_sidecar("the test", "0.2", "0.5", R"J(,
   "limits": {"p_floor_bar": 3, "below_ref_margin_bar": 0.4,
              "tracking_bands": [{"speed_max_rpm": 2000, "band_bar": 1.0},
                                 {"speed_max_rpm": 5500, "band_bar": 1.5}]},
@@ -46,8 +37,7 @@ const char* kJson = R"J({
      "targets": {"rise_time_s": 0.1, "delay_s": 0.05, "overshoot_bar": 1, "error_band_bar": 1}},
     {"t_start_s": 1.5, "t_end_s": 2.0, "kind": "flow_step", "direction": "down"},
     {"t_start_s": 0.0, "t_end_s": 1.0, "kind": "speed_transient", "direction": "up"}
-  ]
-})J";
+  ])J");
 
 DutyCycle parse(const std::string& csv, const std::string& json, const CycleReadOptions& o = {}) {
   return parse_duty_cycle(csv, "c.csv", json, "c.json", o);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "common/error.hpp"
 #include "common/units.hpp"
 #include "control/duty_run.hpp"
 #include "control/io/duty_cycle_io.hpp"
@@ -93,22 +94,29 @@ TEST(DutyRun, PiOnTheMoogValveHoldsTheReferenceThroughSpeedRamps) {
   EXPECT_EQ(r.outside_box_s, 0.0);
 }
 
-// The simplified plant (8.13-8.16) against the full model (Ch. 3, 6) with the same PI and Moog
-// valve on windows of speed-sweep.csv; prints the 50 ms means of beta and p_A of both.
+// The simplified plant (8.13-8.16) against the full model (Ch. 3, 6) with the same system (its
+// plant options, the pivot among them, hold for both plants) on a window of a cycle; prints the
+// 50 ms means of beta and p_A of both.
+//
+// "After transients" (the acceptance's 3 % on 50 ms means): every 50 ms window that starts at
+// least 300 ms after the run's start (both plants start from the surrogates' rest state, which
+// is not the full model's: the first 50 ms differ by 3 % in beta) and at least 200 ms after a
+// reference step (the baseline's 10-90 % rise is 190 ms).
 struct Comparison {
   double max_beta = 0, max_p = 0;  // largest |simplified / full - 1| of the 50 ms means
 };
-Comparison compare_plants(double t0, double t1, double compare_from) {
-  const DutySystem s = load_duty_system(kDir + "control/pi-moog.json");
-  const DutyCycle c = read_cycle(s, "speed-sweep.csv");
+Comparison compare_plants(const std::string& system, const std::string& cycle, double t0, double t1,
+                          double compare_from) {
+  const DutySystem s = load_duty_system(kDir + "control/" + system);
+  const DutyCycle c = read_cycle(s, cycle);
   DutyRunOptions o;
   o.t_from = t0;
   o.t_to = t1;
   const DutyRunResult simple = run_duty(s, c, o);
   o.plant = PlantKind::kFull;
   const DutyRunResult full = run_duty(s, c, o);
-  std::printf("[%.2f, %.2f] s: full plant %.3fx real time, simplified %.1fx\n", t0, t1,
-              full.real_time_factor, simple.real_time_factor);
+  std::printf("%s [%.2f, %.2f] s: full plant %.3fx real time, simplified %.1fx\n", system.c_str(),
+              t0, t1, full.real_time_factor, simple.real_time_factor);
   Comparison r;
   for (double t = t0; t < t1 - 0.049; t += 0.05) {
     const double bs = mean_over(simple.trace, "beta_deg", t, t + 0.05),
@@ -125,20 +133,35 @@ Comparison compare_plants(double t0, double t1, double compare_from) {
   return r;
 }
 
-// Through a speed ramp under a constant reference (1.8-2.5 s: 1000 rpm, then the 1000 -> 3000 rpm
-// ramp at 500 rpm/s from 2 s, 6 bar): every 50 ms mean of beta and p_A within 3 %.
+// Through a speed ramp under a constant reference (1000 rpm, then the 1000 -> 3000 rpm ramp at
+// 500 rpm/s from 2 s, 6 bar; PI on the Moog valve, solid pivot on both plants): every 50 ms mean
+// of beta and p_A over 1.8-2.5 s within 3 %, the run starting at 1.5 s. Measured 1.9 % (beta)
+// and 1.9 % (p_A); with the full plant's grooved pivot (before it took the system's) 2.3 % and
+// 1.7 % from a start at 1.8 s, where the solid pivot's first window differs by 3.1 %.
 TEST(DutyRun, SimplifiedPlantTracksTheFullModelThroughASpeedRamp) {
-  const Comparison c = compare_plants(1.8, 2.5, 1.8);
+  const Comparison c = compare_plants("pi-moog.json", "speed-sweep.csv", 1.5, 2.5, 1.8);
   EXPECT_LT(c.max_beta, 0.03);
   EXPECT_LT(c.max_p, 0.03);
 }
 
-// After a reference step during a speed ramp (16.9-17.6 s: 12 -> 6 bar at 17 s as the speed ramps
-// 2000 -> 3000 rpm). The 50 ms criterion does NOT hold here: from 17.1 s the 50 ms means differ
-// by up to 3.2 % (beta) and 4.3 % (p_A), because the simplified plant keeps a ~10 Hz oscillation of
-// about +-0.2 bar at 6 bar that the full model damps (at the 6 -> 12 bar step of 16 s it is the
-// other way round: the full model oscillates +-1 bar at 12 bar, the simplified plant settles; see
-// the printout). What holds, and is checked: the means over the settled 0.5 s after the step.
+// Through the Fig. 73-like reference step of the shipped cycle (6 -> 10 bar at 17 s, 2000 rpm)
+// with the baseline block, which settles (grooved pivot on both plants, as baseline.json sets):
+// every 50 ms mean from 17.2 s to 18 s within 3 % (measured 1.1 % beta, 1.0 % p_A; through the
+// rise itself, from 16.8 s, the same).
+TEST(DutyRun, SimplifiedPlantTracksTheFullModelThroughAReferenceStep) {
+  const Comparison c = compare_plants("baseline.json", "transmission.csv", 16.8, 18.0, 17.2);
+  EXPECT_LT(c.max_beta, 0.03);
+  EXPECT_LT(c.max_p, 0.03);
+}
+
+// After a reference step of the PI on the Moog valve (16.9-17.6 s of the speed sweep: 12 -> 6 bar
+// at 17 s). The 50 ms criterion does NOT hold here, and cannot: the loop does not settle. After
+// the steps of 16 s and 17 s both plants limit-cycle with the spool between its stops (p_A about
+// +-1.2 bar at 6 bar on the simplified plant, sustained-oscillation peak 1.3 bar over 0.5 s), so
+// a 50 ms mean samples the phase of a 50-70 ms cycle. From 17.2 s the 50 ms means differ by up
+// to 5.8 % (beta) and 7.8 % (p_A) with the solid pivot on both plants, 3.2 % and 4.3 % with the
+// full plant's grooved pivot (its leakage damps the cycle). What holds, and is checked: the means
+// over the 0.5 s after the step (measured +1.2 % beta, +0.9 % p_A).
 TEST(DutyRun, SimplifiedPlantTracksTheFullModelAfterAReferenceStep) {
   const DutySystem s = load_duty_system(kDir + "control/pi-moog.json");
   const DutyCycle c = read_cycle(s, "speed-sweep.csv");
@@ -161,6 +184,45 @@ TEST(DutyRun, SimplifiedPlantTracksTheFullModelAfterAReferenceStep) {
                 mean_over(full.trace, "beta_deg", t, t + 0.05),
                 mean_over(simple.trace, "p_a_bar", t, t + 0.05),
                 mean_over(full.trace, "p_a_bar", t, t + 0.05));
+}
+
+// A controller that goes unstable (issue 9 item 10): the PI of 8.20 with K_p = 500 instead of 5 on
+// the Moog valve from the start of the 1000 -> 3000 rpm ramp (2-3.5 s of the speed sweep). The
+// saturating valve bounds it (a limit cycle, the spool between its stops), so nothing leaves its
+// range; the sustained-oscillation metric fails the run. The shipped gains are quiet on the same
+// window (a run started inside the ramp, e.g. at 5 s, kicks them into a limit cycle too: the
+// loop is stable only in the small, studies/control/README.md).
+TEST(DutyRun, AnUnstablePiFailsOnItsSustainedOscillation) {
+  DutySystem s = load_duty_system(kDir + "control/pi-moog.json");
+  const DutyCycle c = read_cycle(s, "speed-sweep.csv");
+  DutyRunOptions o;
+  o.t_from = 2.0;
+  o.t_to = 3.5;
+  o.fail_on_oscillation = true;
+  const DutyRunResult ok = run_duty(s, c, o);
+  s.pi.kp = 500;
+  o.fail_on_oscillation = false;
+  const DutyRunResult bad = run_duty(s, c, o);
+  std::printf("oscillation peak over 0.5 s: kp 5 %.4f bar, kp 500 %.3f bar (limit %.2f bar)\n",
+              ok.metrics.oscillation_peak_rms_Pa / 1e5, bad.metrics.oscillation_peak_rms_Pa / 1e5,
+              s.oscillation_limit_Pa / 1e5);
+  EXPECT_LT(ok.metrics.oscillation_peak_rms_Pa, 0.1 * s.oscillation_limit_Pa);
+  // Measured: 0.008 and 0.65 bar (the kp = 500 cycle grows with the speed: 0.28 bar at 1000 rpm,
+  // 1.4 bar near 3000 rpm).
+  EXPECT_GT(bad.metrics.oscillation_peak_rms_Pa, 1.2 * s.oscillation_limit_Pa);
+  EXPECT_GE(bad.metrics.oscillation_peak_from_s, 2.0);
+  EXPECT_LE(bad.metrics.oscillation_peak_to_s, 3.5);
+  o.fail_on_oscillation = true;
+  try {
+    run_duty(s, c, o);
+    ADD_FAILURE() << "no SolverError";
+  } catch (const SolverError& e) {
+    const std::string m = e.what();
+    for (const char* k :
+         {"pi-moog.json", "sustained oscillation", "oscillation_rms_bar", " s, above the limit",
+          "over t = ", "beta ", "p_A ", "x_v ", "on its stops"})
+      EXPECT_NE(m.find(k), std::string::npos) << k << " in: " << m;
+  }
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 
 #include "common/units.hpp"
 #include "control/full_plant.hpp"
@@ -11,6 +12,7 @@
 #include "engine/pump_components.hpp"
 #include "engine/simulate.hpp"
 #include "engine/transient.hpp"
+#include "full_plant_setup.hpp"
 #include "tests/engine/fixtures.hpp"
 
 namespace vdvp::control {
@@ -23,11 +25,10 @@ using engine::TableSource;
 using engine::TimeTable;
 using engine::TransientOptions;
 using engine::TransientResult;
+using test_support::constant_table;
 
 constexpr double kBarPerLpm2 = 1e5 / (1.0 / 60000 * 1.0 / 60000);  // Pa/(m^3/s)^2 per bar/(L/min)^2
 constexpr double kBarPerLpm = 1e5 / (1.0 / 60000);                 // Pa/(m^3/s) per bar/(L/min)
-
-TimeTable constant(double v) { return {{0.0, 1.0}, {v, v}}; }
 
 // The Table 2 pump with a free stator at `fraction` of full displacement, p_D0 [bar], the load
 // p = a Q^2 + b Q (bar, L/min) as the case's impedance (for the constant-speed model) and a
@@ -51,16 +52,17 @@ struct Plant {
 };
 
 // The plant with its cycle inputs from tables: speed [rad/s], a, b [SI], and q_d [m^3/s].
-Plant make_plant(const Case& c, TimeTable omega, double a_si, double b_si, TimeTable q_d) {
+Plant make_plant(const Case& c, TimeTable omega, double a_si, double b_si, TimeTable q_d,
+                 std::optional<PivotLeakage> pivot = std::nullopt) {
   SystemBuilder b("plant test");
   b.add(std::make_unique<TableSource>("speed", "omega", "rad/s", std::move(omega)));
-  b.add(std::make_unique<TableSource>("load_a", "v", "Pa/(m^3/s)^2", constant(a_si)));
-  b.add(std::make_unique<TableSource>("load_b", "v", "Pa/(m^3/s)", constant(b_si)));
+  b.add(std::make_unique<TableSource>("load_a", "v", "Pa/(m^3/s)^2", constant_table(a_si)));
+  b.add(std::make_unique<TableSource>("load_b", "v", "Pa/(m^3/s)", constant_table(b_si)));
   b.add(std::make_unique<TableSource>("valve", "q_d", "m^3/s", std::move(q_d)));
   Plant p;
   p.s = add_full_plant(b, c, engine::build_geometry_tables(c),
                        engine::build_area_table(*c.pump, c.run.tables),
-                       {"speed.omega", "load_a.v", "load_b.v", ""});
+                       {"speed.omega", "load_a.v", "load_b.v", ""}, pivot);
   b.connect("valve.q_d", p.s.q_d_input);
   p.sys = b.build();
   return p;
@@ -87,7 +89,7 @@ double mean(const std::vector<double>& v, size_t first, size_t last) {
 TEST(FullPlant, AtConstantSpeedTheMeanFlowIsTheConstantSpeedModels) {
   const Case c = plant_case(0.6, 3.0, 2e-3, 0.05, 0.5);
   const double T = 2 * units::kPi / c.op.omega;
-  Plant p = make_plant(c, constant(c.op.omega), c.outlet.a, c.outlet.b, c.stator.drive);
+  Plant p = make_plant(c, constant_table(c.op.omega), c.outlet.a, c.outlet.b, c.stator.drive);
   engine::FullPumpModel fixed(c, engine::build_geometry_tables(c),
                               engine::build_area_table(*c.pump, c.run.tables));
   const std::vector<std::string> sig = {"outlet.q_a", "stator.beta", "chambers.p_d_gauge"};
@@ -112,7 +114,7 @@ TEST(FullPlant, UnderASpeedRampTheDeliveredFlowFollowsTheSpeed) {
   const double T0 = 2 * units::kPi / w0, T1 = 2 * units::kPi / w1;
   const double t0 = 3 * T0, t1 = t0 + 0.05, t_end = t1 + 4 * T1;
   Plant p = make_plant(c, {{0.0, t0, t1, 10.0}, {w0, w0, w1, w1}}, a * kBarPerLpm2, b * kBarPerLpm,
-                       constant(0.0));
+                       constant_table(0.0));
   const double dt = T1 / 720;
   const auto r = run(*p.sys, t_end, dt, {p.s.q_a, p.s.beta, p.s.p_d_gauge}, T1 / 180);
   const size_t n = r.t.size(), i0 = static_cast<size_t>(std::floor(t0 / dt));
@@ -149,7 +151,7 @@ TEST(FullPlant, ControlFlowIntoTheChamberDecreasesBetaAndOutOfItIncreasesIt) {
   std::vector<double> beta_end, pd_end;
   for (double q_lpm : {1.5, 0.0, -1.5}) {
     const double q = units::lpm_to_m3_per_s(q_lpm);
-    Plant p = make_plant(c, constant(c.op.omega), a * kBarPerLpm2, b * kBarPerLpm,
+    Plant p = make_plant(c, constant_table(c.op.omega), a * kBarPerLpm2, b * kBarPerLpm,
                          {{0.0, 0.01, 0.0101, 1.0}, {0.0, 0.0, q, q}});
     const auto r = run(*p.sys, t_end, 1e-3, {p.s.beta, p.s.p_d_gauge}, 1e-4);
     beta_end.push_back(r.values[0].back());
@@ -166,7 +168,7 @@ TEST(FullPlant, TheCycleLoadHoldsItsPressureFlowLaw) {
   // Directly behind the load orifice: p_A = a Q|Q| + b Q at every instant.
   {
     const Case c = plant_case(1.0, 0.0, 0.0, 0.01, 0.0);  // the case's own load is not used
-    Plant p = make_plant(c, constant(c.op.omega), a_si, b_si, constant(0.0));
+    Plant p = make_plant(c, constant_table(c.op.omega), a_si, b_si, constant_table(0.0));
     const double T = 2 * units::kPi / c.op.omega;
     const auto r = run(*p.sys, 2 * T, T / 90, {p.s.q_a, p.s.p_a_gauge}, T / 180);
     for (size_t i = 0; i < r.t.size(); ++i) {
@@ -182,7 +184,7 @@ TEST(FullPlant, TheCycleLoadHoldsItsPressureFlowLaw) {
         {"relief", {{"crack_bar", 40}, {"full_flow_bar", 45}, {"full_flow_lpm", 60}}},
         {"load", {{"type", "fixed_pressure"}}}};
     const Case c = plant_case(1.0, 0.0, 0.0, 0.0, 0.0, line);
-    Plant p = make_plant(c, constant(c.op.omega), a_si, b_si, constant(0.0));
+    Plant p = make_plant(c, constant_table(c.op.omega), a_si, b_si, constant_table(0.0));
     const double T = 2 * units::kPi / c.op.omega;
     const auto r =
         run(*p.sys, 12 * T, T / 720, {p.s.q_a, p.s.p_a_gauge, "outlet.q_relief"}, T / 180);
@@ -196,8 +198,8 @@ TEST(FullPlant, TheCycleLoadHoldsItsPressureFlowLaw) {
 
 TEST(FullPlant, ReportsTheControlChamberAndTheInternalMoment) {
   const Case c = plant_case(0.6, 5.0, 2e-3, 0.05, 0.0);
-  Plant p =
-      make_plant(c, constant(c.op.omega), 2e-3 * kBarPerLpm2, 0.05 * kBarPerLpm, constant(0.0));
+  Plant p = make_plant(c, constant_table(c.op.omega), 2e-3 * kBarPerLpm2, 0.05 * kBarPerLpm,
+                       constant_table(0.0));
   std::vector<double> y(p.sys->size());
   p.sys->initial_state(y.data());
   ASSERT_TRUE(p.sys->observe(0.0, y.data()));
@@ -216,6 +218,30 @@ TEST(FullPlant, ReportsTheControlChamberAndTheInternalMoment) {
     EXPECT_TRUE(p.sys->has_signal(s)) << s;
 }
 
+// The system's pivot overrides the pump file's leakage model: the solid pin has no Q_SE,D (Ch. 8,
+// L1664), the grooved one the 6.14 flow the pump file gives (its default, kept without a pivot).
+TEST(FullPlant, ThePivotOptionSetsTheControlChamberLeakage) {
+  const Case c = plant_case(0.6, 5.0, 2e-3, 0.05, 0.0);
+  ASSERT_TRUE(c.pump->adjustment.leakage.pivot_enabled);
+  std::vector<double> q;
+  for (std::optional<PivotLeakage> pivot :
+       {std::optional<PivotLeakage>(), std::optional(PivotLeakage::kGrooved),
+        std::optional(PivotLeakage::kSolid)}) {
+    Plant p = make_plant(c, constant_table(c.op.omega), 2e-3 * kBarPerLpm2, 0.05 * kBarPerLpm,
+                         constant_table(0.0), pivot);
+    std::vector<double> y(p.sys->size());
+    p.sys->initial_state(y.data());
+    ASSERT_TRUE(p.sys->observe(0.0, y.data()));
+    q.push_back(p.sys->value(p.sys->signal("chambers.q_se")));
+  }
+  const engine::CaseFluid f = engine::case_fluid(c);
+  EXPECT_GT(q[0], units::lpm_to_m3_per_s(0.1));  // 5 bar in D against the spring chamber
+  EXPECT_NEAR(q[0], c.pump->adjustment.leakage.pivot_flow(5e5, f.mu), 0.01 * q[0]);  // p_SC at tank
+  EXPECT_EQ(q[1], q[0]);
+  EXPECT_EQ(q[2], 0.0);
+  EXPECT_TRUE(c.pump->adjustment.leakage.pivot_enabled);  // the case's pump is not changed
+}
+
 // System Jacobian against central differences of the right-hand side at reached states.
 TEST(FullPlant, JacobianMatchesFiniteDifferences) {
   const nlohmann::json line = {
@@ -226,38 +252,9 @@ TEST(FullPlant, JacobianMatchesFiniteDifferences) {
   const Case c = plant_case(0.7, 4.0, 0.0, 0.0, 0.0, line);
   const double w0 = units::rpm_to_rad_per_s(3000);
   Plant p = make_plant(c, {{0.0, 1.0}, {w0, w0 + 500}}, 2e-3 * kBarPerLpm2, 0.05 * kBarPerLpm,
-                       constant(units::lpm_to_m3_per_s(0.4)));
-  System& s = *p.sys;
-  const int n = s.size();
-  solvers::OdeOptions o;
-  o.atol = s.abs_tolerances();
-  solvers::CvodeIntegrator cv(s, o);
-  std::vector<double> y(n), f(n), fp(n), fm(n);
-  s.initial_state(y.data());
-  cv.reset(0, y.data());
+                       constant_table(units::lpm_to_m3_per_s(0.4)));
   const double T = 2 * units::kPi / w0;
-  for (double t_to : {0.41 * T, 1.7 * T, 3.3 * T}) {
-    cv.step_to(t_to);
-    const double t = cv.time();
-    std::copy(cv.state(), cv.state() + n, y.begin());
-    ASSERT_TRUE(s.rhs(t, y.data(), f.data()));
-    Eigen::MatrixXd J(n, n);
-    ASSERT_TRUE(s.jacobian(t, y.data(), f.data(), J));
-    for (int j = 0; j < n; ++j) {
-      std::vector<double> yp = y, ym = y;
-      const double h = o.atol[j] >= 0.04 ? 1.0 : 1e-7 * std::max(1.0, std::abs(y[j]));
-      yp[j] += h;
-      ym[j] -= h;
-      ASSERT_TRUE(s.rhs(t, yp.data(), fp.data()));
-      ASSERT_TRUE(s.rhs(t, ym.data(), fm.data()));
-      for (int i = 0; i < n; ++i) {
-        const double fd = (fp[i] - fm[i]) / (2 * h);
-        const double scale =
-            std::abs(fd) + std::abs(J(i, j)) + 1e-6 * (std::abs(J.col(j).maxCoeff()) + 1);
-        EXPECT_NEAR(J(i, j), fd, 2e-3 * scale) << "d f" << i << " / d y" << j << " at t = " << t;
-      }
-    }
-  }
+  test_support::check_jacobian(*p.sys, {0.41 * T, 1.7 * T, 3.3 * T});
 }
 
 }  // namespace

@@ -327,5 +327,114 @@ TEST(Metrics, ShippedCycleThroughAFirstOrderLag) {
   EXPECT_EQ(m.time_below_floor_s, 0.0);
 }
 
+// The sustained-oscillation metric on a constant reference: a sine of amplitude A at f through the
+// zero-phase band-pass keeps A |H_lp(f)|^2 |H_hp(f)|^2 (each pass squares the magnitude of the
+// pre-warped Butterworth: |H_lp|^2 = 1 / (1 + (tan(pi f dt) / tan(pi f_hi dt))^8), |H_hp|^2 with
+// the ratio inverted), so its RMS is A / sqrt(2) times that, over the cycle and over every window.
+double band_gain(double f, double dt, double lo, double hi) {
+  const double w = std::tan(kPi * f * dt);
+  const double lp = 1 / (1 + std::pow(w / std::tan(kPi * hi * dt), 8));
+  const double hp = 1 / (1 + std::pow(std::tan(kPi * lo * dt) / w, 8));
+  return lp * hp;
+}
+
+TEST(Metrics, OscillationOfASineIsItsAnalyticRms) {
+  const double A = 0.4;  // bar
+  const MetricsOptions o;
+  for (double f : {10.0, 30.0, 100.0, 300.0}) {
+    // 4 s, a whole number of periods from t = 0 (the odd reflection at both ends is then exact).
+    // No warm-up: every 0.5 s window is then whole (a partly counted one would hold a fraction
+    // of a period: at 10 Hz the window at 0.29-0.79 s with a 0.5 s warm-up reads 1.3 % high).
+    const DutyCycle c = step_cycle({{0.0, 6.0}}, 4.0, 0.0);
+    const CycleTrace tr =
+        sample(0, 4.0, 1e-3, [&](double t) { return 6 + A * std::sin(2 * kPi * f * t); });
+    const CycleMetrics m = compute_metrics(c, tr, o);
+    const double want = A / std::sqrt(2.0) * band_gain(f, o.dt_s, 10, 100);
+    EXPECT_NEAR(m.oscillation_rms_Pa / 1e5, want, 2e-3 * A) << f;
+    EXPECT_NEAR(m.oscillation_peak_rms_Pa / 1e5, want, 4e-3 * A) << f;
+    EXPECT_NEAR(m.oscillation_counted_s, 4.0, 2e-3);
+    EXPECT_NEAR(m.oscillation_peak_to_s - m.oscillation_peak_from_s, 0.5, 2e-3);
+  }
+  // Mid-band the gain is 1 to 3e-4; at the edges 1/2 (-6 dB).
+  EXPECT_NEAR(band_gain(30, 1e-3, 10, 100), 1.0, 3e-4);
+  EXPECT_NEAR(band_gain(10, 1e-3, 10, 100), 0.5, 1e-4);
+  // A burst: 1 s of the sine inside a quiet 6 s run. The cycle's RMS dilutes it, the 0.5 s peak
+  // finds it and its window lies inside the burst.
+  const DutyCycle c = step_cycle({{0.0, 6.0}}, 6.0, 0.0);
+  const CycleTrace tr = sample(0, 6.0, 1e-3, [&](double t) {
+    return 6 + (t >= 3 && t < 4 ? A * std::sin(2 * kPi * 30 * t) : 0.0);
+  });
+  const CycleMetrics m = compute_metrics(c, tr, o);
+  EXPECT_NEAR(m.oscillation_peak_rms_Pa / 1e5, A / std::sqrt(2.0), 0.02 * A);
+  EXPECT_NEAR(m.oscillation_rms_Pa / 1e5, A / std::sqrt(2.0) / std::sqrt(6.0), 0.02 * A);
+  EXPECT_GE(m.oscillation_peak_from_s, 2.95);
+  EXPECT_LE(m.oscillation_peak_to_s, 4.05);
+  const nlohmann::json j = metrics_to_json(m);
+  EXPECT_NEAR(j.at("oscillation_peak_rms_bar").get<double>(), m.oscillation_peak_rms_Pa / 1e5,
+              1e-12);
+  EXPECT_NEAR(j.at("oscillation_rms_bar").get<double>(), m.oscillation_rms_Pa / 1e5, 1e-12);
+  ASSERT_EQ(j.at("oscillation_peak_window_s").size(), 2u);
+  // Inside the warm-up window it does not count.
+  const CycleMetrics w = compute_metrics(step_cycle({{0.0, 6.0}}, 6.0, 4.5), tr, o);
+  EXPECT_LT(w.oscillation_peak_rms_Pa, 1e-3 * A * 1e5);
+  EXPECT_NEAR(w.oscillation_counted_s, 1.5, 2e-3);
+}
+
+// A reference step is no oscillation: its response (a 20 ms first-order rise of 4 bar) has energy
+// in the band, which the guard around the cycle's jumps keeps out; without the guard it counts.
+TEST(Metrics, OscillationGuardsTheStepsOfTheCycle) {
+  const DutyCycle c = step_cycle({{0.0, 6.0}, {2.0, 10.0}}, 4.0, 0.0);
+  const CycleTrace tr = sample(
+      0, 4.0, 1e-3, [](double t) { return t < 2 ? 6.0 : 10.0 - 4.0 * std::exp(-(t - 2) / 0.02); });
+  MetricsOptions o;
+  const CycleMetrics m = compute_metrics(c, tr, o);
+  // What is left is the filter's pre-ringing before the guard (0.046 bar at 1.9 s): measured
+  // 0.0094 bar against 0.142 bar without the guard.
+  EXPECT_LT(m.oscillation_peak_rms_Pa, 0.02e5);
+  EXPECT_NEAR(m.oscillation_counted_s, 4.0 - 0.6, 2e-3);  // [1.9, 2.5] s left out
+  o.oscillation_guard_before_s = o.oscillation_guard_after_s = 0;
+  const CycleMetrics raw = compute_metrics(c, tr, o);
+  EXPECT_GT(raw.oscillation_peak_rms_Pa, 0.1e5);
+  EXPECT_LT(m.oscillation_peak_rms_Pa, 0.1 * raw.oscillation_peak_rms_Pa);
+  EXPECT_GT(raw.oscillation_peak_to_s, 2.0);
+  EXPECT_LT(raw.oscillation_peak_from_s, 2.0);
+}
+
+// The pump's ripple is no oscillation of the loop: at 700 rpm the 7/rev ripple (81.7 Hz) lies in
+// the band; the average over one ripple period removes it (and its harmonics), while a 15 Hz
+// oscillation passes with the average's sinc gain sin(pi f T) / (pi f T), T = 1/81.7 Hz.
+TEST(Metrics, OscillationIgnoresThePumpRipple) {
+  DutyCycle c = step_cycle({{0.0, 6.0}}, 3.0, 0.0);
+  const double w = units::rpm_to_rad_per_s(700), f_r = 7 * w / (2 * kPi);
+  c.values[static_cast<int>(Column::kSpeed)].assign(c.t.size(), w);
+  MetricsOptions o;
+  const auto ripple = [&](double t) {
+    return 6 + 1.0 * std::sin(2 * kPi * f_r * t) + 0.3 * std::sin(4 * kPi * f_r * t + 1);
+  };
+  const CycleTrace tr = sample(0, 3.0, 1e-3, ripple);
+  EXPECT_GT(compute_metrics(c, tr, o).oscillation_peak_rms_Pa, 0.3e5);  // 0.71 |H(81.7)|^2
+  o.ripple_per_rev = 7;
+  EXPECT_LT(compute_metrics(c, tr, o).oscillation_peak_rms_Pa, 0.002e5);  // 12 samples a period
+  const double A = 0.5, f = 15, x = kPi * f / f_r;
+  const CycleTrace tr2 =
+      sample(0, 3.0, 1e-3, [&](double t) { return ripple(t) + A * std::sin(2 * kPi * f * t); });
+  EXPECT_NEAR(compute_metrics(c, tr2, o).oscillation_peak_rms_Pa / 1e5,
+              A / std::sqrt(2.0) * band_gain(f, 1e-3, 10, 100) * std::sin(x) / x, 0.02 * A);
+}
+
+TEST(Metrics, MovingAverageKeepsALineAndRemovesAPeriod) {
+  std::vector<double> x(1001), period(1001, 0.02);
+  for (size_t k = 0; k < x.size(); ++k) x[k] = 3 + 2e-3 * static_cast<double>(k);
+  const std::vector<double> y = moving_average(x, 1e-3, period);
+  for (size_t k = 10; k + 10 < x.size(); ++k) EXPECT_NEAR(y[k], x[k], 1e-12) << k;
+  // Near the ends the window is shifted inside: the mean of a line is its value at the centre.
+  EXPECT_NEAR(y[0], 3 + 2e-3 * 10, 1e-12);
+  EXPECT_NEAR(y[1000], 3 + 2e-3 * 990, 1e-12);
+  for (size_t k = 0; k < x.size(); ++k)
+    x[k] = std::sin(2 * kPi * 50 * 1e-3 * static_cast<double>(k));
+  const std::vector<double> z = moving_average(x, 1e-3, period);
+  for (size_t k = 0; k < x.size(); ++k) EXPECT_NEAR(z[k], 0.0, 1e-12) << k;
+}
+
 }  // namespace
 }  // namespace vdvp::control

@@ -99,5 +99,21 @@ TEST(SystemIo, ShippedSystemsCarryTheCalibratedChamber) {
   EXPECT_GE(n, 3);
 }
 
+// "limits": the sustained-oscillation limit the runner checks, in bar; the default without it.
+TEST(SystemIo, OscillationLimitFromTheLimitsSection) {
+  const std::string pump = src("studies/pumps/reference.json");
+  EXPECT_DOUBLE_EQ(parse_duty_system(pi_system(pump), "sys.json", "").oscillation_limit_Pa,
+                   kDefaultOscillationLimitPa);
+  nlohmann::json j = pi_system(pump);
+  j["limits"] = {{"oscillation_rms_bar", 0.8}, {"note", "why"}};
+  EXPECT_DOUBLE_EQ(parse_duty_system(j, "sys.json", "").oscillation_limit_Pa, 0.8e5);
+  j["limits"] = {{"oscillation_rms_bar", -1}};
+  std::string msg = error_of([&] { parse_duty_system(j, "sys.json", ""); });
+  EXPECT_NE(msg.find("sys.json: limits.oscillation_rms_bar"), std::string::npos) << msg;
+  j["limits"] = {{"oscillation_bar", 1}};
+  msg = error_of([&] { parse_duty_system(j, "sys.json", ""); });
+  EXPECT_NE(msg.find("oscillation_bar"), std::string::npos) << msg;
+}
+
 }  // namespace
 }  // namespace vdvp::control

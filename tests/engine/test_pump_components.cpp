@@ -11,11 +11,14 @@
 #include "engine/pump_components.hpp"
 #include "engine/simulate.hpp"
 #include "engine/transient.hpp"
+#include "full_plant_setup.hpp"
 #include "tests/engine/fixtures.hpp"
 
 namespace vdvp::engine {
 namespace {
 
+using test_support::check_jacobian;
+using test_support::constant_table;
 using testing::table2_json;
 
 Case table2() { return parse_case(table2_json(), "test", VDVP_SOURCE_DIR); }
@@ -37,8 +40,6 @@ class SpeedState final : public Component {
  private:
   double omega0_, alpha_;
 };
-
-TimeTable constant(double v) { return {{0.0, 1.0}, {v, v}}; }
 
 // The full model's components at the case's settings with the chambers' speed from a table.
 std::unique_ptr<System> speed_driven(const Case& c, TimeTable omega) {
@@ -73,7 +74,7 @@ TEST(DisplacementChambers, SpeedInputAtTheCaseSpeedGivesTheConstantSpeedMeans) {
   const Case c = table2();
   const double T = 2 * units::kPi / c.op.omega;
   FullPumpModel fixed(c, build_geometry_tables(c), build_area_table(*c.pump, c.run.tables));
-  auto driven = speed_driven(c, constant(c.op.omega));
+  auto driven = speed_driven(c, constant_table(c.op.omega));
   EXPECT_EQ(driven->size(), fixed.size() + 1);  // the shaft angle
   for (const char* sig : {"outlet.q_a", "balance.m_1", "dc.m_p"}) {
     const double a = last_rev_mean(fixed.system(), 3 * T, c.op.omega, sig);
@@ -102,41 +103,7 @@ TEST(DisplacementChambers, UnderASpeedRampTheFlowFollowsTheSpeed) {
 }
 
 // System Jacobian (chain rule of the components' blocks) against central differences of the
-// right-hand side, at states reached by a short run.
-void check_jacobian(System& s, const std::vector<double>& times) {
-  const int n = s.size();
-  solvers::OdeOptions o;
-  o.atol = s.abs_tolerances();
-  solvers::CvodeIntegrator cv(s, o);
-  std::vector<double> y(n), f(n), fp(n), fm(n);
-  s.initial_state(y.data());
-  cv.reset(0, y.data());
-  for (double t_to : times) {
-    cv.step_to(t_to);
-    const double t = cv.time();
-    std::copy(cv.state(), cv.state() + n, y.begin());
-    ASSERT_TRUE(s.rhs(t, y.data(), f.data()));
-    Eigen::MatrixXd J(n, n);
-    ASSERT_TRUE(s.jacobian(t, y.data(), f.data(), J));
-    const std::vector<double> atol = s.abs_tolerances();
-    for (int j = 0; j < n; ++j) {
-      std::vector<double> yp = y, ym = y;
-      // Pressures by 1 Pa, the rest relative (the shaft angle by 1e-7 rad at most).
-      const double h = atol[j] >= 0.04 ? 1.0 : 1e-7 * std::max(1.0, std::abs(y[j]));
-      yp[j] += h;
-      ym[j] -= h;
-      ASSERT_TRUE(s.rhs(t, yp.data(), fp.data()));
-      ASSERT_TRUE(s.rhs(t, ym.data(), fm.data()));
-      for (int i = 0; i < n; ++i) {
-        const double fd = (fp[i] - fm[i]) / (2 * h);
-        const double scale =
-            std::abs(fd) + std::abs(J(i, j)) + 1e-6 * (std::abs(J.col(j).maxCoeff()) + 1);
-        EXPECT_NEAR(J(i, j), fd, 2e-3 * scale) << "d f" << i << " / d y" << j << " at t = " << t;
-      }
-    }
-  }
-}
-
+// right-hand side, at states reached by a short run: test_support::check_jacobian.
 TEST(DisplacementChambers, JacobianWithSpeedInputMatchesFiniteDifferences) {
   // A free stator driven by a control flow, the chambers' speed a state (accelerating), the
   // outlet's load coefficients inputs: the phi column (the chambers' own difference) and the
@@ -151,8 +118,8 @@ TEST(DisplacementChambers, JacobianWithSpeedInputMatchesFiniteDifferences) {
            {StatorMode::Kind::kFreeFlow, ShaftSpeed::kInput, LoadCoefficients::kInputs});
   b.add(std::make_unique<SpeedState>(c.op.omega, 3000.0));
   b.add(std::make_unique<TableSource>("drive", "q_d", "m^3/s", c.stator.drive));
-  b.add(std::make_unique<TableSource>("load_a", "v", "Pa/(m^3/s)^2", constant(2e12)));
-  b.add(std::make_unique<TableSource>("load_b", "v", "Pa/(m^3/s)", constant(5e8)));
+  b.add(std::make_unique<TableSource>("load_a", "v", "Pa/(m^3/s)^2", constant_table(2e12)));
+  b.add(std::make_unique<TableSource>("load_b", "v", "Pa/(m^3/s)", constant_table(5e8)));
   b.connect("shaft.omega", "dc.omega");
   b.connect("drive.q_d", "chambers.q_d");
   b.connect("load_a.v", "outlet.load_a");
