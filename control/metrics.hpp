@@ -97,7 +97,8 @@ std::vector<double> zero_phase_lowpass(const std::vector<double>& x, double dt, 
 std::vector<double> zero_phase_bandpass(const std::vector<double>& x, double dt, double f_lo,
                                         double f_hi);
 // The centred moving average of a uniform series over a window of period(k) seconds at sample k
-// (near the ends shifted to lie inside the series), from the trapezoid integral of the piecewise-linear series.
+// (near the ends shifted to lie inside the series), from the trapezoid integral of the
+// piecewise-linear series.
 std::vector<double> moving_average(const std::vector<double>& x, double dt,
                                    const std::vector<double>& period);
 
