@@ -63,7 +63,7 @@ json.dump(d, open(dst, "w"), indent=1)
 PY
     s=$(date +%s.%N)
     if "$vdvp" duty "$f" --cycle "$root/studies/cycles/transmission.csv" --plant simplified \
-         --json -q > "$tmp/out.json" 2> "$tmp/err.txt"; then
+         --json -q --allow-oscillation > "$tmp/out.json" 2> "$tmp/err.txt"; then
       e=$(date +%s.%N)
       python3 - "$tmp/out.json" "$sys" "$t" "$(echo "$e - $s" | bc)" <<'PY'
 import json, math, statistics as st, sys

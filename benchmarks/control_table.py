@@ -3,7 +3,9 @@
 60 Hz valve bandwidth, on the simplified and the full plant, over the shipped cycle.
 
 Runs `vdvp duty SYSTEM --cycle CYCLE --plant P --json` for each and prints a Markdown table; the
-ratios are the median reference-step response time over the baseline's on the same plant.
+ratios are the median reference-step response time over the baseline's on the same plant. The
+runs pass --allow-oscillation so that a loop that limit-cycles is tabulated with its oscillation
+figure (peak 0.5 s RMS of p_A band-passed 10-100 Hz) instead of failing.
 Usage: benchmarks/control_table.py PATH/TO/vdvp [--cycle CSV] [--plants simplified,full]
 """
 import argparse
@@ -18,7 +20,7 @@ SYSTEMS = ["baseline", "pi-20hz", "pi-60hz", "fblz-20hz", "fblz-60hz"]
 
 def run(vdvp, system, cycle, plant):
     cmd = [vdvp, "-q", "duty", os.path.join(ROOT, "studies", "control", system + ".json"),
-           "--cycle", cycle, "--plant", plant, "--json"]
+           "--cycle", cycle, "--plant", plant, "--json", "--allow-oscillation"]
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
         return {"error": p.stderr.strip().splitlines()[-1] if p.stderr.strip() else "exit %d" % p.returncode}
@@ -36,14 +38,14 @@ def main():
     ap.add_argument("--plants", default="simplified,full")
     a = ap.parse_args()
     print("| plant | system | median response [ms] | vs baseline | RMS error [bar] | "
-          "max error [bar] | spool within ±20 % / ±50 % | real-time factor |")
-    print("|---|---|---|---|---|---|---|---|")
+          "max error [bar] | oscillation [bar] | spool within ±20 % / ±50 % | real-time factor |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for plant in a.plants.split(","):
         base = None
         for s in SYSTEMS:
             r = run(a.vdvp, s, a.cycle, plant)
             if "error" in r:
-                print("| %s | %s | failed: %s |||||| " % (plant, s, r["error"]))
+                print("| %s | %s | failed: %s ||||||| " % (plant, s, r["error"]))
                 continue
             t = r.get("response_time_median_s")
             if s == "baseline":
@@ -51,9 +53,10 @@ def main():
             ratio = t / base if (t is not None and base) else None
             spool = "-" if r.get("spool_within_20") is None else "%.0f %% / %.0f %%" % (
                 100 * r["spool_within_20"], 100 * r["spool_within_50"])
-            print("| %s | %s | %s | %s | %s | %s | %s | %s |" % (
+            print("| %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
                 plant, s, cell(None if t is None else 1e3 * t, "%.0f"), cell(ratio, "%.2f"),
-                cell(r.get("rms_error_bar"), "%.2f"), cell(r.get("max_error_bar"), "%.2f"), spool,
+                cell(r.get("rms_error_bar"), "%.2f"), cell(r.get("max_error_bar"), "%.2f"),
+                cell(r.get("oscillation_peak_rms_bar"), "%.2f"), spool,
                 cell(r.get("real_time_factor"), "%.1f")))
             sys.stdout.flush()
 

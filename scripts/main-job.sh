@@ -14,9 +14,11 @@ mkdir -p out
   --out out/coeffs.json --parity-csv out/parity.csv
 # The control systems of Ch. 7-9: the Sec. 7.4 analysis of today's valve block, then the PI
 # system on the simplified plant over the shipped duty cycle (metrics per event and per cycle).
+# The text's PI gains (8.20) limit-cycle on the calibrated plant after large steps (see
+# studies/control/README.md): --allow-oscillation reports the oscillation instead of exit 3.
 ./build/cli/vdvp analyze baseline
 ./build/cli/vdvp duty studies/control/pi-20hz.json --cycle studies/cycles/transmission.csv \
-  --timeseries out/duty-pi-20hz.csv
+  --allow-oscillation --timeseries out/duty-pi-20hz.csv
 # The report of everything above (model, surrogates, Sec. 7.4 analysis, baseline / PI / FBLZ over
 # the duty cycle, provenance): vdvp report prints the path of the page it wrote.
 ./build/cli/vdvp report --db vdvp.db --out out/report

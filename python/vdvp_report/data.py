@@ -256,7 +256,8 @@ class Cli:
     def duty(self, system, cycle, t_to=None, t_from=None, plant="simplified"):
         name = os.path.splitext(os.path.basename(system))[0]
         ts = os.path.join(self.workdir, f"duty-{name}-{plant}.csv")
-        args = ["duty", system, "--cycle", cycle, "--plant", plant, "--timeseries", ts]
+        args = ["duty", system, "--cycle", cycle, "--plant", plant, "--timeseries", ts,
+                "--allow-oscillation"]
         if t_from is not None:
             args += ["--from", repr(float(t_from))]
         if t_to is not None:
