@@ -11,13 +11,12 @@ The 8.23 load is fixed (the constant loading-valve position of the experiment). 
 holds part 1: at 1000 rpm the reference pump delivers at most 25 L/min, and 8.23 takes
 29.6 L/min at 12 bar; so the square wave runs at 2000 rpm and above. See studies/cycles/README.md.
 """
-import json
-import math
 import os
 import sys
 
-A_823, B_823 = 0.01, 0.11  # Eq. 8.23: p [bar] = 0.01 Q^2 + 0.11 Q, Q in L/min
-DISPLACEMENT_CC = 25.0     # reference pump at beta_max (studies/pumps/reference.json)
+from cycle_writer import A_823, B_823, DISPLACEMENT_CC, band, event as ev, held, linear, q_823, \
+    write_cycle
+
 BETA_CHECK = (0.25, 0.85)  # the ideal beta stays inside the surrogates' 0.2-1.0 box with room
 
 # Speed breakpoints (ms, rpm), linear between them.
@@ -31,32 +30,8 @@ T_END = 22000
 WARMUP_MS = 1000
 
 
-def q_823(p_bar):
-    return (-B_823 + math.sqrt(B_823 * B_823 + 4 * A_823 * p_bar)) / (2 * A_823)
-
-
-def held(table, t):
-    v = table[0][1]
-    for tk, vk in table:
-        if tk <= t:
-            v = vk
-    return v
-
-
 def speed_at(t):
-    for (t0, n0), (t1, n1) in zip(SPEED, SPEED[1:]):
-        if t0 <= t <= t1:
-            return n0 + (n1 - n0) * (t - t0) / (t1 - t0)
-    return SPEED[-1][1]
-
-
-def band(n):
-    return 1.0 if n <= 2000 else 1.5  # Sec. 8.3.2 (L1824): 1 bar at low speed, 1.5 bar at high
-
-
-def ev(t0, t1, kind, direction, label, targets):
-    return {"t_start_s": t0 / 1000, "t_end_s": t1 / 1000, "kind": kind, "direction": direction,
-            "label": label, "targets": targets}
+    return linear(SPEED, t)
 
 
 def events():
@@ -101,46 +76,17 @@ def main():
             raise SystemExit(f"t = {t} ms: ideal beta {b:.3f} outside {BETA_CHECK}")
         rows.append(f"{t / 1000:.3f},{n:.7g},{p:g},{A_823:g},{B_823:g}")
     gap = max(b - a for a, b in zip(ts, ts[1:]))
-    with open(os.path.join(out, "speed-sweep.csv"), "w", newline="\n") as f:
-        f.write("# Synthetic speed-sweep cycle of the Sec. 8.3 experiments on the 8.23 load; "
-                "written by scripts/make-speed-sweep-cycle.py, see speed-sweep.json\n")
-        f.write("t_s,speed_rpm,p_ref_bar,load_a_bar_per_lpm2,load_b_bar_per_lpm\n")
-        f.write("\n".join(rows) + "\n")
-    side = {
-        "name": "speed-sweep",
-        "description": "The Sec. 8.3 experiments as a cycle: a constant 6 bar reference through "
-                       "1000 <-> 3000 rpm ramps at 500 rpm/s, then a 6 <-> 12 bar square wave at "
-                       "0.5 Hz through 2000 <-> 3000 rpm ramps, on the test rig's load (8.23). "
-                       "Not measured data: the measured traces (Fig. 81-84) are not available.",
-        "provenance": "synthetic",
-        "source": "scripts/make-speed-sweep-cycle.py (deterministic); control-notes.md Sec. 3 "
-                  "(experiment tests); studies/cycles/README.md",
-        "pump": "reference",
-        "temperature_C": 50,
-        "air_fraction": 0.03,
-        "p_tank_bar_abs": 1.01325,
-        "warmup_s": WARMUP_MS / 1000,
-        "max_gap_s": gap / 1000,
-        "columns": {
-            "t_s": {"unit": "s"},
-            "speed_rpm": {"unit": "rpm", "interpolation": "linear"},
-            "p_ref_bar": {"unit": "bar", "interpolation": "hold"},
-            "load_a_bar_per_lpm2": {"unit": "bar/(L/min)^2", "interpolation": "hold"},
-            "load_b_bar_per_lpm": {"unit": "bar/(L/min)", "interpolation": "hold"},
-        },
-        "limits": {
-            "p_floor_bar": 3.0,
-            "below_ref_margin_bar": 0.5,
-            "tracking_bands": [{"speed_max_rpm": 2000, "band_bar": 1.0},
-                               {"speed_max_rpm": 5500, "band_bar": 1.5}],
-        },
-        "events": events(),
-        "segments": [{"name": n, "t_start_s": a / 1000, "t_end_s": b / 1000, "what": w}
-                     for n, a, b, w in SEGMENTS],
-    }
-    with open(os.path.join(out, "speed-sweep.json"), "w", newline="\n") as f:
-        json.dump(side, f, indent=2)
-        f.write("\n")
+    side = write_cycle(
+        out, "speed-sweep",
+        "Synthetic speed-sweep cycle of the Sec. 8.3 experiments on the 8.23 load; "
+        "written by scripts/make-speed-sweep-cycle.py, see speed-sweep.json", rows,
+        description="The Sec. 8.3 experiments as a cycle: a constant 6 bar reference through "
+                    "1000 <-> 3000 rpm ramps at 500 rpm/s, then a 6 <-> 12 bar square wave at "
+                    "0.5 Hz through 2000 <-> 3000 rpm ramps, on the test rig's load (8.23). "
+                    "Not measured data: the measured traces (Fig. 81-84) are not available.",
+        source="scripts/make-speed-sweep-cycle.py (deterministic); control-notes.md Sec. 3 "
+               "(experiment tests); studies/cycles/README.md",
+        warmup_ms=WARMUP_MS, gap_ms=gap, events=events(), segments=SEGMENTS)
     print(f"{len(rows)} samples, max gap {gap} ms, {len(side['events'])} events")
 
 

@@ -8,18 +8,14 @@ says what each segment is and why. Usage: scripts/make-transmission-cycle.py [OU
 
 Everything is built on an integer millisecond grid so sample times print exactly.
 """
-import json
-import math
 import os
 import sys
 
+from cycle_writer import A_823 as A_RIG, B_823 as B_RIG, DISPLACEMENT_CC, band, event as ev, \
+    held, linear, q_823 as q_rig, write_cycle
+
 # --- the load: p = a Q^2 + b Q (bar, L/min), the test-rig form of 8.23 scaled by an orifice
 # factor k (k parallel rig restrictions): a = 0.01 / k^2, b = 0.11 / k, so Q_k(p) = k Q_rig(p).
-A_RIG, B_RIG = 0.01, 0.11
-
-
-def q_rig(p_bar):
-    return (-B_RIG + math.sqrt(B_RIG * B_RIG + 4 * A_RIG * p_bar)) / (2 * A_RIG)
 
 
 def load_ab(k):
@@ -31,7 +27,6 @@ def k_for(q_lpm, p_bar):
     return q_lpm / q_rig(p_bar)
 
 
-DISPLACEMENT_CC = 25.0  # reference pump at beta_max (studies/pumps/reference.json)
 BETA_BOX = (0.2, 1.0)    # surrogate DOE: 20-100 % of beta_max (studies/doe/surrogate.json)
 BETA_CHECK = (0.25, 0.85)  # what this script demands of the ideal beta (margin for leakage)
 
@@ -82,19 +77,8 @@ T_END = 60000
 WARMUP_MS = 5000
 
 
-def held(table, t):
-    v = table[0][1]
-    for tk, vk in table:
-        if tk <= t:
-            v = vk
-    return v
-
-
 def speed_at(t):
-    for (t0, n0), (t1, n1) in zip(SPEED, SPEED[1:]):
-        if t0 <= t <= t1:
-            return n0 if t1 == t0 else n0 + (n1 - n0) * (t - t0) / (t1 - t0)
-    return SPEED[-1][1]
+    return linear(SPEED, t)
 
 
 def sample_times():
@@ -118,18 +102,9 @@ def beta_ideal(t):
     return k * q_rig(p) / (DISPLACEMENT_CC * n * 1e-3)
 
 
-def band(n):
-    return 1.0 if n <= 2000 else 1.5
-
-
 def ref_targets(t_ms):
     return {"rise_time_s": 0.1, "delay_s": 0.05, "overshoot_bar": 1.0,
             "error_band_bar": band(speed_at(t_ms))}
-
-
-def ev(t0, t1, kind, direction, label, targets):
-    return {"t_start_s": t0 / 1000, "t_end_s": t1 / 1000, "kind": kind, "direction": direction,
-            "label": label, "targets": targets}
 
 
 def events():
@@ -211,46 +186,17 @@ def main():
         a_, b_ = load_ab(held(LOAD, t))
         rows.append(f"{t / 1000:.3f},{n:.7g},{p:g},{fmt(a_)},{fmt(b_)}")
     gaps = max(b - a for a, b in zip(ts, ts[1:]))
-    with open(os.path.join(out, "transmission.csv"), "w", newline="\n") as f:
-        f.write("# Synthetic automatic-transmission duty cycle; written by "
-                "scripts/make-transmission-cycle.py, see transmission.json and README.md\n")
-        f.write("t_s,speed_rpm,p_ref_bar,load_a_bar_per_lpm2,load_b_bar_per_lpm\n")
-        f.write("\n".join(rows) + "\n")
-    side = {
-        "name": "transmission",
-        "description": "Synthetic automatic-transmission cycle of 60 s (control-notes.md Sec. 4): "
-                       "idle, two launches with clutch-fill plateaus, an upshift, the Ch. 8 sizing "
-                       "event (tip-out), a Fig. 73-like set-point step, cruise at 4000-5500 rpm "
-                       "and 5 bar, one 18 bar event, a coast-down to a stop. Not measured data.",
-        "provenance": "synthetic",
-        "source": "scripts/make-transmission-cycle.py (deterministic); segments in "
-                  "studies/cycles/README.md",
-        "pump": "reference",
-        "temperature_C": 50,
-        "air_fraction": 0.03,
-        "p_tank_bar_abs": 1.01325,
-        "warmup_s": WARMUP_MS / 1000,
-        "max_gap_s": gaps / 1000,
-        "columns": {
-            "t_s": {"unit": "s"},
-            "speed_rpm": {"unit": "rpm", "interpolation": "linear"},
-            "p_ref_bar": {"unit": "bar", "interpolation": "hold"},
-            "load_a_bar_per_lpm2": {"unit": "bar/(L/min)^2", "interpolation": "hold"},
-            "load_b_bar_per_lpm": {"unit": "bar/(L/min)", "interpolation": "hold"},
-        },
-        "limits": {
-            "p_floor_bar": 3.0,
-            "below_ref_margin_bar": 0.5,
-            "tracking_bands": [{"speed_max_rpm": 2000, "band_bar": 1.0},
-                               {"speed_max_rpm": 5500, "band_bar": 1.5}],
-        },
-        "events": events(),
-        "segments": [{"name": n, "t_start_s": a / 1000, "t_end_s": b / 1000, "what": w}
-                     for n, a, b, w in SEGMENTS],
-    }
-    with open(os.path.join(out, "transmission.json"), "w", newline="\n") as f:
-        json.dump(side, f, indent=2)
-        f.write("\n")
+    side = write_cycle(
+        out, "transmission",
+        "Synthetic automatic-transmission duty cycle; written by "
+        "scripts/make-transmission-cycle.py, see transmission.json and README.md", rows,
+        description="Synthetic automatic-transmission cycle of 60 s (control-notes.md Sec. 4): "
+                    "idle, two launches with clutch-fill plateaus, an upshift, the Ch. 8 sizing "
+                    "event (tip-out), a Fig. 73-like set-point step, cruise at 4000-5500 rpm "
+                    "and 5 bar, one 18 bar event, a coast-down to a stop. Not measured data.",
+        source="scripts/make-transmission-cycle.py (deterministic); segments in "
+               "studies/cycles/README.md",
+        warmup_ms=WARMUP_MS, gap_ms=gaps, events=events(), segments=SEGMENTS)
     lo = min(beta_ideal(t) for t in ts)
     hi = max(beta_ideal(t) for t in ts)
     print(f"{len(rows)} samples, max gap {gaps} ms, ideal beta {lo:.3f}-{hi:.3f}, "
