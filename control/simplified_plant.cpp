@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <limits>
 #include <sstream>
 
@@ -36,10 +37,10 @@ std::string fmt(double v, int digits = 4) {
 // phi' = omega: the integrated shaft angle the ripple of (8.16) is a function of (erratum 5).
 class ShaftAngle final : public Component {
  public:
-  ShaftAngle(std::string name, double phi0) : Component(std::move(name)), phi0_(phi0) {
+  ShaftAngle(std::string name, double phi0, double atol) : Component(std::move(name)), phi0_(phi0) {
     // The angle grows without bound; BDF integrates phi' = omega(t) exactly for the piecewise
     // polynomial speeds of a cycle, so its tolerance only keeps it out of the step control.
-    add_state({"phi", "rad", 1e-4, -kInf, kInf, 1.0});
+    add_state({"phi", "rad", atol, -kInf, kInf, 1.0});
     add_input({"omega", "rad/s", false, 100.0});
   }
   void initial_state(double* x) const override { x[0] = phi0_; }
@@ -77,14 +78,14 @@ class ControlChamber final : public Component {
   enum In { kQd, kBeta, kBetaDot };
   enum Out { kPd, kKmix, kVd, kQse };
   ControlChamber(std::string name, const engine::AdjustmentSystem& a, engine::CaseFluid f,
-                 bool grooved, double p_floor, double p_d0_abs)
+                 bool grooved, double p_floor, double p_d0_abs, double atol)
       : Component(std::move(name)),
         a_(a),
         f_(std::move(f)),
         grooved_(grooved),
         p_floor_(p_floor),
         p_d0_(p_d0_abs) {
-    add_state({"p_d", "Pa", 5.0, 0.0, 2000e5, 1e5});
+    add_state({"p_d", "Pa", atol, 0.0, 2000e5, 1e5});
     add_input({"q_d", "m^3/s", false, 1e-5});
     add_input({"beta", "rad", true, 1e-2});
     add_input({"beta_dot", "rad/s", false, 1.0});
@@ -260,9 +261,10 @@ bool load_flow(double p, double a, double b, double& q, double& dq_dp, double& d
 class LineCompliance final : public Component {
  public:
   enum In { kQa, kA, kB, kQdem };
-  LineCompliance(std::string name, engine::CaseFluid f, LoadLaw law, double volume, double p0)
+  LineCompliance(std::string name, engine::CaseFluid f, LoadLaw law, double volume, double p0,
+                 double atol)
       : Component(std::move(name)), f_(std::move(f)), law_(law), v_(volume), p0_(p0) {
-    add_state({"p_a_gauge", "Pa", 5.0, -1e5, 2000e5, 1e5});
+    add_state({"p_a_gauge", "Pa", atol, -1e5, 2000e5, 1e5});
     add_input({"q_a", "m^3/s", false, 1e-4});
     if (law_.kind == PlantLoad::kCycle) {
       add_input({"load_a", "Pa/(m^3/s)^2", true, 1e12});
@@ -324,6 +326,106 @@ class LineCompliance final : public Component {
   double v_, p0_;
 };
 
+// --- the harmonic ripple (RippleMode::kHarmonic) ---------------------------------------------
+
+// The plant linearised at a mean state and driven by M_1A sin(7 phi): complex amplitudes at
+// s = j Omega, Omega = n_dc omega (see ripple_response in the header for what it neglects).
+struct RippleModel {
+  engine::PlantSurrogates s;
+  engine::AdjustmentSystem a;
+  engine::StatorRange range;
+  engine::CaseFluid f;
+  LoadLaw law;
+  double line_volume = 0;
+  bool grooved = false;
+  int n_dc = 7;
+
+  RippleAmplitudes operator()(double omega, double p_a, double beta, double p_d_abs, double la,
+                              double lb, double q_demand) const {
+    using C = std::complex<double>;
+    RippleAmplitudes r;
+    const double Om = n_dc * omega;
+    const C jw(0.0, Om);
+    const double m1a = s.m1_amplitude(omega, p_a, beta);
+    const auto gm = s.m1_mean_grad(omega, p_a, beta);
+    const auto gq = s.q_a_grad(omega, p_a, beta);
+    const bool cycle = law.kind == PlantLoad::kCycle;
+    const double la_ = cycle ? la : law.a, lb_ = cycle ? lb : law.b;
+    // P_A / B: 8.15 algebraic (implicit function), or the line volume's balance.
+    C r_pa;
+    if (line_volume > 0) {
+      double q = 0, dq_dp = 0, dq_da = 0, dq_db = 0;
+      if (cycle && q_demand > 0)
+        dq_dp = 0.0;  // a flow sink: the load flow ignores p_A
+      else if (!load_flow(p_a, la_, lb_, q, dq_dp, dq_da, dq_db))
+        dq_dp = 0.0;
+      const double K = f.k_mix(p_a + kAtmosphere);
+      r_pa = gq.d_beta / (jw * (line_volume / K) - gq.d_p + dq_dp);
+    } else {
+      const double q = gq.value, dl_dq = 2 * la_ * std::abs(q) + lb_;
+      r_pa = dl_dq * gq.d_beta / (1.0 - dl_dq * gq.d_p);
+    }
+    // P_D / B: (8.13) with the valve's flow fixed, the pivot leakage's conductance if grooved.
+    const double V = std::max(a.V_D0 + a.dVD_dbeta * beta, 0.05 * a.V_D0);
+    const double K_d = f.k_mix(p_d_abs);
+    const double G = grooved ? a.leakage.pivot_flow_ddp(p_d_abs - kAtmosphere, f.mu) : 0.0;
+    const C r_pd = -(K_d / V) * a.dVD_dbeta * jw / (jw + K_d / V * G);
+    // (6.1) linearised: spring, stops and damping of the mean's zone, M_1M's stiffness.
+    const engine::StatorMoment m = engine::stator_moment(
+        a, range, beta, 0.0, {s.m1_mean(omega, p_a, beta), p_d_abs - kAtmosphere, 0.0});
+    const C D = a.I_S * jw * jw - m.dM_dbeta_dot * jw - m.dM_dbeta - gm.d_beta - gm.d_p * r_pa -
+                m.dM_dp_d * r_pd;
+    const C B = m1a / D, Bd = jw * B, PD = r_pd * B, PA = r_pa * B;
+    r.beta = std::abs(B);
+    r.beta_dot = std::abs(Bd);
+    r.p_d = std::abs(PD);
+    r.p_a = std::abs(PA);
+    r.phase_beta = std::arg(B);
+    r.phase_beta_dot = std::arg(Bd);
+    r.phase_p_d = std::arg(PD);
+    r.phase_p_a = std::arg(PA);
+    return r;
+  }
+};
+
+// Inputs omega, phi, beta, p_d_gauge, p_a_gauge (and load_a, load_b, q_demand for the cycle's
+// load); outputs the ripple amplitudes and mean + Im(X e^(j n_dc phi)) of beta, p_D, p_A. Nothing
+// in the plant reads them: they are what the stepped ripple would add on top of the mean.
+class RippleResponse final : public Component {
+ public:
+  enum In { kOmega, kPhi, kBeta, kPd, kPa, kA, kB, kQdem };
+  enum Out { kAmpBeta, kAmpBetaDot, kAmpPd, kAmpPa, kBetaT, kPdT, kPaT };
+  RippleResponse(std::string name, RippleModel m) : Component(std::move(name)), m_(std::move(m)) {
+    for (const char* n : {"omega", "phi", "beta", "p_d_gauge", "p_a_gauge"})
+      add_input({n, "", true, 1.0});
+    if (m_.law.kind == PlantLoad::kCycle)
+      for (const char* n : {"load_a", "load_b", "q_demand"}) add_input({n, "", true, 1.0});
+    for (const char* n : {"beta_amplitude", "beta_dot_amplitude", "p_d_amplitude", "p_a_amplitude",
+                          "beta", "p_d_gauge", "p_a_gauge"})
+      add_output({n, ""});
+  }
+  bool evaluate_outputs(const Context& c, Scratch*, double* y) const override {
+    const bool cycle = m_.law.kind == PlantLoad::kCycle;
+    const RippleAmplitudes r =
+        m_(c.u[kOmega], c.u[kPa], c.u[kBeta], c.u[kPd] + kAtmosphere, cycle ? c.u[kA] : 0.0,
+           cycle ? c.u[kB] : 0.0, cycle ? c.u[kQdem] : 0.0);
+    const double th = m_.n_dc * c.u[kPhi];
+    y[kAmpBeta] = r.beta;
+    y[kAmpBetaDot] = r.beta_dot;
+    y[kAmpPd] = r.p_d;
+    y[kAmpPa] = r.p_a;
+    y[kBetaT] = c.u[kBeta] + r.beta * std::sin(th + r.phase_beta);
+    y[kPdT] = c.u[kPd] + r.p_d * std::sin(th + r.phase_p_d);
+    y[kPaT] = c.u[kPa] + r.p_a * std::sin(th + r.phase_p_a);
+    for (int k = 0; k < 7; ++k)
+      if (!std::isfinite(y[k])) return false;
+    return true;
+  }
+
+ private:
+  RippleModel m_;
+};
+
 // The 8.17-8.19 polynomials the plant is written for: orders per variable (speed_rpm,
 // p_out_bar, beta_deg) and 8.19's total-order rule i + j < 3 over n and beta.
 struct ExpectedSpec {
@@ -374,6 +476,10 @@ std::string PlantOptions::IsValid() const {
     return "line_volume: expected a finite volume >= 0";
   if (load == PlantLoad::kResistance && !(r_line > 0 && std::isfinite(r_line)))
     return "r_line: the resistance load (8.15) needs R_Line > 0";
+  if (ripple == RippleMode::kHarmonic && m1 != M1Mode::kRipple)
+    return "ripple: the harmonic ripple needs m1 = ripple (mean_only has no ripple)";
+  if (!(atol_scale > 0 && std::isfinite(atol_scale)))
+    return "atol_scale: expected a finite factor > 0";
   return "";
 }
 
@@ -499,6 +605,87 @@ PlantSteadyState plant_steady_state(const SimplifiedPlantParams& p, double omega
   return s;
 }
 
+// --- tolerances and the harmonic ripple ---------------------------------------------------
+
+PlantTolerances plant_tolerances(const SimplifiedPlantParams& p) {
+  PlantTolerances t;
+  if (p.options.m1 == M1Mode::kRipple && p.options.ripple == RippleMode::kStepped && p.pump) {
+    // The smallest ripple over the box: M_1A at its smallest (a 5-point grid per variable),
+    // Omega at the box's top speed.
+    const double* lo = p.surrogates.box_min_si();
+    const double* hi = p.surrogates.box_max_si();
+    bool finite = true;
+    for (int k = 0; k < 3; ++k) finite = finite && std::isfinite(lo[k]) && std::isfinite(hi[k]);
+    if (finite) {
+      double m1a = kInf;
+      for (int i = 0; i < 5; ++i)
+        for (int j = 0; j < 5; ++j)
+          for (int k = 0; k < 5; ++k) {
+            const double w = lo[0] + (hi[0] - lo[0]) * i / 4, pa = lo[1] + (hi[1] - lo[1]) * j / 4,
+                         b = lo[2] + (hi[2] - lo[2]) * k / 4;
+            m1a = std::min(m1a, std::abs(p.surrogates.m1_amplitude(w, pa, b)));
+          }
+      const engine::AdjustmentSystem& a = p.pump->adjustment;
+      const double Om = p.pump->geometry.n_dc() * hi[0];
+      const double bd = m1a / std::hypot(a.C_S, a.I_S * Om);
+      if (m1a > 0 && std::isfinite(bd) && a.tau_rc != 0) {
+        t.beta_dot = std::max(t.beta_dot, kRippleShare * bd);
+        t.beta = std::max(t.beta, kRippleShare * bd / Om);
+        t.p_d = std::max(t.p_d, kRippleShare * m1a / std::abs(a.tau_rc));
+      }
+    }
+  }
+  const double f = p.options.atol_scale;
+  t.beta *= f;
+  t.beta_dot *= f;
+  t.p_d *= f;
+  t.p_a *= f;
+  t.phi *= f;
+  return t;
+}
+
+namespace {
+RippleModel ripple_model(const SimplifiedPlantParams& p, const engine::CaseFluid& fluid) {
+  RippleModel m;
+  m.s = p.surrogates;
+  m.a = p.pump->adjustment;
+  m.range = {p.pump->geometry.beta_min, p.pump->geometry.beta_max};
+  m.f = fluid;
+  m.law = load_law(p.options);
+  m.line_volume = p.options.line_volume;
+  m.grooved = p.options.pivot == PivotLeakage::kGrooved;
+  m.n_dc = p.pump->geometry.n_dc();
+  return m;
+}
+engine::CaseFluid plant_fluid(const SimplifiedPlantParams& p) {
+  engine::Case fluid_case;  // the fluid of (3.19-3.21) at the plant's temperature and air
+  fluid_case.pump = p.pump;
+  fluid_case.op.temperature_C = p.temperature_C;
+  fluid_case.op.air_fraction = p.air_fraction;
+  return engine::case_fluid(fluid_case);
+}
+}  // namespace
+
+RippleAmplitudes ripple_response(const SimplifiedPlantParams& p, double omega, double p_a_gauge,
+                                 double beta, double p_d_abs, double load_a, double load_b) {
+  if (!p.pump) throw InputError("plant", "no pump given");
+  return ripple_model(p, plant_fluid(p))(omega, p_a_gauge, beta, p_d_abs, load_a, load_b, 0.0);
+}
+
+RippleSignals ripple_signals(const SimplifiedPlantParams& p) {
+  RippleSignals r;
+  if (p.options.m1 != M1Mode::kRipple || p.options.ripple != RippleMode::kHarmonic) return r;
+  const std::string n = p.prefix + "_ripple.";
+  r.beta_amplitude = n + "beta_amplitude";
+  r.beta_dot_amplitude = n + "beta_dot_amplitude";
+  r.p_d_amplitude = n + "p_d_amplitude";
+  r.p_a_amplitude = n + "p_a_amplitude";
+  r.beta = n + "beta";
+  r.p_d_gauge = n + "p_d_gauge";
+  r.p_a_gauge = n + "p_a_gauge";
+  return r;
+}
+
 // --- assembly -----------------------------------------------------------------------------
 
 PlantSignals add_simplified_plant(engine::SystemBuilder& b, const SimplifiedPlantParams& p,
@@ -520,14 +707,12 @@ PlantSignals add_simplified_plant(engine::SystemBuilder& b, const SimplifiedPlan
     throw InputError("plant", "the cycle's load needs the load_a and load_b signals");
   pump.oil->check_range(p.p_d0_gauge + kAtmosphere, p.temperature_C, "plant: initial p_D");
 
-  engine::Case fluid_case;  // the fluid of (3.19-3.21) at the plant's temperature and air
-  fluid_case.pump = p.pump;
-  fluid_case.op.temperature_C = p.temperature_C;
-  fluid_case.op.air_fraction = p.air_fraction;
-  const engine::CaseFluid fluid = engine::case_fluid(fluid_case);
+  const engine::CaseFluid fluid = plant_fluid(p);
   const LoadLaw law = load_law(p.options);
   const bool ripple = p.options.m1 == M1Mode::kRipple;
+  const bool harmonic = ripple && p.options.ripple == RippleMode::kHarmonic;
   const bool compliant = p.options.line_volume > 0;
+  const PlantTolerances tol = plant_tolerances(p);
 
   const std::string n_zero = p.prefix + "_zero", n_shaft = p.prefix + "_shaft",
                     n_maps = p.prefix + "_surrogates", n_stator = p.prefix + "_stator",
@@ -535,14 +720,15 @@ PlantSignals add_simplified_plant(engine::SystemBuilder& b, const SimplifiedPlan
   const std::string zero = n_zero + ".zero";
   b.add(std::make_unique<Zero>(n_zero));
   if (ripple) {
-    b.add(std::make_unique<ShaftAngle>(n_shaft, p.phi0));
+    b.add(std::make_unique<ShaftAngle>(n_shaft, p.phi0, tol.phi));
     b.connect(in.omega, n_shaft + ".omega");
   }
   b.add(std::make_unique<engine::SurrogateMaps>(n_maps, p.surrogates, pump.geometry.n_dc()));
-  b.add(std::make_unique<engine::Stator>(n_stator, adj, range, p.beta0));
+  b.add(std::make_unique<engine::Stator>(n_stator, adj, range, p.beta0,
+                                         engine::StatorTolerances{tol.beta, tol.beta_dot}));
   b.add(std::make_unique<ControlChamber>(n_chamber, adj, fluid,
                                          p.options.pivot == PivotLeakage::kGrooved,
-                                         pump.flow.p_floor, p.p_d0_gauge + kAtmosphere));
+                                         pump.flow.p_floor, p.p_d0_gauge + kAtmosphere, tol.p_d));
   PlantSignals s;
   s.beta = n_stator + ".beta";
   s.beta_dot = n_stator + ".beta_dot";
@@ -555,8 +741,8 @@ PlantSignals add_simplified_plant(engine::SystemBuilder& b, const SimplifiedPlan
   s.p_a_gauge = n_line + ".p_a_gauge";  // an output, or the line's state with a volume
 
   if (compliant) {
-    b.add(
-        std::make_unique<LineCompliance>(n_line, fluid, law, p.options.line_volume, p.p_a0_gauge));
+    b.add(std::make_unique<LineCompliance>(n_line, fluid, law, p.options.line_volume, p.p_a0_gauge,
+                                           tol.p_a));
     b.connect(s.q_a, n_line + ".q_a");
     if (kind == PlantLoad::kCycle) {
       if (in.q_demand.empty())
@@ -576,7 +762,25 @@ PlantSignals add_simplified_plant(engine::SystemBuilder& b, const SimplifiedPlan
   b.connect(in.omega, n_maps + ".omega");
   b.connect(s.p_a_gauge, n_maps + ".p_out_gauge");
   b.connect(s.beta, n_maps + ".beta");
-  b.connect(ripple ? n_shaft + ".phi" : zero, n_maps + ".phi");
+  // Harmonic: the stator sees M_1M only (phi = 0 makes m1_star = M_1M); the ripple is superposed.
+  b.connect(ripple && !harmonic ? n_shaft + ".phi" : zero, n_maps + ".phi");
+  if (harmonic) {
+    const std::string n_rip = p.prefix + "_ripple";
+    b.add(std::make_unique<RippleResponse>(n_rip, ripple_model(p, fluid)));
+    b.connect(in.omega, n_rip + ".omega");
+    b.connect(n_shaft + ".phi", n_rip + ".phi");
+    b.connect(s.beta, n_rip + ".beta");
+    b.connect(s.p_d_gauge, n_rip + ".p_d_gauge");
+    b.connect(s.p_a_gauge, n_rip + ".p_a_gauge");
+    if (kind == PlantLoad::kCycle) {
+      b.connect(in.load_a, n_rip + ".load_a");
+      b.connect(in.load_b, n_rip + ".load_b");
+      if (compliant)
+        b.connect(in.q_demand, n_rip + ".q_demand");
+      else
+        b.connect(zero, n_rip + ".q_demand");
+    }
+  }
   // (6.1) with M_1 = M_1^* (engine sign), p_SC = 0 and no vane/oil inertia coupling.
   b.connect(s.m1_star, n_stator + ".m_dc");
   b.connect(zero, n_stator + ".mvo0");

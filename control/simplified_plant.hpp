@@ -42,6 +42,17 @@ enum class PlantLoad {
 };
 enum class PivotLeakage { kSolid, kGrooved };
 enum class M1Mode { kRipple, kMeanOnly };  // mean only: M_1^* = M_1M (no 7/rev ripple)
+// How the ripple of M_1^* (8.16) enters, with m1 = kRipple:
+//   kStepped   M_1M + M_1A sin(7 phi) drives the stator and the integrator resolves the 7/rev
+//              motion step by step (350-640 Hz over the shipped cycle: ~30 steps per period).
+//   kHarmonic  the stator is driven by M_1M; the 7/rev forced response of the stator, control
+//              chamber and line is superposed analytically (harmonic balance of the plant
+//              linearised at its current mean state, RippleResponse below). Valid because
+//              7 omega lies far above the closed-loop bandwidth (a few Hz) and the valve's
+//              (20-60 Hz): the valve and controller see the mean p_A, and the ripple does not
+//              feed back through them. Stops: the linearisation takes the stop stiffness of the
+//              mean's zone, so on a stop the ripple is that of the stator pressed on its stop.
+enum class RippleMode { kStepped, kHarmonic };
 
 // The "plant" section of a system file (control/io/plant_io.hpp).
 struct PlantOptions {
@@ -50,6 +61,9 @@ struct PlantOptions {
   double r_line = 0;  // [Pa s/m^3], kResistance only
   PivotLeakage pivot = PivotLeakage::kSolid;
   M1Mode m1 = M1Mode::kRipple;
+  RippleMode ripple = RippleMode::kStepped;
+  // Scales every absolute tolerance of the plant's states (tests: 0.01 for a 100x tighter run).
+  double atol_scale = 1.0;
   std::string IsValid() const;  // "" when valid
 };
 
@@ -67,6 +81,43 @@ struct SimplifiedPlantParams {
   double beta0 = 0, p_d0_gauge = 0, p_a0_gauge = 0, phi0 = 0;
   std::string prefix = "plant";
 };
+
+// The absolute tolerances of the plant's states [SI]. Where the ripple is stepped they follow
+// its smallest amplitude over the surrogates' box (kRippleShare of it: what matters is the
+// ripple's amplitude and the mean, not 1e-4 of the ripple), else the engine's defaults.
+//   beta_dot: beta'_r = M_1A / |C_S + j I_S Omega| with Omega = 7 omega (the stator is
+//             damping-dominated at 7/rev: C_S / I_S = 7400 /s against Omega = 500-4000 /s),
+//   beta:     beta'_r / Omega,
+//   p_D:      the pressure whose moment tau_RC p_D is kRippleShare of M_1A.
+// M_1A at its smallest and Omega at its largest over the box make these the tightest of the
+// cycle. All times options.atol_scale.
+struct PlantTolerances {
+  double beta = 1e-7, beta_dot = 1e-4, p_d = 5.0, p_a = 5.0, phi = 1e-4;
+};
+constexpr double kRippleShare = 1e-3;
+PlantTolerances plant_tolerances(const SimplifiedPlantParams& p);
+
+// The analytic 7/rev response of the harmonic mode at one mean state (RippleResponse): complex
+// amplitudes X with x(t) = mean + Im(X e^(j 7 phi)), so M_1A sin(7 phi) has amplitude M_1A.
+// Linearised (6.1) with the spring, stop and M_1M stiffness (through p_A and beta), the
+// chamber (8.13) at fixed valve flow (the valve's conductance, ~1e-11 m^3/(s Pa), is negligible
+// against the chamber's compliance V_D / K_mix Omega, ~1e-9) and the line (8.15 algebraic, or
+// its volume).
+struct RippleAmplitudes {
+  double beta = 0, beta_dot = 0, p_d = 0, p_a = 0;  // amplitudes [rad, rad/s, Pa, Pa]
+  double phase_beta = 0, phase_beta_dot = 0, phase_p_d = 0, phase_p_a = 0;  // [rad] re M_1A
+};
+// State: omega, mean p_A (gauge), beta, p_D (abs); load a, b (ignored unless the cycle's load).
+RippleAmplitudes ripple_response(const SimplifiedPlantParams& p, double omega, double p_a_gauge,
+                                 double beta, double p_d_abs, double load_a, double load_b);
+
+// The harmonic mode's signals (component <prefix>_ripple): the amplitudes and the mean plus
+// the analytic ripple at the current shaft angle. Empty names unless the mode is harmonic.
+struct RippleSignals {
+  std::string beta_amplitude, beta_dot_amplitude, p_d_amplitude, p_a_amplitude;
+  std::string beta, p_d_gauge, p_a_gauge;  // mean + ripple
+};
+RippleSignals ripple_signals(const SimplifiedPlantParams& p);
 
 // Refuses (InputError naming the file) a coefficient file that is not for this pump or not the
 // 8.17-8.19 polynomials. The file does not record the pump it was fitted for (engine/io/

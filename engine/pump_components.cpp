@@ -435,10 +435,11 @@ bool HoldingPressure::evaluate_outputs(const Context& c, Scratch*, double* y) co
   return std::isfinite(y[2]);
 }
 
-Stator::Stator(std::string name, const AdjustmentSystem& a, const StatorRange& r, double beta0)
+Stator::Stator(std::string name, const AdjustmentSystem& a, const StatorRange& r, double beta0,
+               const StatorTolerances& tol)
     : Component(std::move(name)), a_(a), r_(r), beta0_(beta0) {
-  add_state({"beta", "rad", 1e-7, r.beta_min - 0.5, r.beta_max + 0.5, 1e-2});
-  add_state({"beta_dot", "rad/s", 1e-4, -1e6, 1e6, 1.0});
+  add_state({"beta", "rad", tol.beta, r.beta_min - 0.5, r.beta_max + 0.5, 1e-2});
+  add_state({"beta_dot", "rad/s", tol.beta_dot, -1e6, 1e6, 1.0});
   for (const char* n : {"m_dc", "mvo0", "c_add", "p_d_gauge", "p_sc_gauge"})
     add_input({n, "", true, std::string(n).rfind("p_", 0) == 0 ? 1e5 : 1.0});
   add_output({"beta_ddot", "rad/s^2"});

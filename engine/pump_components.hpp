@@ -128,9 +128,17 @@ class HoldingPressure final : public Component {
 
 // A free stator (6.1)-(6.2): states beta, beta_dot; inputs m_dc, mvo0, c_add (the vane and oil
 // inertia coupling), p_d_gauge, p_sc_gauge; outputs beta_ddot, m_vo, m_1.
+// The integrator's absolute tolerances on beta and beta_dot. The defaults are the full model's
+// (its DOE and Table-2 results are computed with them); the simplified plant scales them to its
+// 7/rev ripple (control/simplified_plant.hpp).
+struct StatorTolerances {
+  double beta = 1e-7;      // [rad]
+  double beta_dot = 1e-4;  // [rad/s]
+};
 class Stator final : public Component {
  public:
-  Stator(std::string name, const AdjustmentSystem& a, const StatorRange& r, double beta0);
+  Stator(std::string name, const AdjustmentSystem& a, const StatorRange& r, double beta0,
+         const StatorTolerances& tol = {});
   std::unique_ptr<Scratch> make_scratch() const override;
   void initial_state(double* x) const override;
   bool evaluate_outputs(const Context& c, Scratch* s, double* y) const override;

@@ -10,7 +10,7 @@ namespace vdvp::control {
 PlantOptions parse_plant_options(const nlohmann::json& j, const std::string& where) {
   if (!j.is_object()) throw InputError(where, "expected an object");
   const JsonReader r(j, where);
-  r.only({"line_volume_cc", "load", "pivot", "m1", "note"});
+  r.only({"line_volume_cc", "load", "pivot", "m1", "ripple", "note"});
   PlantOptions o;
   o.line_volume = units::cc_to_m3(r.number_in("line_volume_cc", 0.0, 1e5, 0.0));
   if (r.has("load")) {
@@ -49,6 +49,15 @@ PlantOptions parse_plant_options(const nlohmann::json& j, const std::string& whe
     o.m1 = M1Mode::kMeanOnly;
   else
     throw InputError(r.path("m1"), "expected ripple or mean_only, got \"" + m1 + "\"");
+  const std::string ripple = r.string("ripple", "stepped");
+  if (ripple == "stepped")
+    o.ripple = RippleMode::kStepped;
+  else if (ripple == "harmonic")
+    o.ripple = RippleMode::kHarmonic;
+  else
+    throw InputError(r.path("ripple"), "expected stepped or harmonic, got \"" + ripple + "\"");
+  if (o.ripple == RippleMode::kHarmonic && o.m1 != M1Mode::kRipple)
+    throw InputError(r.path("ripple"), "harmonic needs \"m1\": \"ripple\" (mean_only has none)");
   if (const std::string e = o.IsValid(); !e.empty()) throw InputError(where, e);
   return o;
 }

@@ -10,6 +10,9 @@
 //           | {"type": "resistance", "r_line_bar_per_lpm": R}  // 8.15 as printed, p = R Q
 //     "pivot": "solid" | "grooved", // default solid (8.13: Q_SE,D = 0); grooved: 6.14
 //     "m1": "ripple" | "mean_only", // default ripple (8.16); mean_only: M_1^* = M_1M
+//     "ripple": "stepped" | "harmonic", // with m1 = ripple: default stepped (integrated step by
+//                                   // step); harmonic: the 7/rev response superposed
+//                                   // analytically (control/simplified_plant.hpp, RippleMode)
 //     "note": "..."
 //   }
 // Every key is optional; unknown keys are refused (InputError naming the file and key, exit 2).

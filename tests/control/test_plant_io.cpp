@@ -46,6 +46,9 @@ TEST(PlantIo, ReadsEveryOptionInSi) {
   EXPECT_DOUBLE_EQ(a.r_line, 0.2e5 / units::kM3sPerLpm);
   EXPECT_EQ(a.pivot, PivotLeakage::kGrooved);
   EXPECT_EQ(a.m1, M1Mode::kMeanOnly);
+  EXPECT_EQ(a.ripple, RippleMode::kStepped);
+  EXPECT_EQ(parse(R"({"ripple": "harmonic"})").ripple, RippleMode::kHarmonic);
+  EXPECT_EQ(parse(R"({"ripple": "stepped"})").ripple, RippleMode::kStepped);
   EXPECT_EQ(parse(R"({"load": {"type": "impedance_8_23"}})").load, PlantLoad::kImpedance823);
   EXPECT_EQ(parse(R"({"load": {"type": "cycle"}, "m1": "ripple"})").load, PlantLoad::kCycle);
   // 8.23 in SI: 0.01 bar/(L/min)^2 and 0.11 bar/(L/min); 10 L/min gives 2.1 bar.
@@ -72,6 +75,11 @@ TEST(PlantIo, RefusesUnknownKeysAndBadValuesNamingTheKey) {
   EXPECT_NE(e.find("pivot"), std::string::npos) << e;
   e = error(R"({"m1": "mean"})");
   EXPECT_NE(e.find("m1"), std::string::npos) << e;
+  e = error(R"({"ripple": "analytic"})");
+  EXPECT_NE(e.find("ripple"), std::string::npos) << e;
+  EXPECT_NE(e.find("stepped or harmonic"), std::string::npos) << e;
+  e = error(R"({"m1": "mean_only", "ripple": "harmonic"})");
+  EXPECT_NE(e.find("ripple"), std::string::npos) << e;
   e = error(R"([1, 2])");
   EXPECT_NE(e.find("expected an object"), std::string::npos) << e;
 }

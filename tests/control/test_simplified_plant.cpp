@@ -100,8 +100,9 @@ struct RigSpec {
   std::function<double(double)> rpm = [](double) { return 1500.0; };
   double beta = deg_to_rad(0.8 * 5.6);
   double load_a = 0, load_b = 0, q_demand = 0;
-  double dp_d = 0;  // added to the holding pressure at t = 0 (a control-pressure step)
-  double q_d0 = 0;  // net flow into D besides the hold flow
+  double dp_d = 0;   // added to the holding pressure at t = 0 (a control-pressure step)
+  double q_d0 = 0;   // net flow into D besides the hold flow
+  bool hold = true;  // false: Q_D = q_d0 only, the chamber closed (its stiffness holds beta)
 };
 
 SimplifiedPlantParams params(const PlantOptions& o) {
@@ -124,7 +125,7 @@ Rig rig(const RigSpec& r) {
   engine::SystemBuilder b("plant test");
   b.add(std::make_unique<CycleStub>(r.rpm, r.load_a, r.load_b, r.q_demand));
   g.s = add_simplified_plant(b, g.p, g.in);
-  b.add(std::make_unique<HoldValve>(g.p.pump->adjustment.dVD_dbeta, r.q_d0));
+  b.add(std::make_unique<HoldValve>(r.hold ? g.p.pump->adjustment.dVD_dbeta : 0.0, r.q_d0));
   b.connect(g.s.beta_dot, "valve.beta_dot");
   b.connect("valve.q_d", g.s.q_d_input);
   g.sys = b.build();
@@ -641,6 +642,135 @@ TEST(SimplifiedPlant, RefusesSurrogatesOfAnotherSpecOrPump) {
               add_simplified_plant(b, p, PlantInputs{});
             }).find(kSurrogateFile),
             std::string::npos);
+}
+
+// --- the ripple: tolerances and the harmonic mode ----------------------------------------
+
+// Least squares of x(t) on 1, t, sin(7 phi), cos(7 phi) over samples [i0, end): mean at the
+// window's centre and the 7/rev amplitude.
+struct RippleFit {
+  double mean = 0, amplitude = 0;
+};
+RippleFit fit_ripple(const std::vector<double>& t, const std::vector<double>& phi,
+                     const std::vector<double>& x, size_t i0) {
+  const size_t n = t.size() - i0;
+  Eigen::MatrixXd A(n, 4);
+  Eigen::VectorXd y(n);
+  const double tc = 0.5 * (t[i0] + t.back());
+  for (size_t i = 0; i < n; ++i) {
+    A(i, 0) = 1.0;
+    A(i, 1) = t[i0 + i] - tc;
+    A(i, 2) = std::sin(7 * phi[i0 + i]);
+    A(i, 3) = std::cos(7 * phi[i0 + i]);
+    y(i) = x[i0 + i];
+  }
+  const Eigen::Vector4d c = A.colPivHouseholderQr().solve(y);
+  return {c(0), std::hypot(c(2), c(3))};
+}
+
+TEST(SimplifiedPlant, StepsTheRippleWithTolerancesScaledToItsAmplitude) {
+  PlantOptions o;
+  SimplifiedPlantParams p = params(o);
+  const PlantTolerances t = plant_tolerances(p);
+  // Stepped: kRippleShare of the smallest ripple over the box, never tighter than the engine's.
+  EXPECT_GE(t.beta_dot, 1e-4);
+  EXPECT_GE(t.beta, 1e-7);
+  EXPECT_GE(t.p_d, 5.0);
+  std::printf("[ tol ] stepped ripple: beta %.3g rad, beta' %.3g rad/s, p_D %.3g Pa\n", t.beta,
+              t.beta_dot, t.p_d);
+  p.options.m1 = M1Mode::kMeanOnly;
+  const PlantTolerances m = plant_tolerances(p);
+  EXPECT_EQ(m.beta, 1e-7);
+  EXPECT_EQ(m.beta_dot, 1e-4);
+  EXPECT_EQ(m.p_d, 5.0);
+  p.options.m1 = M1Mode::kRipple;
+  p.options.atol_scale = 0.01;
+  const PlantTolerances s = plant_tolerances(p);
+  EXPECT_DOUBLE_EQ(s.beta_dot, 0.01 * t.beta_dot);
+  EXPECT_DOUBLE_EQ(s.p_d, 0.01 * t.p_d);
+
+  // Accuracy: a 1000 -> 2000 rpm ramp with p_D held, at the duty runner's rtol (1e-6) against
+  // a 100x tighter run (rtol 1e-8, every plant atol / 100). The mean (least squares over the
+  // last 40 ms) and the 7/rev amplitude of beta and p_A agree within 1e-4 of the mean and 1 % of
+  // the amplitude.
+  RippleFit f[2][2];
+  for (int pass = 0; pass < 2; ++pass) {
+    RigSpec r;
+    r.options = resistance(0.27);
+    r.options.atol_scale = pass == 0 ? 1.0 : 0.01;
+    r.rpm = [](double tt) { return 1000.0 + 5000.0 * tt; };
+    Rig g = rig(r);
+    const auto res =
+        run(g, 0.2, 1e-5, {"plant_shaft.phi", g.s.beta, g.s.p_a_gauge}, pass == 0 ? 1e-6 : 1e-8);
+    const size_t i0 = res.t.size() - 4000;
+    for (int k = 0; k < 2; ++k)
+      f[pass][k] = fit_ripple(res.t, res.values[0], res.values[1 + k], i0);
+    std::printf("[ tol ] %s: %ld steps; beta %.6g +- %.4g rad, p_A %.6g +- %.4g Pa\n",
+                pass == 0 ? "rtol 1e-6, scaled atol" : "100x tighter", res.solver.steps,
+                f[pass][0].mean, f[pass][0].amplitude, f[pass][1].mean, f[pass][1].amplitude);
+  }
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_NEAR(f[0][k].mean, f[1][k].mean, 1e-4 * std::abs(f[1][k].mean)) << k;
+    EXPECT_NEAR(f[0][k].amplitude, f[1][k].amplitude, 0.01 * f[1][k].amplitude) << k;
+    EXPECT_GT(f[1][k].amplitude, 0.0);
+  }
+}
+
+TEST(SimplifiedPlant, TheHarmonicRippleMatchesTheSteppedRipple) {
+  // The chamber closed (Q_D = 0: its oil holds the stator), a resistance load, at operating
+  // points of the shipped cycle (cruise; the set-point step; the launch). Stepped: the ripple
+  // integrated (rtol 1e-8) for 0.3 s (the slow mode, C_S / k ~ 80 ms, decays from the start at
+  // rest) and fitted over the last 20 periods. Harmonic: the mean motion integrated and the
+  // analytic amplitudes. Measured: means within 1.3 % (beta, p_A) and 1.9 % (p_D gauge), largest
+  // at 2000 rpm where p_D (1.6 bar gauge) swings by 0.9 bar: the ripple's rectification through
+  // K_mix(p_D) is what the harmonic mode leaves out; amplitudes within 2.5 %. Asserted: 1.5 %,
+  // 2.5 %, 3 %.
+  struct Point {
+    double rpm, beta_deg, r_bar_per_lpm;
+  };
+  for (const Point& pt : {Point{5000, 2.3, 0.1}, Point{2000, 3.0, 0.4}, Point{1500, 4.0, 0.25}}) {
+    const double T = 0.3, dt = 1e-5;
+    RigSpec r;
+    r.options = resistance(pt.r_bar_per_lpm);
+    r.rpm = [&](double) { return pt.rpm; };
+    r.beta = deg_to_rad(pt.beta_deg);
+    r.hold = false;
+    Rig st = rig(r);
+    const auto a =
+        run(st, T, dt, {"plant_shaft.phi", st.s.beta, st.s.p_d_gauge, st.s.p_a_gauge}, 1e-8);
+    const size_t i0 = a.t.size() - static_cast<size_t>(20 * (60.0 / pt.rpm / 7) / dt);
+    RippleFit fs[3];
+    for (int k = 0; k < 3; ++k) fs[k] = fit_ripple(a.t, a.values[0], a.values[1 + k], i0);
+
+    r.options.ripple = RippleMode::kHarmonic;
+    Rig hm = rig(r);
+    const RippleSignals rs = ripple_signals(hm.p);
+    ASSERT_FALSE(rs.beta_amplitude.empty());
+    const auto b = run(hm, T, dt,
+                       {hm.s.beta, hm.s.p_d_gauge, hm.s.p_a_gauge, rs.beta_amplitude,
+                        rs.p_d_amplitude, rs.p_a_amplitude, rs.beta, "plant_shaft.phi"},
+                       1e-8);
+    const size_t last = b.t.size() - 1;
+    const char* what[3] = {"beta", "p_D", "p_A"};
+    const double mean_tol[3] = {1.5e-2, 2.5e-2, 1.5e-2};
+    for (int k = 0; k < 3; ++k) {
+      const double m = b.values[k][last], amp = b.values[3 + k][last];
+      std::printf(
+          "[ harmonic ] %.0f rpm: %s mean %.6g, stepped %.6g (%+.3f %%); amplitude %.4g, "
+          "stepped %.4g (%+.2f %%)\n",
+          pt.rpm, what[k], m, fs[k].mean, 100 * (m / fs[k].mean - 1), amp, fs[k].amplitude,
+          100 * (amp / fs[k].amplitude - 1));
+      EXPECT_NEAR(m, fs[k].mean, mean_tol[k] * std::abs(fs[k].mean)) << what[k] << pt.rpm;
+      EXPECT_NEAR(amp, fs[k].amplitude, 0.03 * fs[k].amplitude) << what[k] << pt.rpm;
+    }
+    // The superposed beta is the mean plus the amplitude at 7 phi, and the run took far fewer
+    // steps than the stepped ripple.
+    const RippleFit fh = fit_ripple(b.t, b.values[7], b.values[6], i0);
+    EXPECT_NEAR(fh.amplitude, b.values[3][last], 0.02 * b.values[3][last]);
+    EXPECT_LT(b.solver.steps * 10, a.solver.steps);
+    std::printf("[ harmonic ] %.0f rpm: steps stepped %ld, harmonic %ld\n", pt.rpm, a.solver.steps,
+                b.solver.steps);
+  }
 }
 
 // --- what a second of plant costs ----------------------------------------------------------
