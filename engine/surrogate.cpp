@@ -144,6 +144,85 @@ PolynomialModel::PolynomialModel(PolynomialSpec spec, std::vector<std::vector<in
   const auto fr = units::si_per_unit(spec_.response_unit);
   response_si_ = fr ? *fr : 1.0;
   has_si_ = has_si_ && fr.has_value();
+  // The dense tensor for Horner's scheme, when small (terms are distinct exponent tuples).
+  dims_.assign(nv, 1);
+  for (const auto& t : terms_)
+    for (size_t v = 0; v < nv; ++v) dims_[v] = std::max(dims_[v], t[v] + 1);
+  long size = 1;
+  for (int d : dims_) size *= d;
+  if (size <= kMaxDense && !terms_.empty()) {
+    dense_.assign(static_cast<size_t>(size), 0.0);
+    for (size_t t = 0; t < terms_.size(); ++t) {
+      long idx = 0;
+      for (size_t v = 0; v < nv; ++v) idx = idx * dims_[v] + terms_[t][v];
+      dense_[static_cast<size_t>(idx)] += coef_[t];
+    }
+  }
+}
+
+// Horner's scheme over the last variable first: each run of dims_[v] consecutive entries is a
+// polynomial in z_v, which reduces the tensor by one dimension, in place.
+double PolynomialModel::horner(const double* z) const noexcept {
+  double buf[kMaxDense];
+  const double* src = dense_.data();
+  int n = static_cast<int>(dense_.size());
+  for (int v = num_variables() - 1; v >= 0; --v) {
+    const int d = dims_[v], m = n / d;
+    for (int i = 0; i < m; ++i) {
+      const double* c = src + i * d;
+      double s = c[d - 1];
+      for (int k = d - 2; k >= 0; --k) s = s * z[v] + c[k];
+      buf[i] = s;
+    }
+    src = buf;
+    n = m;
+  }
+  return src[0];
+}
+
+// The same carrying, per entry, the partial derivatives by the variables already reduced.
+double PolynomialModel::horner_gradient(const double* z, double* dz) const noexcept {
+  constexpr int W = PolynomialSpec::kMaxVariables + 1;  // value, then d/dz_w
+  const int nv = num_variables();
+  double buf[kMaxDense * W];
+  int n = static_cast<int>(dense_.size());
+  {
+    const int v = nv - 1, d = dims_[v], m = n / d;
+    for (int i = 0; i < m; ++i) {
+      const double* c = dense_.data() + i * d;
+      double s = c[d - 1], ds = 0.0;
+      for (int k = d - 2; k >= 0; --k) {
+        ds = ds * z[v] + s;
+        s = s * z[v] + c[k];
+      }
+      double* o = buf + i * W;
+      o[0] = s;
+      o[1 + v] = ds;
+    }
+    n = m;
+  }
+  for (int v = nv - 2; v >= 0; --v) {
+    const int d = dims_[v], m = n / d;
+    for (int i = 0; i < m; ++i) {
+      const double* c = buf + i * d * W;  // d entries of W
+      const double* top = c + (d - 1) * W;
+      double s = top[0], ds = 0.0, p[PolynomialSpec::kMaxVariables];
+      for (int w = v + 1; w < nv; ++w) p[w] = top[1 + w];
+      for (int k = d - 2; k >= 0; --k) {
+        const double* e = c + k * W;
+        ds = ds * z[v] + s;
+        s = s * z[v] + e[0];
+        for (int w = v + 1; w < nv; ++w) p[w] = p[w] * z[v] + e[1 + w];
+      }
+      double* o = buf + i * W;  // never beyond block i, which is read already
+      o[0] = s;
+      o[1 + v] = ds;
+      for (int w = v + 1; w < nv; ++w) o[1 + w] = p[w];
+    }
+    n = m;
+  }
+  for (int v = 0; v < nv; ++v) dz[v] = buf[1 + v];
+  return buf[0];
 }
 
 void PolynomialModel::powers(const double* x, PowerTable& pw) const noexcept {
@@ -155,6 +234,11 @@ void PolynomialModel::powers(const double* x, PowerTable& pw) const noexcept {
 }
 
 double PolynomialModel::evaluate(const double* x) const noexcept {
+  if (!dense_.empty()) {
+    double z[PolynomialSpec::kMaxVariables];
+    for (int v = 0; v < num_variables(); ++v) z[v] = (x[v] - centre_[v]) * inv_scale_[v];
+    return horner(z);
+  }
   PowerTable pw;
   powers(x, pw);
   const int nv = num_variables();
@@ -169,6 +253,13 @@ double PolynomialModel::evaluate(const double* x) const noexcept {
 }
 
 double PolynomialModel::evaluate_with_gradient(const double* x, double* grad) const noexcept {
+  if (!dense_.empty()) {
+    double z[PolynomialSpec::kMaxVariables];
+    for (int v = 0; v < num_variables(); ++v) z[v] = (x[v] - centre_[v]) * inv_scale_[v];
+    const double y = horner_gradient(z, grad);
+    for (int v = 0; v < num_variables(); ++v) grad[v] *= inv_scale_[v];
+    return y;
+  }
   PowerTable pw;
   powers(x, pw);
   const int nv = num_variables();

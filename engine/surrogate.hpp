@@ -93,6 +93,13 @@ class PolynomialModel {
   using PowerTable = double[PolynomialSpec::kMaxVariables][PolynomialSpec::kMaxOrder + 1];
   // pw[v][k] = z_v^k for the scaled variables z_v of x, k up to the highest order used.
   void powers(const double* x, PowerTable& pw) const noexcept;
+  // Nested Horner over a dense coefficient tensor (missing terms zero), when it is small: 63
+  // multiply-adds for 8.17 instead of 64 products of 3 powers. Gradient in the scaled z.
+  static constexpr int kMaxDense = 512;
+  double horner(const double* z) const noexcept;
+  double horner_gradient(const double* z, double* dz) const noexcept;
+  std::vector<int> dims_;      // 1 + highest exponent per variable
+  std::vector<double> dense_;  // row-major, last variable fastest; empty: the generic sum
 
   PolynomialSpec spec_;
   std::vector<std::vector<int>> terms_;
