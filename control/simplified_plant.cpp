@@ -426,45 +426,43 @@ class RippleResponse final : public Component {
   RippleModel m_;
 };
 
-// The 8.17-8.19 polynomials the plant is written for: orders per variable (speed_rpm,
-// p_out_bar, beta_deg) and 8.19's total-order rule i + j < 3 over n and beta.
-struct ExpectedSpec {
-  const char* name;
-  const char* equation;
-  int order[3];
-  bool total_order;
-};
-constexpr ExpectedSpec kSpecs[3] = {{"m1_mean", "8.17", {3, 3, 3}, false},
-                                    {"m1_amplitude", "8.18", {2, 2, 2}, false},
-                                    {"q_a", "8.19", {2, 3, 2}, true}};
+// The plant's variables in argument order (omega, p_A, beta), for messages.
 constexpr const char* kVars[3] = {"speed_rpm", "p_out_bar", "beta_deg"};
 
-void check_spec(const engine::PolynomialModel& m, const ExpectedSpec& e, const std::string& src) {
+// A model of the file against the plant's spec (engine::plant_surrogate_specs, 8.17-8.19): the
+// order per variable and the total-order rule must be the same.
+void check_spec(const engine::PolynomialModel& m, const engine::PolynomialSpec& e,
+                const std::string& src) {
   const auto& s = m.spec();
-  const std::string what = "surrogate '" + std::string(e.name) + "' (Eq. " + e.equation + ")";
-  for (int k = 0; k < 3; ++k) {
+  const std::string what = "surrogate '" + e.name + "' (Eq. " + e.equation + ")";
+  for (const auto& ev : e.variables) {
     int order = -1;
     for (const auto& v : s.variables)
-      if (v.name == kVars[k]) order = v.max_order;
-    if (order != e.order[k])
-      throw InputError(src, what + ": " + kVars[k] + " has order " + std::to_string(order) +
+      if (v.name == ev.name) order = v.max_order;
+    if (order != ev.max_order)
+      throw InputError(src, what + ": " + ev.name + " has order " + std::to_string(order) +
                                 ", the simplified plant is written for " +
-                                std::to_string(e.order[k]) +
+                                std::to_string(ev.max_order) +
                                 "; this coefficient file is for another polynomial spec");
   }
-  bool rule_ok = !s.total_order;
-  if (e.total_order && s.total_order) {
-    auto v = s.total_order->variables;
-    std::sort(v.begin(), v.end());
-    rule_ok =
-        s.total_order->max_total == 2 && v == std::vector<std::string>{"beta_deg", "speed_rpm"};
+  bool rule_ok = !s.total_order && !e.total_order;
+  std::string rule;
+  if (e.total_order) {
+    auto ve = e.total_order->variables;
+    std::sort(ve.begin(), ve.end());
+    for (const auto& n : ve) rule += (rule.empty() ? "" : " + ") + n;
+    rule = ": expected the total-order rule (orders of " + rule +
+           " <= " + std::to_string(e.total_order->max_total) + ")";
+    if (s.total_order) {
+      auto vs = s.total_order->variables;
+      std::sort(vs.begin(), vs.end());
+      rule_ok = vs == ve && s.total_order->max_total == e.total_order->max_total;
+    }
+  } else {
+    rule = ": expected no total-order rule";
   }
-  if (e.total_order != static_cast<bool>(s.total_order) || !rule_ok)
-    throw InputError(src, what +
-                              (e.total_order ? ": expected the total-order rule i + j < 3 over "
-                                               "speed_rpm and beta_deg"
-                                             : ": expected no total-order rule") +
-                              "; this coefficient file is for another polynomial spec");
+  if (!rule_ok)
+    throw InputError(src, what + rule + "; this coefficient file is for another polynomial spec");
 }
 
 }  // namespace
@@ -493,9 +491,12 @@ double impedance_823_b() { return 0.11 * units::kPaPerBar / units::kM3sPerLpm; }
 
 void check_surrogates_for_pump(const engine::PlantSurrogates& s, const engine::Pump& pump,
                                const std::string& source) {
-  check_spec(s.m1_mean_model(), kSpecs[0], source);
-  check_spec(s.m1_amplitude_model(), kSpecs[1], source);
-  check_spec(s.q_a_model(), kSpecs[2], source);
+  for (const engine::PolynomialSpec& e : engine::plant_surrogate_specs()) {
+    const engine::PolynomialModel& m = e.name == "m1_mean"        ? s.m1_mean_model()
+                                       : e.name == "m1_amplitude" ? s.m1_amplitude_model()
+                                                                  : s.q_a_model();
+    check_spec(m, e, source);
+  }
   const double* lo = s.box_min_si();
   const double* hi = s.box_max_si();
   for (int k = 0; k < 3; ++k)

@@ -344,6 +344,43 @@ std::string PolynomialModel::term_label(int t) const {
   return s;
 }
 
+// --- the plant's specs (8.17-8.19) -------------------------------------------------------------
+
+std::vector<PolynomialSpec> plant_surrogate_specs() {
+  const auto speed = [](int k) { return PolyVariable{"speed_rpm", "rpm", k}; };
+  const auto pressure = [](int k) { return PolyVariable{"p_out_bar", "bar", k}; };
+  const auto beta = [](int k) { return PolyVariable{"beta_deg", "deg", k}; };
+  PolynomialSpec m1m;
+  m1m.name = "m1_mean";
+  m1m.response = "m1_mean_nm";
+  m1m.response_unit = "N m";
+  m1m.equation = "8.17";
+  m1m.symbol = "c";
+  m1m.variables = {speed(3), pressure(3), beta(3)};
+  m1m.nesting = {"speed_rpm", "p_out_bar", "beta_deg"};  // c_ijk: i in n, j in p, k in beta
+
+  PolynomialSpec m1a = m1m;
+  m1a.name = "m1_amplitude";
+  m1a.response = "m1_amplitude_nm";
+  m1a.equation = "8.18";
+  m1a.symbol = "a";
+  m1a.variables = {speed(2), pressure(2), beta(2)};
+
+  PolynomialSpec qa;
+  qa.name = "q_a";
+  qa.response = "q_a_mean_lpm";
+  qa.response_unit = "L/min";
+  qa.equation = "8.19";
+  qa.symbol = "d";
+  qa.variables = {speed(2), pressure(3), beta(2)};
+  qa.nesting = {"speed_rpm", "beta_deg", "p_out_bar"};  // d_ijk: i in n, j in beta, k in p
+  qa.total_order = TotalOrderRule{{"speed_rpm", "beta_deg"}, 2};  // i + j < 3
+  // Q_A spans ~2 to ~140 L/min over the DOE and is judged by its mean relative error: fit
+  // relative residuals, else the low-flow corner (600 rpm, 20 % displacement) ends up 20 % off.
+  qa.relative_weights = true;
+  return {m1m, m1a, qa};
+}
+
 // --- SurrogateModel ---------------------------------------------------------------------------
 
 const PolynomialModel& SurrogateModel::model(const std::string& name) const {

@@ -111,6 +111,12 @@ class PolynomialModel {
   bool has_si_ = false;
 };
 
+// The simplified plant's polynomials (Sec. 8.2.2), the one source of their specs: m1_mean
+// (8.17, n^3 p^3 beta^3), m1_amplitude (8.18, orders 2, 2, 2) and q_a (8.19, n^2 p^3 beta^2
+// with i + j < 3 over n and beta). `vdvp fit surrogate` fits them (fits/surrogate.hpp) and the
+// plant refuses a coefficient file of other orders (control/simplified_plant.hpp).
+std::vector<PolynomialSpec> plant_surrogate_specs();
+
 // The polynomials of one coefficient file, by name (m1_mean, m1_amplitude, q_a).
 class SurrogateModel {
  public:
