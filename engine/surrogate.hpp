@@ -93,6 +93,13 @@ class PolynomialModel {
   using PowerTable = double[PolynomialSpec::kMaxVariables][PolynomialSpec::kMaxOrder + 1];
   // pw[v][k] = z_v^k for the scaled variables z_v of x, k up to the highest order used.
   void powers(const double* x, PowerTable& pw) const noexcept;
+  // Nested Horner over a dense coefficient tensor (missing terms zero), when it is small: 63
+  // multiply-adds for 8.17 instead of 64 products of 3 powers. Gradient in the scaled z.
+  static constexpr int kMaxDense = 512;
+  double horner(const double* z) const noexcept;
+  double horner_gradient(const double* z, double* dz) const noexcept;
+  std::vector<int> dims_;      // 1 + highest exponent per variable
+  std::vector<double> dense_;  // row-major, last variable fastest; empty: the generic sum
 
   PolynomialSpec spec_;
   std::vector<std::vector<int>> terms_;
@@ -103,6 +110,12 @@ class PolynomialModel {
   int max_order_ = 0;
   bool has_si_ = false;
 };
+
+// The simplified plant's polynomials (Sec. 8.2.2), the one source of their specs: m1_mean
+// (8.17, n^3 p^3 beta^3), m1_amplitude (8.18, orders 2, 2, 2) and q_a (8.19, n^2 p^3 beta^2
+// with i + j < 3 over n and beta). `vdvp fit surrogate` fits them (fits/surrogate.hpp) and the
+// plant refuses a coefficient file of other orders (control/simplified_plant.hpp).
+std::vector<PolynomialSpec> plant_surrogate_specs();
 
 // The polynomials of one coefficient file, by name (m1_mean, m1_amplitude, q_a).
 class SurrogateModel {
