@@ -30,6 +30,28 @@ double objective_thunk(unsigned, const double* x, double* grad, void* data) {
   }
 }
 
+struct ConstraintData {
+  const std::function<double(const double*)>* g;
+  CallbackData* parent;
+};
+
+double constraint_thunk(unsigned, const double* x, double* grad, void* data) {
+  auto* d = static_cast<ConstraintData*>(data);
+  if (grad) {
+    d->parent->error = std::make_exception_ptr(
+        std::invalid_argument("minimize_bounded: constraints are derivative-free only"));
+    nlopt_force_stop(d->parent->opt);
+    return HUGE_VAL;
+  }
+  try {
+    return (*d->g)(x);
+  } catch (...) {
+    d->parent->error = std::current_exception();
+    nlopt_force_stop(d->parent->opt);
+    return HUGE_VAL;
+  }
+}
+
 }  // namespace
 
 const char* to_string(MinStatus s) {
@@ -50,6 +72,8 @@ const char* to_string(MinStatus s) {
 std::string MinProblem::IsValid() const {
   if (num_params < 1) return "num_params must be >= 1";
   if (!objective) return "objective missing";
+  for (const auto& g : inequality)
+    if (!g) return "an inequality constraint is empty";
   const size_t n = static_cast<size_t>(num_params);
   if (x0.size() != n) return "x0 must have num_params entries";
   if (!lower.empty() && lower.size() != n) return "lower must be empty or have num_params entries";
@@ -89,10 +113,33 @@ MinResult minimize_bounded(const MinProblem& problem, const MinOptions& options)
       nlopt_set_maxtime(opt.get(), options.max_time_s) == NLOPT_SUCCESS &&
       (options.initial_step.empty() ||
        (options.initial_step.size() == n &&
-        nlopt_set_initial_step(opt.get(), options.initial_step.data()) == NLOPT_SUCCESS));
+        nlopt_set_initial_step(opt.get(), options.initial_step.data()) == NLOPT_SUCCESS)) &&
+      nlopt_set_stopval(opt.get(), options.stopval) == NLOPT_SUCCESS;
   if (!ok_setup)
     throw std::invalid_argument("minimize_bounded: NLopt rejected the options for " +
                                 options.algorithm);
+  std::unique_ptr<nlopt_opt_s, decltype(&nlopt_destroy)> local(nullptr, &nlopt_destroy);
+  if (!options.local_algorithm.empty()) {
+    const nlopt_algorithm la = nlopt_algorithm_from_string(options.local_algorithm.c_str());
+    if (static_cast<int>(la) < 0)
+      throw std::invalid_argument("minimize_bounded: unknown NLopt algorithm '" +
+                                  options.local_algorithm + "'");
+    local.reset(nlopt_create(la, n));
+    if (!local || nlopt_set_xtol_rel(local.get(), options.xtol_rel) != NLOPT_SUCCESS ||
+        nlopt_set_ftol_rel(local.get(), options.ftol_rel) != NLOPT_SUCCESS ||
+        nlopt_set_local_optimizer(opt.get(), local.get()) != NLOPT_SUCCESS)
+      throw std::invalid_argument("minimize_bounded: " + options.algorithm + " refused " +
+                                  options.local_algorithm + " as its local algorithm");
+  }
+  std::vector<ConstraintData> cdata;
+  cdata.reserve(problem.inequality.size());
+  for (const auto& g : problem.inequality) {
+    cdata.push_back({&g, &data});
+    if (nlopt_add_inequality_constraint(opt.get(), constraint_thunk, &cdata.back(),
+                                        problem.constraint_tol) != NLOPT_SUCCESS)
+      throw std::invalid_argument("minimize_bounded: " + options.algorithm +
+                                  " does not take inequality constraints");
+  }
 
   MinResult out;
   out.x = problem.x0;

@@ -2,6 +2,7 @@
 // Bounded minimisation min f(x), lower <= x <= upper, through NLopt's C API (the C++ wrapper
 // throws on results that are usually fine, such as roundoff-limited). Small on purpose: valve
 // sizing needs one objective, bounds, an algorithm name and honest status reporting.
+#include <cmath>
 #include <functional>
 #include <string>
 #include <vector>
@@ -15,6 +16,10 @@ struct MinProblem {
   std::vector<double> x0;
   std::vector<double> lower;  // empty = unbounded; +-inf allowed per entry
   std::vector<double> upper;
+  // Inequality constraints g_i(x) <= 0 (derivative-free: no gradient), for the algorithms that
+  // take them (LN_COBYLA, GN_ISRES, GN_ORIG_DIRECT, AUGLAG, ...); others refuse them.
+  std::vector<std::function<double(const double* x)>> inequality;
+  double constraint_tol = 1e-8;
   // "" when valid, else what is wrong.
   std::string IsValid() const;
 };
@@ -29,6 +34,9 @@ struct MinOptions {
   int max_evaluations = 20000;
   double max_time_s = 0.0;           // 0 = no limit
   std::vector<double> initial_step;  // derivative-free initial step per parameter; empty = NLopt's
+  // The subsidiary algorithm of AUGLAG / AUGLAG_EQ / G_MLSL* (e.g. "LN_BOBYQA"); "" = none.
+  std::string local_algorithm;
+  double stopval = -HUGE_VAL;  // stop once f <= stopval (with constraints met)
 };
 
 enum class MinStatus { converged, roundoff_limited, max_evaluations, max_time, failed };

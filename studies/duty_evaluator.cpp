@@ -105,15 +105,15 @@ double window_end(const json& c, const char* key, const std::string& where) {
   return c[key].get<double>();
 }
 
-struct Prepared {
-  control::DutySystem system;
-  control::DutyCycle cycle;
-  control::DutyRunOptions options;
-};
+double or_nan(const std::optional<double>& v, double scale = 1.0) {
+  return v ? *v * scale : std::numeric_limits<double>::quiet_NaN();
+}
 
-Prepared prepare(const json& c, const std::string& where) {
+}  // namespace
+
+PreparedDuty prepare_duty_case(const json& c, const std::string& where) {
   check_files(c, where);
-  Prepared p;
+  PreparedDuty p;
   p.system = control::parse_duty_system(c.at("system"), where + ": system", "");
   control::CycleReadOptions ro;
   if (p.system.surrogates)
@@ -131,12 +131,6 @@ Prepared prepare(const json& c, const std::string& where) {
                                 ", " + canonical_json(p.cycle.t_end()) + "] s");
   return p;
 }
-
-double or_nan(const std::optional<double>& v, double scale = 1.0) {
-  return v ? *v * scale : std::numeric_limits<double>::quiet_NaN();
-}
-
-}  // namespace
 
 json resolve_duty_base(const json& b, const std::string& study_path) {
   if (!b.is_object())
@@ -172,7 +166,9 @@ json resolve_duty_base(const json& b, const std::string& study_path) {
   return out;
 }
 
-void check_duty_case(const json& resolved, const std::string& where) { prepare(resolved, where); }
+void check_duty_case(const json& resolved, const std::string& where) {
+  prepare_duty_case(resolved, where);
+}
 
 std::string duty_model_version() { return model_version() + "+duty-1"; }
 
@@ -184,40 +180,44 @@ const std::set<std::string>& duty_output_names() {
   return names;
 }
 
+CaseOutcome duty_outcome(const control::DutyRunResult& r) {
+  const control::CycleMetrics& m = r.metrics;
+  constexpr double kBar = 1.0 / units::kPaPerBar;
+  CaseOutcome out;
+  out.wall_time_s = r.wall_time_s;
+  out.solver = {{"steps", r.solver.steps},
+                {"rhs_evals", r.solver.rhs_evals},
+                {"jac_evals", r.solver.jac_evals},
+                {"failures", r.solver.failures()}};
+  auto& s = out.scalars;
+  s.emplace_back("response_time_median_s", or_nan(m.response_time_median_s));
+  s.emplace_back("rms_error_bar", m.rms_error_Pa * kBar);
+  s.emplace_back("max_error_bar", m.max_error_Pa * kBar);
+  s.emplace_back("time_below_ref_s", m.time_below_ref_s);
+  s.emplace_back("time_below_floor_s", m.time_below_floor_s);
+  s.emplace_back("time_outside_band_s", m.time_outside_band_s);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  s.emplace_back("spool_within_20", m.spool_within.size() > 0 ? m.spool_within[0] : nan);
+  s.emplace_back("spool_within_50", m.spool_within.size() > 1 ? m.spool_within[1] : nan);
+  s.emplace_back("outside_surrogate_box_s", r.outside_box_s);
+  s.emplace_back("simulated_s", r.simulated_s);
+  for (std::size_t i = 0; i < m.events.size(); ++i) {
+    const control::EventMetrics& e = m.events[i];
+    const std::string k = kDutyEventPrefix + std::to_string(i) + "_";
+    s.emplace_back(k + "delay_s", or_nan(e.delay_s));
+    s.emplace_back(k + "rise_time_s", or_nan(e.rise_time_s));
+    s.emplace_back(k + "overshoot_bar", or_nan(e.overshoot_Pa, kBar));
+    s.emplace_back(k + "settling_s", or_nan(e.settling_s));
+    s.emplace_back(k + "max_error_bar", e.max_error_Pa * kBar);
+  }
+  return out;
+}
+
 Evaluator duty_evaluator() {
   return [](const DesignPoint& point) {
-    const Prepared p = prepare(point.resolved_case, "case " + std::to_string(point.index));
-    const control::DutyRunResult r = control::run_duty(p.system, p.cycle, p.options);
-    const control::CycleMetrics& m = r.metrics;
-    constexpr double kBar = 1.0 / units::kPaPerBar;
-    CaseOutcome out;
-    out.wall_time_s = r.wall_time_s;
-    out.solver = {{"steps", r.solver.steps},
-                  {"rhs_evals", r.solver.rhs_evals},
-                  {"jac_evals", r.solver.jac_evals},
-                  {"failures", r.solver.failures()}};
-    auto& s = out.scalars;
-    s.emplace_back("response_time_median_s", or_nan(m.response_time_median_s));
-    s.emplace_back("rms_error_bar", m.rms_error_Pa * kBar);
-    s.emplace_back("max_error_bar", m.max_error_Pa * kBar);
-    s.emplace_back("time_below_ref_s", m.time_below_ref_s);
-    s.emplace_back("time_below_floor_s", m.time_below_floor_s);
-    s.emplace_back("time_outside_band_s", m.time_outside_band_s);
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    s.emplace_back("spool_within_20", m.spool_within.size() > 0 ? m.spool_within[0] : nan);
-    s.emplace_back("spool_within_50", m.spool_within.size() > 1 ? m.spool_within[1] : nan);
-    s.emplace_back("outside_surrogate_box_s", r.outside_box_s);
-    s.emplace_back("simulated_s", r.simulated_s);
-    for (std::size_t i = 0; i < m.events.size(); ++i) {
-      const control::EventMetrics& e = m.events[i];
-      const std::string k = kDutyEventPrefix + std::to_string(i) + "_";
-      s.emplace_back(k + "delay_s", or_nan(e.delay_s));
-      s.emplace_back(k + "rise_time_s", or_nan(e.rise_time_s));
-      s.emplace_back(k + "overshoot_bar", or_nan(e.overshoot_Pa, kBar));
-      s.emplace_back(k + "settling_s", or_nan(e.settling_s));
-      s.emplace_back(k + "max_error_bar", e.max_error_Pa * kBar);
-    }
-    return out;
+    const PreparedDuty p =
+        prepare_duty_case(point.resolved_case, "case " + std::to_string(point.index));
+    return duty_outcome(control::run_duty(p.system, p.cycle, p.options));
   };
 }
 

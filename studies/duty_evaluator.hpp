@@ -18,6 +18,9 @@
 #include <set>
 #include <string>
 
+#include "control/duty_cycle.hpp"
+#include "control/duty_run.hpp"
+#include "control/duty_system.hpp"
 #include "studies/outcome.hpp"
 
 namespace vdvp::studies {
@@ -38,6 +41,17 @@ void check_duty_case(const nlohmann::json& resolved, const std::string& where);
 // event<i>_settling_s (NaN where undefined) and event<i>_max_error_bar. The real-time factor is
 // not one of them (it depends on the machine; the store keeps the case's wall time).
 Evaluator duty_evaluator();
+
+// The pieces of duty_evaluator, for evaluators that change the system before the run (valve
+// sizing applies a scenario): a resolved duty case parsed and checked (InputError naming `where`),
+// and a run's outcome with the scalars above.
+struct PreparedDuty {
+  control::DutySystem system;
+  control::DutyCycle cycle;
+  control::DutyRunOptions options;
+};
+PreparedDuty prepare_duty_case(const nlohmann::json& resolved, const std::string& where);
+CaseOutcome duty_outcome(const control::DutyRunResult& r);
 // Part of every duty case's key.
 std::string duty_model_version();
 // The fixed scalar names (a factor column may not shadow them) and the per-event prefix.

@@ -81,5 +81,48 @@ TEST(NloptMin, BadInput) {
   EXPECT_THROW(minimize_bounded(p), std::runtime_error);
 }
 
+// min x + y on the unit disc: (-1/sqrt 2, -1/sqrt 2), the constraint active.
+MinProblem disc_problem() {
+  MinProblem p;
+  p.num_params = 2;
+  p.objective = [](const double* x, double*) { return x[0] + x[1]; };
+  p.x0 = {0.5, 0.2};
+  p.lower = {-2, -2};
+  p.upper = {2, 2};
+  p.inequality.push_back([](const double* x) { return x[0] * x[0] + x[1] * x[1] - 1.0; });
+  return p;
+}
+
+TEST(NloptMin, InequalityConstraintCobyla) {
+  MinOptions o;
+  o.algorithm = "LN_COBYLA";
+  o.xtol_rel = 1e-8;
+  const auto r = minimize_bounded(disc_problem(), o);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_NEAR(r.x[0], -std::sqrt(0.5), 1e-5);
+  EXPECT_NEAR(r.x[1], -std::sqrt(0.5), 1e-5);
+  EXPECT_NEAR(r.f, -std::sqrt(2.0), 1e-6);
+}
+
+TEST(NloptMin, InequalityConstraintAugLag) {
+  MinOptions o;
+  o.algorithm = "AUGLAG";
+  o.local_algorithm = "LN_BOBYQA";
+  o.xtol_rel = 1e-8;
+  o.ftol_rel = 1e-12;
+  const auto r = minimize_bounded(disc_problem(), o);
+  EXPECT_NEAR(r.f, -std::sqrt(2.0), 1e-4) << r.message;
+  EXPECT_LE(r.x[0] * r.x[0] + r.x[1] * r.x[1], 1.0 + 1e-4);
+}
+
+TEST(NloptMin, ConstraintsRefusedByUnconstrainedAlgorithm) {
+  MinOptions o;
+  o.algorithm = "LN_BOBYQA";
+  EXPECT_THROW(minimize_bounded(disc_problem(), o), std::invalid_argument);
+  o.algorithm = "AUGLAG";
+  o.local_algorithm = "LN_NOPE";
+  EXPECT_THROW(minimize_bounded(disc_problem(), o), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace vdvp::solvers
