@@ -12,6 +12,8 @@
 #include "common/error.hpp"
 #include "common/units.hpp"
 #include "control/eh_valve.hpp"
+#include "control/flow_gain.hpp"
+#include "control/nlp_bound.hpp"
 #include "control/io/duty_cycle_io.hpp"
 #include "control/metrics.hpp"
 #include "results/store.hpp"
@@ -23,6 +25,17 @@
 #include "studies/json_io.hpp"
 #include "studies/sim_output.hpp"
 #include "studies/sizing_search.hpp"
+
+// control/scenario (helper "robust") and control/pi_loop plug in when they are in the build.
+#if __has_include("control/scenario.hpp")
+#include "control/io/scenario_io.hpp"
+#include "control/scenario.hpp"
+#define VDVP_SIZING_SCENARIOS 1
+#endif
+#if __has_include("control/pi_loop.hpp")
+#include "control/pi_loop.hpp"
+#define VDVP_SIZING_PI_LOOP 1
+#endif
 
 namespace vdvp::studies {
 namespace {
@@ -77,12 +90,51 @@ void add_band_errors(const control::DutyCycle& full, const control::DutyRunOptio
       from += e.targets.rise_time_s.value_or(0) + e.targets.delay_s.value_or(0);
     double worst = 0;
     for (std::size_t k = 0; k < n; ++k)
-      if (g[k] >= from - 1e-12 && g[k] <= e.t_end_s + 1e-12)
+      // [from, t_end): at t_end the next step's reference already holds (a hold column takes
+      // its new value at the step time), which is no tracking error of this event.
+      if (g[k] >= from - 1e-12 && g[k] < e.t_end_s - 1e-9)
         worst = std::max(worst, std::abs(full.value(control::Column::kPRef, g[k]) / units::kPaPerBar -
                                          pf[k]));
     out.scalars.emplace_back(kDutyEventPrefix + std::to_string(i) + "_band_error_bar", worst);
     ++i;
   }
+}
+
+// A scenario as it goes into a case's key (the contract's fields; NaN: the cycle's).
+#ifdef VDVP_SIZING_SCENARIOS
+json scenario_json(const control::Scenario& sc) {
+  auto n = [](double v) { return std::isnan(v) ? json(nullptr) : json(v); };
+  return {{"name", sc.name},
+          {"temperature_C", n(sc.temperature_C)},
+          {"air_fraction", n(sc.air_fraction)},
+          {"spring_rate_factor", sc.spring_rate_factor},
+          {"tau_rc_factor", sc.tau_rc_factor},
+          {"v_d0_factor", sc.v_d0_factor}};
+}
+control::Scenario scenario_from_json(const json& j) {
+  auto n = [&](const char* k, double d) {
+    return j.contains(k) && j[k].is_number() ? j[k].get<double>() : d;
+  };
+  control::Scenario sc;
+  sc.name = j.value("name", "scenario");
+  sc.temperature_C = n("temperature_C", kSizingNaN);
+  sc.air_fraction = n("air_fraction", kSizingNaN);
+  sc.spring_rate_factor = n("spring_rate_factor", 1.0);
+  sc.tau_rc_factor = n("tau_rc_factor", 1.0);
+  sc.v_d0_factor = n("v_d0_factor", 1.0);
+  return sc;
+}
+#endif
+
+void apply_scenario_json(control::DutySystem& sys, control::DutyCycle& cycle, const json& j) {
+#ifdef VDVP_SIZING_SCENARIOS
+  sys = control::apply_scenario(sys, scenario_from_json(j), &cycle);
+#else
+  (void)sys;
+  (void)cycle;
+  throw InputError("scenario " + j.value("name", std::string("?")),
+                   "scenarios need control/scenario, which is not in this build");
+#endif
 }
 
 // A sizing case: a resolved duty case, optionally with "scenario" (applied to the system and the
@@ -145,6 +197,8 @@ std::vector<ConstraintValue> duty_constraints(const SizingConstraints& k,
     const std::string p = kDutyEventPrefix + std::to_string(i++) + "_";
     const int idx = static_cast<int>(e);
     if (!k.event_targets) continue;
+    if (!k.events.empty() && std::find(k.events.begin(), k.events.end(), idx) == k.events.end())
+      continue;
     const control::EventTargets& T = ev.targets;
     if (ev.kind == control::EventKind::kPRefStep) {
       if (T.rise_time_s)
@@ -463,5 +517,630 @@ class CandidateEvaluator {
   double requirement_lpm_ = 0;
 };
 
+
+std::vector<ConstraintValue> CandidateEvaluator::margin_constraints(const ValveCandidate& c) const {
+  std::vector<ConstraintValue> out;
+#ifdef VDVP_SIZING_PI_LOOP
+  const SizingConstraints& k = study_.constraints;
+  if (!k.gain_margin_db_min && !k.phase_margin_deg_min) return out;
+  const control::DutySystem s = candidate_system(c);
+  // The operating points of the constrained reference steps: the speed and the reference the
+  // loop settles at after each step.
+  double worst_gm = 1e300, worst_pm = 1e300;
+  std::string at_gm, at_pm;
+  int ev_gm = -1, ev_pm = -1;
+  for (std::size_t e = 0; e < cycle_.events.size(); ++e) {
+    const control::CycleEvent& ev = cycle_.events[e];
+    if (ev.kind != control::EventKind::kPRefStep) continue;
+    const double w = cycle_.value(control::Column::kSpeed, ev.t_start_s);
+    const double p = cycle_.value(control::Column::kPRef, ev.t_start_s);
+    const control::PiLoopMargins m =
+        control::pi_loop_margins(s, units::rad_per_s_to_rpm(w), p / units::kPaPerBar);
+    if (m.gain_margin_db < worst_gm) {
+      worst_gm = m.gain_margin_db;
+      at_gm = ev.label;
+      ev_gm = static_cast<int>(e);
+    }
+    if (m.phase_margin_deg < worst_pm) {
+      worst_pm = m.phase_margin_deg;
+      at_pm = ev.label;
+      ev_pm = static_cast<int>(e);
+    }
+  }
+  if (k.gain_margin_db_min && ev_gm >= 0) {
+    ConstraintValue v = make("gain_margin", worst_gm, *k.gain_margin_db_min, *k.gain_margin_db_min,
+                             "dB", "nominal", ev_gm, at_gm);
+    v.normalised = (*k.gain_margin_db_min - worst_gm) / *k.gain_margin_db_min;  // a lower bound
+    out.push_back(v);
+  }
+  if (k.phase_margin_deg_min && ev_pm >= 0) {
+    ConstraintValue v = make("phase_margin", worst_pm, *k.phase_margin_deg_min,
+                             *k.phase_margin_deg_min, "deg", "nominal", ev_pm, at_pm);
+    v.normalised = (*k.phase_margin_deg_min - worst_pm) / *k.phase_margin_deg_min;
+    out.push_back(v);
+  }
+#else
+  (void)c;
+#endif
+  return out;
+}
+
+double spool_bw(const control::EhValveParams& p, double amplitude) {
+  try {
+    return control::spool_bandwidth_hz(p, amplitude, 0.5, 2000.0);
+  } catch (const InputError&) {
+    return kSizingNaN;
+  }
+}
+
+json valve_json(const ValveCandidate& c) {
+  auto n = [](double v) { return std::isnan(v) ? json(nullptr) : json(v); };
+  json j = {{"rated_flow_lpm_at_5bar", c.rated_flow_lpm_at_5bar},
+            {"small_signal_bandwidth_hz", c.bandwidth_hz},
+            {"slew_limit_strokes_per_s", n(c.slew_limit_strokes_per_s)},
+            {"kp", n(c.kp)},
+            {"ki_per_s", n(c.ki_per_s)}};
+  if (!c.label.empty()) j["label"] = c.label;
+  return j;
+}
+
+json evaluation_json(const CandidateEvaluation& e, bool all) {
+  json j = {{"feasible", e.feasible},
+            {"binding_constraint", constraint_json(e.binding)},
+            {"response_time_s", std::isnan(e.response_time_s) ? json(nullptr) : json(e.response_time_s)}};
+  if (all) {
+    json v = json::array();
+    for (const ConstraintValue& c : e.constraints)
+      if (c.normalised > 0) v.push_back(constraint_json(c));
+    j["violations"] = v;
+  }
+  return j;
+}
+
+struct Run {
+  const SizingStudy& st;
+  const SizingRunOptions& o;
+  CandidateEvaluator ev;
+  SizingResult r;
+  std::vector<json> nominal{json()};
+  std::vector<json> grid;  // scenarios of the robust worst case (the nominal one first)
+  std::vector<json> mc;    // Monte Carlo sample
+  SearchBox box;
+  double q_floor = 0;
+  json stages = json::array();
+
+  Run(const SizingStudy& s, const SizingRunOptions& opt) : st(s), o(opt), ev(s, opt) {}
+
+  SizingOracle oracle(const std::vector<json>& sc) {
+    return [this, sc](const std::vector<ValveCandidate>& c, const std::string& stage) {
+      return ev.evaluate(c, sc, stage);
+    };
+  }
+
+  SizingAnswer answer(const CandidateEvaluation& e, const std::vector<json>& sc) {
+    SizingAnswer a;
+    a.feasible = e.feasible;
+    a.valve = e.valve;
+    a.evaluation = e;
+    a.flow_gain_lpm_per_bar = e.valve.rated_flow_lpm_at_5bar / kRatedDpBar;
+    const control::DutySystem sys = ev.candidate_system(e.valve);
+    a.bandwidth_hz_100 = spool_bw(sys.valve, 1.0);
+    a.bandwidth_hz_50 = spool_bw(sys.valve, 0.5);
+    for (const json& j : sc) a.scenarios.push_back(j.is_null() ? "nominal" : j.value("name", "?"));
+    return a;
+  }
+
+  double cost(const ValveCandidate& c) {
+    const double f100 = spool_bw(ev.candidate_system(c).valve, 1.0);
+    return std::pow(c.rated_flow_lpm_at_5bar / st.cost_q0_lpm, st.cost_a) *
+           std::pow((std::isnan(f100) ? c.bandwidth_hz : f100) / st.cost_f0_hz, st.cost_b);
+  }
+
+  // Lexicographic order of feasible candidates (least flow, then least small-signal bandwidth).
+  static bool lex_less(const CandidateEvaluation& a, const CandidateEvaluation& b) {
+    if (a.valve.rated_flow_lpm_at_5bar != b.valve.rated_flow_lpm_at_5bar)
+      return a.valve.rated_flow_lpm_at_5bar < b.valve.rated_flow_lpm_at_5bar;
+    return a.valve.bandwidth_hz < b.valve.bandwidth_hz;
+  }
+
+  ValveCandidate from_unit(const double* u) const {
+    ValveCandidate c = candidate_at(box, st.rated_flow_lpm.lo + u[0] * (st.rated_flow_lpm.hi - st.rated_flow_lpm.lo),
+                                    u[1]);
+    int k = 2;
+    if (st.kp) c.kp = st.kp->lo + u[k++] * (st.kp->hi - st.kp->lo);
+    if (st.ki_per_s) c.ki_per_s = st.ki_per_s->lo + u[k++] * (st.ki_per_s->hi - st.ki_per_s->lo);
+    return c;
+  }
+  std::vector<double> to_unit(const ValveCandidate& c, double s) const {
+    auto u = [](double v, const SizingBounds& b) { return b.fixed() ? 0.0 : (v - b.lo) / (b.hi - b.lo); };
+    std::vector<double> x = {u(c.rated_flow_lpm_at_5bar, st.rated_flow_lpm), s};
+    if (st.kp) x.push_back(std::isnan(c.kp) ? 0.5 : u(c.kp, *st.kp));
+    if (st.ki_per_s) x.push_back(std::isnan(c.ki_per_s) ? 0.5 : u(c.ki_per_s, *st.ki_per_s));
+    return x;
+  }
+
+  // An NLopt stage over the unit box: minimise `objective` subject to the worst normalised
+  // constraint <= 0 (native for COBYLA/ISRES/ORIG_DIRECT, a penalty otherwise). Returns the best
+  // feasible candidate it evaluated (NLopt's own x is not trusted on a kinked problem).
+  std::optional<CandidateEvaluation> nlopt_stage(const std::string& algorithm,
+                                                 const std::vector<double>& x0, int max_eval,
+                                                 double step,
+                                                 const std::function<double(const ValveCandidate&)>& objective,
+                                                 const std::string& stage, json& report) {
+    const int n = static_cast<int>(x0.size());
+    std::map<std::vector<double>, CandidateEvaluation> seen;
+    auto eval = [&](const double* u) -> const CandidateEvaluation& {
+      std::vector<double> key(u, u + n);
+      auto it = seen.find(key);
+      if (it != seen.end()) return it->second;
+      return seen.emplace(key, oracle(nominal)({from_unit(u)}, stage).front()).first->second;
+    };
+    const bool native = algorithm == "LN_COBYLA" || algorithm == "GN_ISRES" ||
+                        algorithm == "GN_ORIG_DIRECT" || algorithm == "GN_ORIG_DIRECT_L" ||
+                        algorithm.rfind("AUGLAG", 0) == 0;
+    solvers::MinProblem p;
+    p.num_params = n;
+    p.x0 = x0;
+    p.lower.assign(static_cast<std::size_t>(n), 0.0);
+    p.upper.assign(static_cast<std::size_t>(n), 1.0);
+    if (native) {
+      p.objective = [&](const double* u, double*) { return objective(from_unit(u)); };
+      p.inequality.push_back([&](const double* u) { return eval(u).binding.normalised; });
+    } else {
+      p.objective = [&](const double* u, double*) {
+        return objective(from_unit(u)) + 100.0 * std::max(0.0, eval(u).binding.normalised);
+      };
+    }
+    solvers::MinOptions mo;
+    mo.algorithm = algorithm;
+    if (algorithm.rfind("AUGLAG", 0) == 0) mo.local_algorithm = "LN_COBYLA";
+    mo.max_evaluations = std::max(1, max_eval);
+    mo.xtol_rel = 1e-3;
+    mo.ftol_rel = 1e-4;
+    mo.initial_step.assign(static_cast<std::size_t>(n), step);
+    const solvers::MinResult res = solvers::minimize_bounded(p, mo);
+    std::optional<CandidateEvaluation> best;
+    for (const auto& [u, e] : seen)
+      if (e.feasible && (!best || objective(e.valve) < objective(best->valve))) best = e;
+    report = {{"stage", stage},
+              {"algorithm", algorithm},
+              {"status", solvers::to_string(res.status)},
+              {"candidates", static_cast<int64_t>(seen.size())},
+              {"found_feasible", best.has_value()}};
+    if (best) report["best"] = valve_json(best->valve);
+    return best;
+  }
+
+  int remaining() const {
+    return std::max<int>(0, st.optimiser.max_evaluations - static_cast<int>(candidates_));
+  }
+  int64_t candidates_ = 0;
+
+  CandidateEvaluation stage1(std::vector<CandidateEvaluation>& sample) {
+    std::vector<Range> ranges = {{st.rated_flow_lpm.lo, st.rated_flow_lpm.hi}, {0.0, 1.0}};
+    if (st.kp) ranges.push_back({st.kp->lo, st.kp->hi});
+    if (st.ki_per_s) ranges.push_back({st.ki_per_s->lo, st.ki_per_s->hi});
+    std::vector<ValveCandidate> c;
+    if (st.optimiser.batch_size > 0)
+      for (const std::vector<double>& pt : latin_hypercube(ranges, st.optimiser.batch_size, st.optimiser.seed)) {
+        ValveCandidate v = candidate_at(box, pt[0], pt[1]);
+        std::size_t k = 2;
+        if (st.kp) v.kp = pt[k++];
+        if (st.ki_per_s) v.ki_per_s = pt[k++];
+        c.push_back(v);
+      }
+    sample = c.empty() ? std::vector<CandidateEvaluation>{} : ev.evaluate(c, nominal, "lhs");
+    candidates_ += static_cast<int64_t>(c.size());
+    int feasible = 0;
+    const CandidateEvaluation* best = nullptr;
+    for (const CandidateEvaluation& e : sample)
+      if (e.feasible) {
+        ++feasible;
+        if (!best || lex_less(e, *best)) best = &e;
+      }
+    stages.push_back({{"stage", "1: latin hypercube"},
+                      {"candidates", static_cast<int64_t>(c.size())},
+                      {"feasible", feasible},
+                      {"seed", st.optimiser.seed}});
+    r.monotonicity = check_monotonicity(sample);
+    if (best) return *best;
+    // None feasible: the least-violating point (its gains seed the bisection).
+    for (const CandidateEvaluation& e : sample)
+      if (!best || e.binding.normalised < best->binding.normalised) best = &e;
+    return best ? *best : CandidateEvaluation{};
+  }
+};
+
 }  // namespace
+
+SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
+  const auto t_start = std::chrono::steady_clock::now();
+#ifndef VDVP_SIZING_PI_LOOP
+  if (st.constraints.gain_margin_db_min || st.constraints.phase_margin_deg_min)
+    throw InputError(st.path, "constraints.gain_margin_db_min / phase_margin_deg_min need "
+                              "control/pi_loop, which is not in this build");
+#endif
+  Run run(st, o);
+  SizingResult& r = run.r;
+  r.study = st.name;
+  r.objective = st.objective;
+
+  // The 8.1-8.4 requirement and the Ipopt bound (helper "flowgain"): the static constraint and
+  // the figures reported beside the answer.
+  try {
+    control::FlowGainOptions fo;
+    fo.margin = st.constraints.flow_gain_margin > 0 ? st.constraints.flow_gain_margin : 1.0;
+    const control::FlowGainReport rep = control::flow_gain_requirement(run.ev.system(), run.ev.cycle(), fo);
+    const control::EventFlowGain& g = rep.events[rep.governing];
+    r.requirement = {{"flow_gain_lpm_per_bar", rep.flow_gain_lpm_per_bar},
+                     {"rated_flow_lpm_at_5bar", rep.rated_flow_lpm_at_5bar},
+                     {"margin", rep.margin},
+                     {"governing_event", g.event},
+                     {"governing_label", g.label},
+                     {"rate_feasible", rep.rate_feasible}};
+    run.ev.set_requirement(rep.rated_flow_lpm_at_5bar / rep.margin);
+    if (st.constraints.flow_gain_margin > 0)
+      run.q_floor = std::min(st.rated_flow_lpm.hi, std::max(st.rated_flow_lpm.lo, rep.rated_flow_lpm_at_5bar));
+    try {
+      const control::NlpBound b = control::nlp_bound(run.ev.system(), run.ev.cycle(), g.event, {});
+      r.nlp_bound = {{"feasible", b.feasible},
+                     {"message", b.message},
+                     {"event", g.event},
+                     {"rated_flow_lpm_at_5bar", b.rated_flow_lpm_at_5bar},
+                     {"flow_gain_lpm_per_bar", b.flow_gain_lpm_per_bar}};
+    } catch (const std::exception& e) {
+      r.nlp_bound = {{"feasible", false}, {"message", e.what()}};
+    }
+  } catch (const std::exception& e) {
+    if (st.constraints.flow_gain_margin > 0) throw;
+    r.requirement = {{"error", e.what()}};
+  }
+  run.q_floor = std::max(run.q_floor, st.rated_flow_lpm.lo);
+
+  // Scenarios (helper "robust"): the worst-case grid and the Monte Carlo sample.
+#ifdef VDVP_SIZING_SCENARIOS
+  if (!st.scenarios.is_null()) {
+    const control::ScenarioSet set = control::parse_scenario_set(st.scenarios, st.path + ": scenarios");
+    run.grid.push_back(json());
+    for (const control::Scenario& sc : set.grid)
+      if (sc.name != "nominal") run.grid.push_back(scenario_json(sc));
+    for (const control::Scenario& sc : control::monte_carlo_scenarios(set))
+      run.mc.push_back(scenario_json(sc));
+  }
+#else
+  if (!st.scenarios.is_null())
+    throw InputError(st.path, "scenarios need control/scenario, which is not in this build");
+#endif
+
+  run.box.q = st.rated_flow_lpm;
+  run.box.f = st.bandwidth_hz;
+  run.box.slew = st.slew_limit;
+  run.box.q_tol = st.optimiser.flow_tolerance_lpm;
+  run.box.f_tol = st.optimiser.bandwidth_tolerance_hz;
+
+  try {
+    // The system as given, for comparison.
+    {
+      const ValveCandidate b = run.ev.baseline();
+      const CandidateEvaluation e = run.ev.evaluate({b}, run.nominal, "baseline").front();
+      const SizingAnswer a = run.answer(e, run.nominal);
+      r.baseline = {{"system", run.ev.system().name},
+                    {"valve", valve_json(b)},
+                    {"flow_gain_lpm_per_bar", a.flow_gain_lpm_per_bar},
+                    {"bandwidth_hz_100", a.bandwidth_hz_100},
+                    {"bandwidth_hz_50", a.bandwidth_hz_50},
+                    {"evaluation", evaluation_json(e, true)}};
+    }
+    std::vector<CandidateEvaluation> sample;
+    CandidateEvaluation best1;
+    if (st.objective != SizingObjective::kCatalogue) best1 = run.stage1(sample);
+    // The gains the bisection holds: the stage-1 best (feasible, else least violating).
+    if (st.kp) run.box.kp = sample.empty() ? 0.5 * (st.kp->lo + st.kp->hi) : best1.valve.kp;
+    if (st.ki_per_s)
+      run.box.ki_per_s = sample.empty() ? 0.5 * (st.ki_per_s->lo + st.ki_per_s->hi) : best1.valve.ki_per_s;
+
+    CandidateEvaluation nominal_best;
+    double s_nom = 1.0;
+    if (st.objective == SizingObjective::kCatalogue) {
+      std::vector<ValveCandidate> rows;
+      for (const CatalogueValve& v : st.catalogue) {
+        ValveCandidate c;
+        c.label = v.name;
+        c.rated_flow_lpm_at_5bar = v.rated_flow_lpm_at_5bar;
+        c.bandwidth_hz = v.bandwidth_hz;
+        c.slew_limit_strokes_per_s = v.slew_limit_strokes_per_s;
+        rows.push_back(c);
+      }
+      const std::vector<CandidateEvaluation> e = run.ev.evaluate(rows, run.nominal, "catalogue");
+      json list = json::array();
+      const CandidateEvaluation* best = nullptr;
+      for (std::size_t i = 0; i < e.size(); ++i) {
+        json row = evaluation_json(e[i], false);
+        row["valve"] = valve_json(e[i].valve);
+        row["provenance"] = st.catalogue[i].provenance;
+        list.push_back(row);
+        if (e[i].feasible ? (!best || !best->feasible || run.cost(e[i].valve) < run.cost(best->valve))
+                          : (!best || (!best->feasible && e[i].binding.normalised < best->binding.normalised)))
+          best = &e[i];
+      }
+      run.stages.push_back({{"stage", "catalogue: every row"}, {"valves", list}});
+      nominal_best = *best;
+    } else if (st.objective == SizingObjective::kLexicographic) {
+      const LexicographicResult lex =
+          lexicographic_bisection(run.box, run.oracle(run.nominal), run.q_floor, 0.0, sample);
+      run.candidates_ += lex.candidates;
+      run.stages.push_back({{"stage", "2: bracketed bisection (flow at the top bandwidth, then bandwidth)"},
+                            {"candidates", lex.candidates},
+                            {"feasible", lex.feasible},
+                            {"trace", lex.trace}});
+      nominal_best = lex.best;
+      s_nom = lex.s;
+      if (lex.feasible && st.optimiser.polish != "none" && run.remaining() > 0) {
+        auto J = [&](const ValveCandidate& c) {
+          return (c.rated_flow_lpm_at_5bar - st.rated_flow_lpm.lo) / std::max(1e-9, st.rated_flow_lpm.hi - st.rated_flow_lpm.lo) +
+                 1e-3 * (st.bandwidth_hz.hi > st.bandwidth_hz.lo
+                             ? (c.bandwidth_hz - st.bandwidth_hz.lo) / (st.bandwidth_hz.hi - st.bandwidth_hz.lo)
+                             : 0.0);
+        };
+        json rep;
+        const auto pol = run.nlopt_stage(st.optimiser.polish, run.to_unit(lex.best.valve, lex.s),
+                                         std::min(run.remaining(), 12),
+                                         std::max(0.02, 2 * st.optimiser.flow_tolerance_lpm /
+                                                            std::max(1e-9, st.rated_flow_lpm.hi - st.rated_flow_lpm.lo)),
+                                         J, "polish", rep);
+        run.candidates_ += rep["candidates"].get<int64_t>();
+        const bool better = pol && J(pol->valve) < J(lex.best.valve) - 1e-12;
+        rep["improved"] = better;
+        run.stages.push_back(rep);
+        if (better) {
+          nominal_best = *pol;
+          s_nom = run.to_unit(pol->valve, 0)[1];
+          s_nom = (st.bandwidth_hz.hi > st.bandwidth_hz.lo)
+                      ? (pol->valve.bandwidth_hz - st.bandwidth_hz.lo) / (st.bandwidth_hz.hi - st.bandwidth_hz.lo)
+                      : s_nom;
+        }
+      }
+    } else {  // cost
+      auto C = [&](const ValveCandidate& c) { return run.cost(c); };
+      std::optional<CandidateEvaluation> best;
+      if (best1.feasible) best = best1;
+      for (const CandidateEvaluation& e : sample)
+        if (e.feasible && (!best || C(e.valve) < C(best->valve))) best = e;
+      if (st.optimiser.global == "bisection") {
+        std::vector<double> qs = linspace(run.q_floor, st.rated_flow_lpm.hi, std::max(2, st.curves.flow_points));
+        const std::vector<double> s = least_bandwidth(run.box, run.oracle(run.nominal), qs);
+        for (std::size_t i = 0; i < qs.size(); ++i) {
+          if (std::isnan(s[i])) continue;
+          const CandidateEvaluation e = run.ev.evaluate({candidate_at(run.box, qs[i], s[i])}, run.nominal, "curve").front();
+          if (e.feasible && (!best || C(e.valve) < C(best->valve))) best = e;
+        }
+        run.stages.push_back({{"stage", "2: least bandwidth per flow (bisection), least cost on it"},
+                              {"flows", qs.size()}});
+      } else {
+        json rep;
+        std::vector<double> x0 = best ? run.to_unit(best->valve, (best->valve.bandwidth_hz - st.bandwidth_hz.lo) /
+                                                                      std::max(1e-9, st.bandwidth_hz.hi - st.bandwidth_hz.lo))
+                                      : std::vector<double>(2 + (st.kp ? 1 : 0) + (st.ki_per_s ? 1 : 0), 0.5);
+        for (double& x : x0) x = std::clamp(x, 0.0, 1.0);
+        const auto g = run.nlopt_stage(st.optimiser.global, x0, std::max(1, run.remaining() / 2), 0.25, C,
+                                       "global", rep);
+        run.candidates_ += rep["candidates"].get<int64_t>();
+        run.stages.push_back(rep);
+        if (g && (!best || C(g->valve) < C(best->valve))) best = g;
+      }
+      if (best && st.optimiser.polish != "none" && run.remaining() > 0) {
+        json rep;
+        const double s0 = st.bandwidth_hz.hi > st.bandwidth_hz.lo
+                              ? (best->valve.bandwidth_hz - st.bandwidth_hz.lo) / (st.bandwidth_hz.hi - st.bandwidth_hz.lo)
+                              : 1.0;
+        const auto pol = run.nlopt_stage(st.optimiser.polish, run.to_unit(best->valve, s0),
+                                         std::min(run.remaining(), 15), 0.05, C, "polish", rep);
+        run.candidates_ += rep["candidates"].get<int64_t>();
+        run.stages.push_back(rep);
+        if (pol && C(pol->valve) < C(best->valve)) best = pol;
+      }
+      if (best) {
+        nominal_best = *best;
+      } else {
+        // Nothing feasible: report the least-violating candidate seen.
+        nominal_best = sample.empty() ? CandidateEvaluation{} : sample.front();
+        for (const CandidateEvaluation& e : sample)
+          if (e.binding.normalised < nominal_best.binding.normalised) nominal_best = e;
+      }
+      if (st.bandwidth_hz.hi > st.bandwidth_hz.lo)
+        s_nom = (nominal_best.valve.bandwidth_hz - st.bandwidth_hz.lo) / (st.bandwidth_hz.hi - st.bandwidth_hz.lo);
+    }
+    r.nominal = run.answer(nominal_best, run.nominal);
+
+    // Robust: the worst case over the grid, from the nominal answer up (never smaller).
+    if (o.robust && run.grid.size() > 1) {
+      CandidateEvaluation rb;
+      if (st.objective == SizingObjective::kCatalogue) {
+        std::vector<ValveCandidate> rows;
+        for (const CatalogueValve& v : st.catalogue) {
+          ValveCandidate c;
+          c.label = v.name;
+          c.rated_flow_lpm_at_5bar = v.rated_flow_lpm_at_5bar;
+          c.bandwidth_hz = v.bandwidth_hz;
+          c.slew_limit_strokes_per_s = v.slew_limit_strokes_per_s;
+          if (!r.nominal.feasible || !Run::lex_less(CandidateEvaluation{c}, r.nominal.evaluation) ||
+              c.rated_flow_lpm_at_5bar >= r.nominal.valve.rated_flow_lpm_at_5bar)
+            rows.push_back(c);
+        }
+        const std::vector<CandidateEvaluation> e = run.ev.evaluate(rows, run.grid, "robust");
+        const CandidateEvaluation* best = nullptr;
+        for (const CandidateEvaluation& x : e)
+          if (x.feasible ? (!best || !best->feasible || run.cost(x.valve) < run.cost(best->valve))
+                         : (!best || (!best->feasible && x.binding.normalised < best->binding.normalised)))
+            best = &x;
+        rb = best ? *best : r.nominal.evaluation;
+      } else {
+        const double q0 = r.nominal.feasible ? r.nominal.valve.rated_flow_lpm_at_5bar : run.q_floor;
+        SearchBox rbox = run.box;
+        rbox.kp = r.nominal.valve.kp;
+        rbox.ki_per_s = r.nominal.valve.ki_per_s;
+        const LexicographicResult lex =
+            lexicographic_bisection(rbox, run.oracle(run.grid), q0, r.nominal.feasible ? s_nom : 0.0, {});
+        run.stages.push_back({{"stage", "robust: bisection over the scenario grid from the nominal answer"},
+                              {"candidates", lex.candidates},
+                              {"scenarios", run.grid.size()},
+                              {"feasible", lex.feasible},
+                              {"trace", lex.trace}});
+        rb = lex.best;
+      }
+      r.robust = run.answer(rb, run.grid);
+    } else {
+      r.robust = r.nominal;
+    }
+
+    // Monte Carlo: the probability that the chosen valves meet every constraint.
+    if (o.robust && !run.mc.empty()) {
+      json mcj = json::object();
+      for (const auto& [name, a] : {std::pair<std::string, const SizingAnswer*>{"robust", &r.robust},
+                                    {"nominal", &r.nominal}}) {
+        run.ev.evaluate({a->valve}, run.mc, "monte-carlo");
+        int ok = 0;
+        json worst = nullptr;
+        double worst_v = -1e300;
+        for (const json& sc : run.mc) {
+          const CandidateEvaluation e = run.ev.evaluate({a->valve}, {sc}, "monte-carlo").front();
+          ok += e.feasible ? 1 : 0;
+          if (e.binding.normalised > worst_v) {
+            worst_v = e.binding.normalised;
+            worst = constraint_json(e.binding);
+          }
+        }
+        mcj[name] = {{"samples", run.mc.size()},
+                     {"meets_all", ok},
+                     {"probability_meets_all", double(ok) / double(run.mc.size())},
+                     {"worst", worst}};
+      }
+      r.monte_carlo = mcj;
+    }
+
+    // Trade-off curves (nominal).
+    const std::string dir = o.curves_dir.empty()
+                                ? std::filesystem::path(o.db_path).parent_path().string()
+                                : o.curves_dir;
+    const std::string stem = (dir.empty() ? std::string() : dir + "/") + "size-valve-" + st.name;
+    if (st.objective != SizingObjective::kCatalogue && st.curves.flow_points >= 2) {
+      const double q_lo = r.nominal.feasible ? r.nominal.valve.rated_flow_lpm_at_5bar : st.rated_flow_lpm.lo;
+      SearchBox cbox = run.box;
+      cbox.kp = r.nominal.valve.kp;
+      cbox.ki_per_s = r.nominal.valve.ki_per_s;
+      cbox.f_tol = 2 * run.box.f_tol;  // the curve is a picture: half the answer's resolution
+      const std::vector<double> qs = linspace(q_lo, st.rated_flow_lpm.hi, st.curves.flow_points);
+      const std::vector<double> s = least_bandwidth(cbox, run.oracle(run.nominal), qs);
+      std::vector<std::vector<double>> rows;
+      for (std::size_t i = 0; i < qs.size(); ++i) {
+        const ValveCandidate c = candidate_at(cbox, qs[i], std::isnan(s[i]) ? 1.0 : s[i]);
+        const control::DutySystem sys = run.ev.candidate_system(c);
+        rows.push_back({qs[i], qs[i] / kRatedDpBar, std::isnan(s[i]) ? kSizingNaN : c.bandwidth_hz,
+                        std::isnan(s[i]) ? kSizingNaN : spool_bw(sys.valve, 1.0),
+                        std::isnan(s[i]) ? kSizingNaN : spool_bw(sys.valve, 0.5),
+                        std::isnan(c.slew_limit_strokes_per_s) ? kSizingNaN : c.slew_limit_strokes_per_s,
+                        std::isnan(s[i]) ? 0.0 : 1.0});
+      }
+      r.curve_flow_csv = stem + "-least-bandwidth.csv";
+      write_csv(r.curve_flow_csv,
+                {"rated_flow_lpm_at_5bar", "flow_gain_lpm_per_bar", "least_small_signal_bandwidth_hz",
+                 "bandwidth_hz_100", "bandwidth_hz_50", "slew_limit_strokes_per_s", "feasible"},
+                rows);
+    }
+    if (st.objective != SizingObjective::kCatalogue && st.curves.bandwidth_points >= 2) {
+      std::vector<ValveCandidate> c;
+      SearchBox cbox = run.box;
+      cbox.kp = r.nominal.valve.kp;
+      cbox.ki_per_s = r.nominal.valve.ki_per_s;
+      for (double s : linspace(0.0, 1.0, st.curves.bandwidth_points))
+        c.push_back(candidate_at(cbox, r.nominal.valve.rated_flow_lpm_at_5bar, s));
+      const std::vector<CandidateEvaluation> e = run.ev.evaluate(c, run.nominal, "curve");
+      std::vector<std::vector<double>> rows;
+      for (const CandidateEvaluation& x : e) {
+        const control::DutySystem sys = run.ev.candidate_system(x.valve);
+        rows.push_back({x.valve.bandwidth_hz, spool_bw(sys.valve, 1.0), spool_bw(sys.valve, 0.5),
+                        x.response_time_s, x.feasible ? 1.0 : 0.0, x.binding.normalised});
+      }
+      r.curve_bandwidth_csv = stem + "-response-vs-bandwidth.csv";
+      write_csv(r.curve_bandwidth_csv,
+                {"small_signal_bandwidth_hz", "bandwidth_hz_100", "bandwidth_hz_50",
+                 "response_time_median_s", "feasible", "worst_normalised_violation"},
+                rows);
+    }
+
+    // The recommendation verified once on the full model over the whole cycle.
+    if (st.verify_full_model) {
+      const SizingAnswer& a = r.robust.feasible ? r.robust : r.nominal;
+      const CandidateEvaluation e = run.ev.evaluate({a.valve}, run.nominal, "full-model", true).front();
+      r.verified_full_model = e.feasible;
+      r.full_model = evaluation_json(e, true);
+      r.full_model["valve"] = valve_json(a.valve);
+    }
+  } catch (const Interrupted&) {
+    r.interrupted = true;
+  }
+  r.stages = run.stages;
+  r.evaluations = run.ev.evaluations();
+  r.simulations_this_run = run.ev.simulated();
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return r;
+}
+
+namespace {
+
+json answer_json(const SizingAnswer& a) {
+  auto n = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  json j = {{"feasible", a.feasible},
+            {"flow_gain_lpm_per_bar", a.flow_gain_lpm_per_bar},
+            {"flow_gain_both_ways_lpm_per_bar",
+             {{"a_to_d", a.flow_gain_lpm_per_bar}, {"d_to_tank", a.flow_gain_lpm_per_bar}}},
+            {"rated_flow_lpm_at_5bar", a.valve.rated_flow_lpm_at_5bar},
+            {"bandwidth_hz_100", n(a.bandwidth_hz_100)},
+            {"bandwidth_hz_50", n(a.bandwidth_hz_50)},
+            {"small_signal_bandwidth_hz", a.valve.bandwidth_hz},
+            {"slew_limit_strokes_per_s", n(a.valve.slew_limit_strokes_per_s)},
+            {"kp", n(a.valve.kp)},
+            {"ki_per_s", n(a.valve.ki_per_s)},
+            {"binding_constraint", constraint_json(a.evaluation.binding)},
+            {"binding_scenario", a.evaluation.binding.scenario},
+            {"response_time_s", n(a.evaluation.response_time_s)},
+            {"scenarios", a.scenarios}};
+  if (!a.valve.label.empty()) j["label"] = a.valve.label;
+  json v = json::array();
+  for (const ConstraintValue& c : a.evaluation.constraints)
+    if (c.normalised > 0) v.push_back(constraint_json(c));
+  j["violations"] = v;
+  return j;
+}
+
+}  // namespace
+
+json sizing_result_json(const SizingResult& r) {
+  json j = answer_json(r.nominal);
+  j["study"] = r.study;
+  j["objective"] = objective_name(r.objective);
+  j["interrupted"] = r.interrupted;
+  j["robust"] = answer_json(r.robust);
+  if (!r.monte_carlo.is_null()) j["robust"]["monte_carlo"] = r.monte_carlo;
+  j["evaluations"] = r.evaluations;
+  j["simulations_this_run"] = r.simulations_this_run;
+  j["verified_full_model"] = r.verified_full_model;
+  j["full_model"] = r.full_model;
+  j["requirement"] = r.requirement;
+  j["nlp_bound"] = r.nlp_bound;
+  j["baseline"] = r.baseline;
+  j["dissertation"] = {{"flow_gain_lpm_per_bar", 5.0},
+                       {"rated_flow_lpm_at_5bar", 25.0},
+                       {"bandwidth_hz_100", 20.0},
+                       {"bandwidth_hz_50", 60.0},
+                       {"source", "Sec. 8.1 (L1700-1702); control-notes.md 1D"}};
+  j["monotonicity"] = r.monotonicity;
+  j["stages"] = r.stages;
+  j["curves"] = {{"least_bandwidth_vs_flow_gain", r.curve_flow_csv.empty() ? json(nullptr) : json(r.curve_flow_csv)},
+                 {"response_time_vs_bandwidth",
+                  r.curve_bandwidth_csv.empty() ? json(nullptr) : json(r.curve_bandwidth_csv)}};
+  j["wall_s"] = r.wall_s;
+  return j;
+}
+
 }  // namespace vdvp::studies

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "control/duty_cycle.hpp"
 #include "studies/sizing_study.hpp"
 
 namespace vdvp::studies {

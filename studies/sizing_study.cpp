@@ -1,5 +1,6 @@
 #include "studies/sizing_study.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/csv.hpp"
@@ -144,7 +145,7 @@ SizingStudy parse_sizing_study(const json& j, const std::string& path) {
     const JsonReader c = r.object("constraints");
     c.only({"event_targets", "max_time_outside_band_s", "max_time_below_floor_s",
             "oscillation_rms_bar_max", "gain_margin_db_min", "phase_margin_deg_min",
-            "flow_gain_margin", "note"});
+            "flow_gain_margin", "events", "note"});
     SizingConstraints& k = s.constraints;
     k.event_targets = c.boolean("event_targets", true);
     k.max_time_outside_band_s = c.number_in("max_time_outside_band_s", 0, 1e6, 0);
@@ -155,11 +156,25 @@ SizingStudy parse_sizing_study(const json& j, const std::string& path) {
     if (c.has("phase_margin_deg_min"))
       k.phase_margin_deg_min = c.number_in("phase_margin_deg_min", 0, 180);
     k.flow_gain_margin = c.number_in("flow_gain_margin", 0, 100, 0);
+    if (c.has("events")) {
+      for (double e : c.numbers("events")) {
+        if (e != std::floor(e) || e < 0 || e >= static_cast<double>(cycle.events.size()))
+          throw InputError(c.path("events"), "event " + num(e) + " is not an index of the cycle's " +
+                                                 std::to_string(cycle.events.size()) + " events");
+        k.events.push_back(static_cast<int>(e));
+      }
+      if (k.events.empty()) throw InputError(c.path("events"), "empty: omit it for every event");
+    }
   }
   if (s.constraints.event_targets) {
     bool any = false;
-    for (const control::CycleEvent& e : cycle.events)
-      any = any || e.targets.rise_time_s || e.targets.delay_s || e.targets.overshoot_Pa;
+    for (std::size_t i = 0; i < cycle.events.size(); ++i) {
+      const control::CycleEvent& e = cycle.events[i];
+      const bool chosen = s.constraints.events.empty() ||
+                          std::count(s.constraints.events.begin(), s.constraints.events.end(),
+                                     static_cast<int>(i)) > 0;
+      any = any || (chosen && (e.targets.rise_time_s || e.targets.delay_s || e.targets.overshoot_Pa));
+    }
     if (!any)
       throw InputError(r.path("cycle"), cycle_path +
                                             ": no event states a rise-time, delay or overshoot "

@@ -40,6 +40,9 @@ struct CatalogueValve {
 
 struct SizingConstraints {
   bool event_targets = true;          // rise time, delay and overshoot from the cycle's events
+  // The events (indices into the cycle's events table) whose targets are constraints; empty:
+  // every event. A target no valve can meet (the pump's own limits) is left out here, stated.
+  std::vector<int> events;
   double max_time_outside_band_s = 0;  // tracking band of the cycle's limits (steady windows)
   double max_time_below_floor_s = 0;   // pressure floor of the cycle's limits
   // No sustained oscillation (issue 9's oscillation_rms_bar); unset: not constrained.
