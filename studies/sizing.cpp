@@ -341,6 +341,10 @@ class CandidateEvaluator {
       const double t1 = full ? cycle_.t_end() : windows_[s.window].second;
       for (ConstraintValue& k : duty_constraints(study_.constraints, cycle_, t0, t1, o.scalars,
                                                  s.scenario)) {
+        if (full && k.name == "tracking_band") {
+          e.whole_cycle_outside_band_s = k.value;
+          continue;
+        }
         if (k.name == "rise_time" && s.scenario == scenarios_front_name(scenarios) &&
             std::isfinite(k.value))
           rises[s.cand].push_back(k.value);
@@ -770,22 +774,31 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
   try {
     control::FlowGainOptions fo;
     fo.margin = st.constraints.flow_gain_margin > 0 ? st.constraints.flow_gain_margin : 1.0;
-    const control::FlowGainReport rep = control::flow_gain_requirement(run.ev.system(), run.ev.cycle(), fo);
+    // Over the constrained events only (the ones left out are beyond any valve).
+    control::DutyCycle req_cycle = run.ev.cycle();
+    if (!st.constraints.events.empty()) {
+      req_cycle.events.clear();
+      for (int e : st.constraints.events) req_cycle.events.push_back(run.ev.cycle().events[static_cast<std::size_t>(e)]);
+    }
+    const control::FlowGainReport rep = control::flow_gain_requirement(run.ev.system(), req_cycle, fo);
     const control::EventFlowGain& g = rep.events[rep.governing];
+    const int governing = st.constraints.events.empty()
+                              ? static_cast<int>(g.event)
+                              : st.constraints.events[g.event];
     r.requirement = {{"flow_gain_lpm_per_bar", rep.flow_gain_lpm_per_bar},
                      {"rated_flow_lpm_at_5bar", rep.rated_flow_lpm_at_5bar},
                      {"margin", rep.margin},
-                     {"governing_event", g.event},
+                     {"governing_event", governing},
                      {"governing_label", g.label},
                      {"rate_feasible", rep.rate_feasible}};
     run.ev.set_requirement(rep.rated_flow_lpm_at_5bar / rep.margin);
     if (st.constraints.flow_gain_margin > 0)
       run.q_floor = std::min(st.rated_flow_lpm.hi, std::max(st.rated_flow_lpm.lo, rep.rated_flow_lpm_at_5bar));
     try {
-      const control::NlpBound b = control::nlp_bound(run.ev.system(), run.ev.cycle(), g.event, {});
+      const control::NlpBound b = control::nlp_bound(run.ev.system(), req_cycle, g.event, {});
       r.nlp_bound = {{"feasible", b.feasible},
                      {"message", b.message},
-                     {"event", g.event},
+                     {"event", governing},
                      {"rated_flow_lpm_at_5bar", b.rated_flow_lpm_at_5bar},
                      {"flow_gain_lpm_per_bar", b.flow_gain_lpm_per_bar}};
     } catch (const std::exception& e) {
@@ -1075,6 +1088,8 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
       r.verified_full_model = e.feasible;
       r.full_model = evaluation_json(e, true);
       r.full_model["valve"] = valve_json(a.valve);
+      r.full_model["whole_cycle_time_outside_band_s"] =
+          std::isnan(e.whole_cycle_outside_band_s) ? json(nullptr) : json(e.whole_cycle_outside_band_s);
     }
   } catch (const Interrupted&) {
     r.interrupted = true;

@@ -53,6 +53,9 @@ struct CandidateEvaluation {
   ConstraintValue binding;  // the largest normalised value (the active one when feasible)
   std::vector<ConstraintValue> constraints;
   double response_time_s = kSizingNaN;  // median 10-90 % rise over the constrained steps
+  // Full-model verification over the whole cycle: the time outside the tracking band there,
+  // reported, not constrained (it includes the events the study leaves out).
+  double whole_cycle_outside_band_s = kSizingNaN;
 };
 
 struct SizingAnswer {

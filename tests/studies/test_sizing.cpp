@@ -1,0 +1,179 @@
+// Valve sizing through the batch engine on a short constructed cycle (a Fig. 73-like 6 -> 10 bar
+// step at 2000 rpm, 1.2 s): the answer is feasible and honest, every case is stored and read
+// back, an interrupted sizing continued on the same database gives the uninterrupted answer, 1
+// and 2 threads agree, and an infeasible box names its binding constraint and event.
+#include "studies/sizing.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "common/json.hpp"
+#include "results/store.hpp"
+#include "studies/sizing_study.hpp"
+#include "tests/support.hpp"
+
+namespace vdvp::studies {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+std::string src(const std::string& rel) { return (fs::path(VDVP_SOURCE_DIR) / rel).string(); }
+
+class Sizing : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string csv = "t_s,speed_rpm,p_ref_bar,load_a_bar_per_lpm2,load_b_bar_per_lpm\n";
+    for (int i = 0; i <= 12; ++i)
+      csv += std::to_string(i / 10.0) + ",2000," + (i < 2 ? "6" : "10") + ",0.00444444,0.0733333\n";
+    test_support::write_text(dir_.file("step.csv"), csv);
+    test_support::write_text(dir_.file("step.json"), R"J({
+      "name": "step", "provenance": "synthetic", "source": "test_sizing", "pump": "reference",
+      "temperature_C": 50, "air_fraction": 0.03, "p_tank_bar_abs": 1.01325,
+      "warmup_s": 0, "max_gap_s": 0.2,
+      "columns": {"t_s": {"unit": "s"}, "speed_rpm": {"unit": "rpm", "interpolation": "linear"},
+                  "p_ref_bar": {"unit": "bar", "interpolation": "hold"},
+                  "load_a_bar_per_lpm2": {"unit": "bar/(L/min)^2", "interpolation": "hold"},
+                  "load_b_bar_per_lpm": {"unit": "bar/(L/min)", "interpolation": "hold"}},
+      "limits": {"p_floor_bar": 3.0, "below_ref_margin_bar": 0.5,
+                 "tracking_bands": [{"speed_max_rpm": 5500, "band_bar": 1.0}]},
+      "events": [{"t_start_s": 0.2, "t_end_s": 1.2, "kind": "p_ref_step", "direction": "up",
+                  "label": "step 6 -> 10 bar",
+                  "targets": {"rise_time_s": 0.1, "delay_s": 0.05, "overshoot_bar": 1.0,
+                              "error_band_bar": 1.0}}]
+    })J");
+  }
+
+  json study() const {
+    return json::parse(R"({
+      "name": "t", "system": ")" + src("studies/control/pi-20hz.json") + R"(",
+      "cycle": "step.csv",
+      "decision": {"rated_flow_lpm_at_5bar": {"min": 2, "max": 20},
+                   "bandwidth_hz": {"min": 20, "max": 60},
+                   "kp": {"min": 2, "max": 2}, "ki_per_s": {"min": 2, "max": 2}},
+      "constraints": {"max_time_outside_band_s": 0.2},
+      "optimiser": {"batch_size": 2, "polish": "none", "flow_tolerance_lpm": 3,
+                    "bandwidth_tolerance_hz": 15},
+      "curves": {"flow_points": 0, "bandwidth_points": 0},
+      "verify_full_model": false
+    })");
+  }
+
+  SizingStudy load(const json& j) const {
+    test_support::write_text(dir_.file("study.json"), j.dump());
+    return load_sizing_study(dir_.file("study.json"));
+  }
+
+  SizingRunOptions options(const std::string& db, int threads) const {
+    SizingRunOptions o;
+    o.db_path = dir_.file(db);
+    o.threads = threads;
+    o.quiet = true;
+    o.curves_dir = dir_.path();
+    return o;
+  }
+
+  test_support::TempDir dir_;
+};
+
+void expect_same(const SizingAnswer& a, const SizingAnswer& b) {
+  EXPECT_EQ(a.feasible, b.feasible);
+  EXPECT_DOUBLE_EQ(a.valve.rated_flow_lpm_at_5bar, b.valve.rated_flow_lpm_at_5bar);
+  EXPECT_DOUBLE_EQ(a.valve.bandwidth_hz, b.valve.bandwidth_hz);
+  EXPECT_EQ(a.evaluation.binding.name, b.evaluation.binding.name);
+  EXPECT_DOUBLE_EQ(a.evaluation.binding.normalised, b.evaluation.binding.normalised);
+}
+
+TEST_F(Sizing, InterruptAndContinueGivesTheUninterruptedAnswerWithOneOrTwoThreads) {
+  const SizingStudy s = load(study());
+  const SizingResult full = run_sizing(s, options("a.db", 2));
+  ASSERT_FALSE(full.interrupted);
+  ASSERT_TRUE(full.nominal.feasible) << constraint_json(full.nominal.evaluation.binding);
+  EXPECT_GE(full.nominal.valve.rated_flow_lpm_at_5bar, 2.0);
+  EXPECT_LE(full.nominal.valve.rated_flow_lpm_at_5bar, 20.0);
+  EXPECT_DOUBLE_EQ(full.nominal.flow_gain_lpm_per_bar, full.nominal.valve.rated_flow_lpm_at_5bar / 5);
+  EXPECT_GT(full.nominal.bandwidth_hz_100, 0);
+  EXPECT_EQ(full.simulations_this_run, full.evaluations);
+  // The nominal answer meets every constraint; no scenarios: the robust answer is the nominal.
+  for (const ConstraintValue& c : full.nominal.evaluation.constraints) EXPECT_LE(c.normalised, 0) << c.name;
+  expect_same(full.robust, full.nominal);
+
+  // Stopped after 5 new simulations, then continued on the same database with one thread.
+  SizingRunOptions stop = options("b.db", 1);
+  stop.stop_after_new = 5;
+  const SizingResult part = run_sizing(s, stop);
+  EXPECT_TRUE(part.interrupted);
+  EXPECT_EQ(part.simulations_this_run, 5);
+  const SizingResult cont = run_sizing(s, options("b.db", 1));
+  EXPECT_FALSE(cont.interrupted);
+  EXPECT_EQ(cont.simulations_this_run, full.evaluations - 5);
+  EXPECT_EQ(cont.evaluations, full.evaluations);
+  expect_same(cont.nominal, full.nominal);
+
+  // Everything is stored: a third run simulates nothing and gives the same answer.
+  const SizingResult again = run_sizing(s, options("b.db", 2));
+  EXPECT_EQ(again.simulations_this_run, 0);
+  expect_same(again.nominal, full.nominal);
+  // The cases are in the database under sizing studies, with the candidate as factors.
+  const results::Store store(dir_.file("b.db"), {.read_only = true});
+  int64_t cases = 0;
+  for (const std::string& n : store.study_names())
+    if (n.rfind("sizing:t:", 0) == 0) cases += store.study(n).n_cases;
+  EXPECT_EQ(cases, full.evaluations);
+}
+
+TEST_F(Sizing, InfeasibleBoxNamesTheBindingConstraintAndEvent) {
+  json j = study();
+  j["decision"]["rated_flow_lpm_at_5bar"] = {{"min", 0.2}, {"max", 0.3}};
+  j["decision"]["bandwidth_hz"] = {{"min", 5}, {"max", 6}};
+  const SizingResult r = run_sizing(load(j), options("c.db", 2));
+  EXPECT_FALSE(r.interrupted);
+  EXPECT_FALSE(r.nominal.feasible);
+  const ConstraintValue& b = r.nominal.evaluation.binding;
+  EXPECT_GT(b.normalised, 0);
+  EXPECT_EQ(b.event, 0);
+  EXPECT_EQ(b.event_label, "step 6 -> 10 bar");
+  EXPECT_EQ(b.scenario, "nominal");
+  const json jb = constraint_json(b);
+  EXPECT_FALSE(jb["met"].get<bool>());
+  EXPECT_TRUE(jb["missed_by"].is_null() || jb["missed_by"].get<double>() > 0) << jb.dump();
+  const json out = sizing_result_json(r);
+  EXPECT_FALSE(out["feasible"].get<bool>());
+  EXPECT_EQ(out["binding_constraint"]["event"], 0);
+}
+
+TEST(SizingConstraints, NormalisedToTheirTargets) {
+  control::DutyCycle c;
+  control::CycleEvent e;
+  e.t_start_s = 1;
+  e.t_end_s = 2;
+  e.label = "up";
+  e.targets.rise_time_s = 0.1;
+  e.targets.delay_s = 0.05;
+  e.targets.overshoot_Pa = 1e5;
+  c.events = {e};
+  SizingConstraints k;
+  k.max_time_outside_band_s = 0.2;
+  const std::vector<std::pair<std::string, double>> s = {
+      {"event0_rise_time_s", 0.15},       {"event0_delay_s", 0.02},
+      {"event0_overshoot_bar", kSizingNaN}, {"time_outside_band_s", 0.1},
+      {"time_below_floor_s", 0.0}};
+  const auto v = duty_constraints(k, c, 0, 3, s, "cold");
+  ASSERT_EQ(v.size(), 4u);  // rise, delay, (no overshoot: undefined), band, floor
+  EXPECT_EQ(v[0].name, "rise_time");
+  EXPECT_NEAR(v[0].normalised, 0.5, 1e-12);
+  EXPECT_EQ(v[0].scenario, "cold");
+  EXPECT_EQ(v[1].name, "delay");
+  EXPECT_NEAR(v[1].normalised, -0.6, 1e-12);
+  EXPECT_EQ(v[2].name, "tracking_band");
+  EXPECT_NEAR(v[2].normalised, -0.5, 1e-12);
+  EXPECT_EQ(v[3].name, "pressure_floor");
+  // An event outside the window is not constrained; an unreached level misses by the limit.
+  EXPECT_EQ(duty_constraints(k, c, 1.5, 3, s, "").size(), 2u);
+  const auto u = duty_constraints(k, c, 0, 3, {{"event0_rise_time_s", kSizingNaN}}, "");
+  EXPECT_DOUBLE_EQ(u[0].normalised, 1.0);
+}
+
+}  // namespace
+}  // namespace vdvp::studies
