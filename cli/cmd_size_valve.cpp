@@ -29,8 +29,9 @@ std::string num(const nlohmann::json& v, int precision = 3) {
 
 std::string binding_text(const nlohmann::json& b) {
   std::string s = b["name"].get<std::string>();
-  if (!b["event_label"].is_null()) s += " at event " + std::to_string(b["event"].get<int>()) +
-                                        " (" + b["event_label"].get<std::string>() + ")";
+  if (!b["event_label"].is_null())
+    s += " at event " + std::to_string(b["event"].get<int>()) + " (" +
+         b["event_label"].get<std::string>() + ")";
   s += ", scenario " + b["scenario"].get<std::string>() + ": " + num(b["value"]) + " " +
        b["unit"].get<std::string>() + " against " + num(b["limit"]);
   if (!b["met"].get<bool>()) s += ", missed by " + num(b["missed_by"]);
@@ -40,12 +41,12 @@ std::string binding_text(const nlohmann::json& b) {
 void print_answer(const char* what, const nlohmann::json& a) {
   std::cout << what << ": ";
   if (!a["feasible"].get<bool>()) std::cout << "INFEASIBLE, closest ";
-  std::cout << num(a["flow_gain_lpm_per_bar"]) << " (L/min)/bar (" << num(a["rated_flow_lpm_at_5bar"])
-            << " L/min at 5 bar per edge), " << num(a["bandwidth_hz_100"]) << " Hz at +-100 %, "
-            << num(a["bandwidth_hz_50"]) << " Hz at +-50 % (small-signal "
-            << num(a["small_signal_bandwidth_hz"]) << " Hz, slew "
-            << num(a["slew_limit_strokes_per_s"]) << " strokes/s)\n  binding: "
-            << binding_text(a["binding_constraint"]) << "\n";
+  std::cout << num(a["flow_gain_lpm_per_bar"]) << " (L/min)/bar ("
+            << num(a["rated_flow_lpm_at_5bar"]) << " L/min at 5 bar per edge), "
+            << num(a["bandwidth_hz_100"]) << " Hz at +-100 %, " << num(a["bandwidth_hz_50"])
+            << " Hz at +-50 % (small-signal " << num(a["small_signal_bandwidth_hz"]) << " Hz, slew "
+            << num(a["slew_limit_strokes_per_s"])
+            << " strokes/s)\n  binding: " << binding_text(a["binding_constraint"]) << "\n";
 }
 
 void print_text(const nlohmann::json& j) {
@@ -77,10 +78,12 @@ void print_text(const nlohmann::json& j) {
             << (j["verified_full_model"].get<bool>() ? "meets every constraint" : "FAILS");
   if (j["full_model"].contains("binding_constraint"))
     std::cout << " (binding " << binding_text(j["full_model"]["binding_constraint"]) << ")";
-  std::cout << "\n" << j["evaluations"] << " duty cases (" << j["simulations_this_run"]
+  std::cout << "\n"
+            << j["evaluations"] << " duty cases (" << j["simulations_this_run"]
             << " simulated now, the rest from the database) in " << num(j["wall_s"]) << " s\n";
   for (const char* k : {"least_bandwidth_vs_flow_gain", "response_time_vs_bandwidth"})
-    if (!j["curves"][k].is_null()) std::cout << "curve " << k << ": " << j["curves"][k].get<std::string>() << "\n";
+    if (!j["curves"][k].is_null())
+      std::cout << "curve " << k << ": " << j["curves"][k].get<std::string>() << "\n";
 }
 
 std::function<int()> setup(CLI::App& sub) {

@@ -10,12 +10,13 @@
 #include <sstream>
 
 #include "common/error.hpp"
+#include "common/json.hpp"
 #include "common/units.hpp"
 #include "control/eh_valve.hpp"
 #include "control/flow_gain.hpp"
-#include "control/nlp_bound.hpp"
 #include "control/io/duty_cycle_io.hpp"
 #include "control/metrics.hpp"
+#include "control/nlp_bound.hpp"
 #include "results/store.hpp"
 #include "solvers/nlopt_min.hpp"
 #include "studies/batch.hpp"
@@ -28,7 +29,6 @@
 
 // control/scenario (helper "robust") and control/pi_loop plug in when they are in the build.
 #if __has_include("control/scenario.hpp")
-#include "control/io/scenario_io.hpp"
 #include "control/scenario.hpp"
 #define VDVP_SIZING_SCENARIOS 1
 #endif
@@ -50,7 +50,8 @@ void set_path(json& j, const std::string& dotted, const json& v) {
   std::size_t from = 0;
   while (true) {
     const std::size_t dot = dotted.find('.', from);
-    const std::string part = dotted.substr(from, dot == std::string::npos ? dotted.npos : dot - from);
+    const std::string part =
+        dotted.substr(from, dot == std::string::npos ? dotted.npos : dot - from);
     if (dot == std::string::npos) {
       (*at)[part] = v;
       return;
@@ -72,7 +73,8 @@ void add_band_errors(const control::DutyCycle& full, const control::DutyRunOptio
   const std::vector<double>& t = col("t_s");
   const std::vector<double>& pa = col("p_a_bar");
   const double dt = o.metrics.dt_s;
-  const std::size_t n = static_cast<std::size_t>(std::floor((t.back() - t.front()) / dt + 1e-9)) + 1;
+  const std::size_t n =
+      static_cast<std::size_t>(std::floor((t.back() - t.front()) / dt + 1e-9)) + 1;
   std::vector<double> g(n), p(n);
   std::size_t j = 0;
   for (std::size_t k = 0; k < n; ++k) {
@@ -93,8 +95,8 @@ void add_band_errors(const control::DutyCycle& full, const control::DutyRunOptio
       // [from, t_end): at t_end the next step's reference already holds (a hold column takes
       // its new value at the step time), which is no tracking error of this event.
       if (g[k] >= from - 1e-12 && g[k] < e.t_end_s - 1e-9)
-        worst = std::max(worst, std::abs(full.value(control::Column::kPRef, g[k]) / units::kPaPerBar -
-                                         pf[k]));
+        worst = std::max(
+            worst, std::abs(full.value(control::Column::kPRef, g[k]) / units::kPaPerBar - pf[k]));
     out.scalars.emplace_back(kDutyEventPrefix + std::to_string(i) + "_band_error_bar", worst);
     ++i;
   }
@@ -123,6 +125,56 @@ control::Scenario scenario_from_json(const json& j) {
   sc.tau_rc_factor = n("tau_rc_factor", 1.0);
   sc.v_d0_factor = n("v_d0_factor", 1.0);
   return sc;
+}
+#endif
+
+#ifdef VDVP_SIZING_SCENARIOS
+// The study's "scenarios" section: {"grid": "worst_case" | {axis: [values]} ,
+// "list": [{name, temperature_C, air_fraction, spring_rate_factor, tau_rc_factor, v_d0_factor}],
+// "monte_carlo": {"samples": n, "seed": s}} (control/scenario: grids, ranges, Monte Carlo).
+control::ScenarioSet parse_scenarios(const json& j, const std::string& where) {
+  const JsonReader r(j, where);
+  r.only({"grid", "list", "monte_carlo", "note"});
+  control::ScenarioSet set;
+  if (r.has("grid")) {
+    if (j["grid"].is_string()) {
+      if (j["grid"] != "worst_case")
+        throw InputError(r.path("grid"), "expected \"worst_case\" or an object of axes");
+      set.grid = control::scenario_grid(control::worst_case_axes());
+    } else {
+      const JsonReader g = r.object("grid");
+      g.only(
+          {"temperature_C", "air_fraction", "spring_rate_factor", "tau_rc_factor", "v_d0_factor"});
+      control::ScenarioAxes a;
+      if (g.has("temperature_C")) a.temperature_C = g.numbers("temperature_C");
+      if (g.has("air_fraction")) a.air_fraction = g.numbers("air_fraction");
+      if (g.has("spring_rate_factor")) a.spring_rate_factor = g.numbers("spring_rate_factor");
+      if (g.has("tau_rc_factor")) a.tau_rc_factor = g.numbers("tau_rc_factor");
+      if (g.has("v_d0_factor")) a.v_d0_factor = g.numbers("v_d0_factor");
+      set.grid = control::scenario_grid(a);
+    }
+  }
+  if (r.has("list"))
+    for (const JsonReader& e : r.objects("list")) {
+      e.only({"name", "temperature_C", "air_fraction", "spring_rate_factor", "tau_rc_factor",
+              "v_d0_factor", "note"});
+      control::Scenario sc;
+      sc.name = e.string("name");
+      sc.temperature_C = e.number("temperature_C", kSizingNaN);
+      sc.air_fraction = e.number("air_fraction", kSizingNaN);
+      sc.spring_rate_factor = e.number("spring_rate_factor", 1.0);
+      sc.tau_rc_factor = e.number("tau_rc_factor", 1.0);
+      sc.v_d0_factor = e.number("v_d0_factor", 1.0);
+      set.grid.push_back(sc);
+    }
+  for (const control::Scenario& sc : set.grid) control::check_scenario(sc, where + ": " + sc.name);
+  if (r.has("monte_carlo")) {
+    const JsonReader m = r.object("monte_carlo");
+    m.only({"samples", "seed", "note"});
+    set.monte_carlo_samples = m.integer("samples", 0, 100000, 0);
+    set.seed = static_cast<std::uint64_t>(m.integer("seed", 0, 2000000000, 1));
+  }
+  return set;
 }
 #endif
 
@@ -205,8 +257,8 @@ std::vector<ConstraintValue> duty_constraints(const SizingConstraints& k,
         out.push_back(make("rise_time", scalar(s, p + "rise_time_s"), *T.rise_time_s,
                            *T.rise_time_s, "s", scenario, idx, ev.label));
       if (T.delay_s)
-        out.push_back(make("delay", scalar(s, p + "delay_s"), *T.delay_s, *T.delay_s, "s",
-                           scenario, idx, ev.label));
+        out.push_back(make("delay", scalar(s, p + "delay_s"), *T.delay_s, *T.delay_s, "s", scenario,
+                           idx, ev.label));
       const double os = scalar(s, p + "overshoot_bar");
       if (T.overshoot_Pa && !std::isnan(os)) {  // undefined: no crossing, the rise says so
         const double lim = *T.overshoot_Pa / units::kPaPerBar;
@@ -221,10 +273,15 @@ std::vector<ConstraintValue> duty_constraints(const SizingConstraints& k,
   }
   const double window = to_s - from_s;
   (void)window;
-  out.push_back(make("tracking_band", scalar(s, "time_outside_band_s"), k.max_time_outside_band_s,
-                     std::max(k.max_time_outside_band_s, 0.05), "s", scenario));
-  out.push_back(make("pressure_floor", scalar(s, "time_below_floor_s"), k.max_time_below_floor_s,
-                     std::max(k.max_time_below_floor_s, 0.05), "s", scenario));
+  // Times outside a limit cannot go below zero: none at all counts as a whole scale inside, so
+  // an untouched floor does not pose as the active constraint.
+  auto time_limit = [&](const char* name, const char* key, double lim) {
+    ConstraintValue c = make(name, scalar(s, key), lim, std::max(lim, 0.05), "s", scenario);
+    if (c.value == 0) c.normalised = std::min(c.normalised, -1.0);
+    out.push_back(c);
+  };
+  time_limit("tracking_band", "time_outside_band_s", k.max_time_outside_band_s);
+  time_limit("pressure_floor", "time_below_floor_s", k.max_time_below_floor_s);
   if (k.oscillation_rms_bar_max) {
     const double v = scalar(s, "oscillation_rms_bar");
     out.push_back(make("oscillation", v, *k.oscillation_rms_bar_max,
@@ -235,7 +292,7 @@ std::vector<ConstraintValue> duty_constraints(const SizingConstraints& k,
 
 json constraint_json(const ConstraintValue& c) {
   auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  json j = {{"name", c.name},         {"scenario", c.scenario}, {"value", num(c.value)},
+  json j = {{"name", c.name},          {"scenario", c.scenario}, {"value", num(c.value)},
             {"limit", num(c.limit)},   {"unit", c.unit},         {"normalised", num(c.normalised)},
             {"met", c.normalised <= 0}};
   j["event"] = c.event >= 0 ? json(c.event) : json(nullptr);
@@ -285,7 +342,8 @@ class CandidateEvaluator {
       windows_.push_back({b.contains("from_s") ? b["from_s"].get<double>() : cycle_.t_begin(),
                           b.contains("to_s") ? b["to_s"].get<double>() : cycle_.t_end()});
     }
-    prefix_ = "sizing:" + study.name + ":" + case_key(study.definition, sizing_model_version()).substr(0, 12);
+    prefix_ = "sizing:" + study.name + ":" +
+              case_key(study.definition, sizing_model_version()).substr(0, 12);
     preload();
   }
 
@@ -339,8 +397,8 @@ class CandidateEvaluator {
       }
       const double t0 = full ? cycle_.t_begin() : windows_[s.window].first;
       const double t1 = full ? cycle_.t_end() : windows_[s.window].second;
-      for (ConstraintValue& k : duty_constraints(study_.constraints, cycle_, t0, t1, o.scalars,
-                                                 s.scenario)) {
+      for (ConstraintValue& k :
+           duty_constraints(study_.constraints, cycle_, t0, t1, o.scalars, s.scenario)) {
         if (full && k.name == "tracking_band") {
           e.whole_cycle_outside_band_s = k.value;
           continue;
@@ -354,9 +412,10 @@ class CandidateEvaluator {
     for (std::size_t c = 0; c < cands.size(); ++c) {
       CandidateEvaluation& e = out[c];
       for (ConstraintValue& k : static_constraints(cands[c])) e.constraints.push_back(k);
-      e.binding = *std::max_element(
-          e.constraints.begin(), e.constraints.end(),
-          [](const ConstraintValue& a, const ConstraintValue& b) { return a.normalised < b.normalised; });
+      e.binding = *std::max_element(e.constraints.begin(), e.constraints.end(),
+                                    [](const ConstraintValue& a, const ConstraintValue& b) {
+                                      return a.normalised < b.normalised;
+                                    });
       e.feasible = e.binding.normalised <= 0;
       if (!rises[c].empty()) {
         std::sort(rises[c].begin(), rises[c].end());
@@ -372,8 +431,8 @@ class CandidateEvaluator {
     std::vector<ConstraintValue> out;
     if (study_.constraints.flow_gain_margin > 0 && requirement_lpm_ > 0) {
       const double lim = study_.constraints.flow_gain_margin * requirement_lpm_;
-      ConstraintValue k = make("static_flow_gain", lim, c.rated_flow_lpm_at_5bar, lim,
-                               "L/min at 5 bar", "nominal");
+      ConstraintValue k =
+          make("static_flow_gain", lim, c.rated_flow_lpm_at_5bar, lim, "L/min at 5 bar", "nominal");
       k.message = "Q_N >= margin x the 8.1-8.4 requirement";
       k.value = c.rated_flow_lpm_at_5bar;
       k.limit = lim;
@@ -408,8 +467,8 @@ class CandidateEvaluator {
   ValveCandidate baseline() const {
     ValveCandidate c;
     c.label = "baseline";
-    c.rated_flow_lpm_at_5bar = units::m3_per_s_to_lpm(
-        control::metering_flow(system_.valve.area, units::bar_to_pa(kRatedDpBar), rating_density()));
+    c.rated_flow_lpm_at_5bar = units::m3_per_s_to_lpm(control::metering_flow(
+        system_.valve.area, units::bar_to_pa(kRatedDpBar), rating_density()));
     c.bandwidth_hz = system_.valve.spool_f_hz;
     c.slew_limit_strokes_per_s = system_.valve.slew_rate;
     return c;
@@ -452,8 +511,10 @@ class CandidateEvaluator {
   }
 
   void preload() {
+    // Every sizing batch's cases: a key is the content of the case, so a case another sizing
+    // study (or an earlier version of this one) ran is the same run.
     for (const std::string& name : store_.study_names()) {
-      if (name.rfind(prefix_, 0) != 0) continue;
+      if (name.rfind("sizing:", 0) != 0) continue;
       for (const results::CaseRow& row : store_.list_cases(name)) {
         if (row.status != "done" && row.status != "failed") continue;
         CaseOutcome o;
@@ -481,9 +542,8 @@ class CandidateEvaluator {
     const std::string name = prefix_ + "/" + stage + "-" + sha256_hex(ids).substr(0, 12);
     results::RunSpec rs;
     rs.threads = options_.threads;
-    const results::RunPlan plan =
-        store_batch(store_, name, jobs, sizing_model_version(), rs, false,
-                    json{{"sizing", study_.name}, {"stage", stage}});
+    const results::RunPlan plan = store_batch(store_, name, jobs, sizing_model_version(), rs, false,
+                                              json{{"sizing", study_.name}, {"stage", stage}});
     StoreSinkOptions so;
     so.recall = true;
     so.study = name;
@@ -521,7 +581,6 @@ class CandidateEvaluator {
   double requirement_lpm_ = 0;
 };
 
-
 std::vector<ConstraintValue> CandidateEvaluator::margin_constraints(const ValveCandidate& c) const {
   std::vector<ConstraintValue> out;
 #ifdef VDVP_SIZING_PI_LOOP
@@ -536,10 +595,22 @@ std::vector<ConstraintValue> CandidateEvaluator::margin_constraints(const ValveC
   for (std::size_t e = 0; e < cycle_.events.size(); ++e) {
     const control::CycleEvent& ev = cycle_.events[e];
     if (ev.kind != control::EventKind::kPRefStep) continue;
+    if (!k.events.empty() &&
+        std::find(k.events.begin(), k.events.end(), static_cast<int>(e)) == k.events.end())
+      continue;
     const double w = cycle_.value(control::Column::kSpeed, ev.t_start_s);
     const double p = cycle_.value(control::Column::kPRef, ev.t_start_s);
+    control::PiLoopOptions po;
+    po.load_a = cycle_.value(control::Column::kLoadA, ev.t_start_s);
+    po.load_b = cycle_.value(control::Column::kLoadB, ev.t_start_s);
+    po.temperature_C = cycle_.meta.temperature_C;
+    po.air_fraction = cycle_.meta.air_fraction;
+    po.p_tank_abs_Pa = cycle_.meta.p_tank_abs_Pa;
+    // The loop after the step: at the new reference.
+    const double p_after = cycle_.value(control::Column::kPRef, ev.t_end_s - 1e-6);
+    (void)p;
     const control::PiLoopMargins m =
-        control::pi_loop_margins(s, units::rad_per_s_to_rpm(w), p / units::kPaPerBar);
+        control::pi_loop_margins(s, units::rad_per_s_to_rpm(w), p_after / units::kPaPerBar, po);
     if (m.gain_margin_db < worst_gm) {
       worst_gm = m.gain_margin_db;
       at_gm = ev.label;
@@ -589,9 +660,10 @@ json valve_json(const ValveCandidate& c) {
 }
 
 json evaluation_json(const CandidateEvaluation& e, bool all) {
-  json j = {{"feasible", e.feasible},
-            {"binding_constraint", constraint_json(e.binding)},
-            {"response_time_s", std::isnan(e.response_time_s) ? json(nullptr) : json(e.response_time_s)}};
+  json j = {
+      {"feasible", e.feasible},
+      {"binding_constraint", constraint_json(e.binding)},
+      {"response_time_s", std::isnan(e.response_time_s) ? json(nullptr) : json(e.response_time_s)}};
   if (all) {
     json v = json::array();
     for (const ConstraintValue& c : e.constraints)
@@ -648,15 +720,17 @@ struct Run {
   }
 
   ValveCandidate from_unit(const double* u) const {
-    ValveCandidate c = candidate_at(box, st.rated_flow_lpm.lo + u[0] * (st.rated_flow_lpm.hi - st.rated_flow_lpm.lo),
-                                    u[1]);
+    ValveCandidate c = candidate_at(
+        box, st.rated_flow_lpm.lo + u[0] * (st.rated_flow_lpm.hi - st.rated_flow_lpm.lo), u[1]);
     int k = 2;
     if (st.kp) c.kp = st.kp->lo + u[k++] * (st.kp->hi - st.kp->lo);
     if (st.ki_per_s) c.ki_per_s = st.ki_per_s->lo + u[k++] * (st.ki_per_s->hi - st.ki_per_s->lo);
     return c;
   }
   std::vector<double> to_unit(const ValveCandidate& c, double s) const {
-    auto u = [](double v, const SizingBounds& b) { return b.fixed() ? 0.0 : (v - b.lo) / (b.hi - b.lo); };
+    auto u = [](double v, const SizingBounds& b) {
+      return b.fixed() ? 0.0 : (v - b.lo) / (b.hi - b.lo);
+    };
     std::vector<double> x = {u(c.rated_flow_lpm_at_5bar, st.rated_flow_lpm), s};
     if (st.kp) x.push_back(std::isnan(c.kp) ? 0.5 : u(c.kp, *st.kp));
     if (st.ki_per_s) x.push_back(std::isnan(c.ki_per_s) ? 0.5 : u(c.ki_per_s, *st.ki_per_s));
@@ -666,11 +740,10 @@ struct Run {
   // An NLopt stage over the unit box: minimise `objective` subject to the worst normalised
   // constraint <= 0 (native for COBYLA/ISRES/ORIG_DIRECT, a penalty otherwise). Returns the best
   // feasible candidate it evaluated (NLopt's own x is not trusted on a kinked problem).
-  std::optional<CandidateEvaluation> nlopt_stage(const std::string& algorithm,
-                                                 const std::vector<double>& x0, int max_eval,
-                                                 double step,
-                                                 const std::function<double(const ValveCandidate&)>& objective,
-                                                 const std::string& stage, json& report) {
+  std::optional<CandidateEvaluation> nlopt_stage(
+      const std::string& algorithm, const std::vector<double>& x0, int max_eval, double step,
+      const std::function<double(const ValveCandidate&)>& objective, const std::string& stage,
+      json& report) {
     const int n = static_cast<int>(x0.size());
     std::map<std::vector<double>, CandidateEvaluation> seen;
     auto eval = [&](const double* u) -> const CandidateEvaluation& {
@@ -726,7 +799,8 @@ struct Run {
     if (st.ki_per_s) ranges.push_back({st.ki_per_s->lo, st.ki_per_s->hi});
     std::vector<ValveCandidate> c;
     if (st.optimiser.batch_size > 0)
-      for (const std::vector<double>& pt : latin_hypercube(ranges, st.optimiser.batch_size, st.optimiser.seed)) {
+      for (const std::vector<double>& pt :
+           latin_hypercube(ranges, st.optimiser.batch_size, st.optimiser.seed)) {
         ValveCandidate v = candidate_at(box, pt[0], pt[1]);
         std::size_t k = 2;
         if (st.kp) v.kp = pt[k++];
@@ -761,8 +835,9 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
   const auto t_start = std::chrono::steady_clock::now();
 #ifndef VDVP_SIZING_PI_LOOP
   if (st.constraints.gain_margin_db_min || st.constraints.phase_margin_deg_min)
-    throw InputError(st.path, "constraints.gain_margin_db_min / phase_margin_deg_min need "
-                              "control/pi_loop, which is not in this build");
+    throw InputError(st.path,
+                     "constraints.gain_margin_db_min / phase_margin_deg_min need "
+                     "control/pi_loop, which is not in this build");
 #endif
   Run run(st, o);
   SizingResult& r = run.r;
@@ -778,13 +853,14 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
     control::DutyCycle req_cycle = run.ev.cycle();
     if (!st.constraints.events.empty()) {
       req_cycle.events.clear();
-      for (int e : st.constraints.events) req_cycle.events.push_back(run.ev.cycle().events[static_cast<std::size_t>(e)]);
+      for (int e : st.constraints.events)
+        req_cycle.events.push_back(run.ev.cycle().events[static_cast<std::size_t>(e)]);
     }
-    const control::FlowGainReport rep = control::flow_gain_requirement(run.ev.system(), req_cycle, fo);
+    const control::FlowGainReport rep =
+        control::flow_gain_requirement(run.ev.system(), req_cycle, fo);
     const control::EventFlowGain& g = rep.events[rep.governing];
-    const int governing = st.constraints.events.empty()
-                              ? static_cast<int>(g.event)
-                              : st.constraints.events[g.event];
+    const int governing =
+        st.constraints.events.empty() ? static_cast<int>(g.event) : st.constraints.events[g.event];
     r.requirement = {{"flow_gain_lpm_per_bar", rep.flow_gain_lpm_per_bar},
                      {"rated_flow_lpm_at_5bar", rep.rated_flow_lpm_at_5bar},
                      {"margin", rep.margin},
@@ -793,7 +869,8 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
                      {"rate_feasible", rep.rate_feasible}};
     run.ev.set_requirement(rep.rated_flow_lpm_at_5bar / rep.margin);
     if (st.constraints.flow_gain_margin > 0)
-      run.q_floor = std::min(st.rated_flow_lpm.hi, std::max(st.rated_flow_lpm.lo, rep.rated_flow_lpm_at_5bar));
+      run.q_floor = std::min(st.rated_flow_lpm.hi,
+                             std::max(st.rated_flow_lpm.lo, rep.rated_flow_lpm_at_5bar));
     try {
       const control::NlpBound b = control::nlp_bound(run.ev.system(), req_cycle, g.event, {});
       r.nlp_bound = {{"feasible", b.feasible},
@@ -813,7 +890,7 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
   // Scenarios (helper "robust"): the worst-case grid and the Monte Carlo sample.
 #ifdef VDVP_SIZING_SCENARIOS
   if (!st.scenarios.is_null()) {
-    const control::ScenarioSet set = control::parse_scenario_set(st.scenarios, st.path + ": scenarios");
+    const control::ScenarioSet set = parse_scenarios(st.scenarios, st.path + ": scenarios");
     run.grid.push_back(json());
     for (const control::Scenario& sc : set.grid)
       if (sc.name != "nominal") run.grid.push_back(scenario_json(sc));
@@ -850,7 +927,8 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
     // The gains the bisection holds: the stage-1 best (feasible, else least violating).
     if (st.kp) run.box.kp = sample.empty() ? 0.5 * (st.kp->lo + st.kp->hi) : best1.valve.kp;
     if (st.ki_per_s)
-      run.box.ki_per_s = sample.empty() ? 0.5 * (st.ki_per_s->lo + st.ki_per_s->hi) : best1.valve.ki_per_s;
+      run.box.ki_per_s =
+          sample.empty() ? 0.5 * (st.ki_per_s->lo + st.ki_per_s->hi) : best1.valve.ki_per_s;
 
     CandidateEvaluation nominal_best;
     double s_nom = 1.0;
@@ -872,8 +950,10 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
         row["valve"] = valve_json(e[i].valve);
         row["provenance"] = st.catalogue[i].provenance;
         list.push_back(row);
-        if (e[i].feasible ? (!best || !best->feasible || run.cost(e[i].valve) < run.cost(best->valve))
-                          : (!best || (!best->feasible && e[i].binding.normalised < best->binding.normalised)))
+        if (e[i].feasible
+                ? (!best || !best->feasible || run.cost(e[i].valve) < run.cost(best->valve))
+                : (!best ||
+                   (!best->feasible && e[i].binding.normalised < best->binding.normalised)))
           best = &e[i];
       }
       run.stages.push_back({{"stage", "catalogue: every row"}, {"valves", list}});
@@ -882,25 +962,28 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
       const LexicographicResult lex =
           lexicographic_bisection(run.box, run.oracle(run.nominal), run.q_floor, 0.0, sample);
       run.candidates_ += lex.candidates;
-      run.stages.push_back({{"stage", "2: bracketed bisection (flow at the top bandwidth, then bandwidth)"},
-                            {"candidates", lex.candidates},
-                            {"feasible", lex.feasible},
-                            {"trace", lex.trace}});
+      run.stages.push_back(
+          {{"stage", "2: bracketed bisection (flow at the top bandwidth, then bandwidth)"},
+           {"candidates", lex.candidates},
+           {"feasible", lex.feasible},
+           {"trace", lex.trace}});
       nominal_best = lex.best;
       s_nom = lex.s;
       if (lex.feasible && st.optimiser.polish != "none" && run.remaining() > 0) {
         auto J = [&](const ValveCandidate& c) {
-          return (c.rated_flow_lpm_at_5bar - st.rated_flow_lpm.lo) / std::max(1e-9, st.rated_flow_lpm.hi - st.rated_flow_lpm.lo) +
+          return (c.rated_flow_lpm_at_5bar - st.rated_flow_lpm.lo) /
+                     std::max(1e-9, st.rated_flow_lpm.hi - st.rated_flow_lpm.lo) +
                  1e-3 * (st.bandwidth_hz.hi > st.bandwidth_hz.lo
-                             ? (c.bandwidth_hz - st.bandwidth_hz.lo) / (st.bandwidth_hz.hi - st.bandwidth_hz.lo)
+                             ? (c.bandwidth_hz - st.bandwidth_hz.lo) /
+                                   (st.bandwidth_hz.hi - st.bandwidth_hz.lo)
                              : 0.0);
         };
         json rep;
-        const auto pol = run.nlopt_stage(st.optimiser.polish, run.to_unit(lex.best.valve, lex.s),
-                                         std::min(run.remaining(), 12),
-                                         std::max(0.02, 2 * st.optimiser.flow_tolerance_lpm /
-                                                            std::max(1e-9, st.rated_flow_lpm.hi - st.rated_flow_lpm.lo)),
-                                         J, "polish", rep);
+        const auto pol = run.nlopt_stage(
+            st.optimiser.polish, run.to_unit(lex.best.valve, lex.s), std::min(run.remaining(), 12),
+            std::max(0.02, 2 * st.optimiser.flow_tolerance_lpm /
+                               std::max(1e-9, st.rated_flow_lpm.hi - st.rated_flow_lpm.lo)),
+            J, "polish", rep);
         run.candidates_ += rep["candidates"].get<int64_t>();
         const bool better = pol && J(pol->valve) < J(lex.best.valve) - 1e-12;
         rep["improved"] = better;
@@ -909,7 +992,8 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
           nominal_best = *pol;
           s_nom = run.to_unit(pol->valve, 0)[1];
           s_nom = (st.bandwidth_hz.hi > st.bandwidth_hz.lo)
-                      ? (pol->valve.bandwidth_hz - st.bandwidth_hz.lo) / (st.bandwidth_hz.hi - st.bandwidth_hz.lo)
+                      ? (pol->valve.bandwidth_hz - st.bandwidth_hz.lo) /
+                            (st.bandwidth_hz.hi - st.bandwidth_hz.lo)
                       : s_nom;
         }
       }
@@ -920,23 +1004,28 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
       for (const CandidateEvaluation& e : sample)
         if (e.feasible && (!best || C(e.valve) < C(best->valve))) best = e;
       if (st.optimiser.global == "bisection") {
-        std::vector<double> qs = linspace(run.q_floor, st.rated_flow_lpm.hi, std::max(2, st.curves.flow_points));
+        std::vector<double> qs =
+            linspace(run.q_floor, st.rated_flow_lpm.hi, std::max(2, st.curves.flow_points));
         const std::vector<double> s = least_bandwidth(run.box, run.oracle(run.nominal), qs);
         for (std::size_t i = 0; i < qs.size(); ++i) {
           if (std::isnan(s[i])) continue;
-          const CandidateEvaluation e = run.ev.evaluate({candidate_at(run.box, qs[i], s[i])}, run.nominal, "curve").front();
+          const CandidateEvaluation e =
+              run.ev.evaluate({candidate_at(run.box, qs[i], s[i])}, run.nominal, "curve").front();
           if (e.feasible && (!best || C(e.valve) < C(best->valve))) best = e;
         }
-        run.stages.push_back({{"stage", "2: least bandwidth per flow (bisection), least cost on it"},
-                              {"flows", qs.size()}});
+        run.stages.push_back(
+            {{"stage", "2: least bandwidth per flow (bisection), least cost on it"},
+             {"flows", qs.size()}});
       } else {
         json rep;
-        std::vector<double> x0 = best ? run.to_unit(best->valve, (best->valve.bandwidth_hz - st.bandwidth_hz.lo) /
-                                                                      std::max(1e-9, st.bandwidth_hz.hi - st.bandwidth_hz.lo))
-                                      : std::vector<double>(2 + (st.kp ? 1 : 0) + (st.ki_per_s ? 1 : 0), 0.5);
+        std::vector<double> x0 =
+            best ? run.to_unit(best->valve,
+                               (best->valve.bandwidth_hz - st.bandwidth_hz.lo) /
+                                   std::max(1e-9, st.bandwidth_hz.hi - st.bandwidth_hz.lo))
+                 : std::vector<double>(2 + (st.kp ? 1 : 0) + (st.ki_per_s ? 1 : 0), 0.5);
         for (double& x : x0) x = std::clamp(x, 0.0, 1.0);
-        const auto g = run.nlopt_stage(st.optimiser.global, x0, std::max(1, run.remaining() / 2), 0.25, C,
-                                       "global", rep);
+        const auto g = run.nlopt_stage(st.optimiser.global, x0, std::max(1, run.remaining() / 2),
+                                       0.25, C, "global", rep);
         run.candidates_ += rep["candidates"].get<int64_t>();
         run.stages.push_back(rep);
         if (g && (!best || C(g->valve) < C(best->valve))) best = g;
@@ -944,7 +1033,8 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
       if (best && st.optimiser.polish != "none" && run.remaining() > 0) {
         json rep;
         const double s0 = st.bandwidth_hz.hi > st.bandwidth_hz.lo
-                              ? (best->valve.bandwidth_hz - st.bandwidth_hz.lo) / (st.bandwidth_hz.hi - st.bandwidth_hz.lo)
+                              ? (best->valve.bandwidth_hz - st.bandwidth_hz.lo) /
+                                    (st.bandwidth_hz.hi - st.bandwidth_hz.lo)
                               : 1.0;
         const auto pol = run.nlopt_stage(st.optimiser.polish, run.to_unit(best->valve, s0),
                                          std::min(run.remaining(), 15), 0.05, C, "polish", rep);
@@ -961,7 +1051,8 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
           if (e.binding.normalised < nominal_best.binding.normalised) nominal_best = e;
       }
       if (st.bandwidth_hz.hi > st.bandwidth_hz.lo)
-        s_nom = (nominal_best.valve.bandwidth_hz - st.bandwidth_hz.lo) / (st.bandwidth_hz.hi - st.bandwidth_hz.lo);
+        s_nom = (nominal_best.valve.bandwidth_hz - st.bandwidth_hz.lo) /
+                (st.bandwidth_hz.hi - st.bandwidth_hz.lo);
     }
     r.nominal = run.answer(nominal_best, run.nominal);
 
@@ -983,8 +1074,9 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
         const std::vector<CandidateEvaluation> e = run.ev.evaluate(rows, run.grid, "robust");
         const CandidateEvaluation* best = nullptr;
         for (const CandidateEvaluation& x : e)
-          if (x.feasible ? (!best || !best->feasible || run.cost(x.valve) < run.cost(best->valve))
-                         : (!best || (!best->feasible && x.binding.normalised < best->binding.normalised)))
+          if (x.feasible
+                  ? (!best || !best->feasible || run.cost(x.valve) < run.cost(best->valve))
+                  : (!best || (!best->feasible && x.binding.normalised < best->binding.normalised)))
             best = &x;
         rb = best ? *best : r.nominal.evaluation;
       } else {
@@ -992,13 +1084,14 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
         SearchBox rbox = run.box;
         rbox.kp = r.nominal.valve.kp;
         rbox.ki_per_s = r.nominal.valve.ki_per_s;
-        const LexicographicResult lex =
-            lexicographic_bisection(rbox, run.oracle(run.grid), q0, r.nominal.feasible ? s_nom : 0.0, {});
-        run.stages.push_back({{"stage", "robust: bisection over the scenario grid from the nominal answer"},
-                              {"candidates", lex.candidates},
-                              {"scenarios", run.grid.size()},
-                              {"feasible", lex.feasible},
-                              {"trace", lex.trace}});
+        const LexicographicResult lex = lexicographic_bisection(
+            rbox, run.oracle(run.grid), q0, r.nominal.feasible ? s_nom : 0.0, {});
+        run.stages.push_back(
+            {{"stage", "robust: bisection over the scenario grid from the nominal answer"},
+             {"candidates", lex.candidates},
+             {"scenarios", run.grid.size()},
+             {"feasible", lex.feasible},
+             {"trace", lex.trace}});
         rb = lex.best;
       }
       r.robust = run.answer(rb, run.grid);
@@ -1009,8 +1102,9 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
     // Monte Carlo: the probability that the chosen valves meet every constraint.
     if (o.robust && !run.mc.empty()) {
       json mcj = json::object();
-      for (const auto& [name, a] : {std::pair<std::string, const SizingAnswer*>{"robust", &r.robust},
-                                    {"nominal", &r.nominal}}) {
+      for (const auto& [name, a] :
+           {std::pair<std::string, const SizingAnswer*>{"robust", &r.robust},
+            {"nominal", &r.nominal}}) {
         run.ev.evaluate({a->valve}, run.mc, "monte-carlo");
         int ok = 0;
         json worst = nullptr;
@@ -1037,7 +1131,8 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
                                 : o.curves_dir;
     const std::string stem = (dir.empty() ? std::string() : dir + "/") + "size-valve-" + st.name;
     if (st.objective != SizingObjective::kCatalogue && st.curves.flow_points >= 2) {
-      const double q_lo = r.nominal.feasible ? r.nominal.valve.rated_flow_lpm_at_5bar : st.rated_flow_lpm.lo;
+      const double q_lo =
+          r.nominal.feasible ? r.nominal.valve.rated_flow_lpm_at_5bar : st.rated_flow_lpm.lo;
       SearchBox cbox = run.box;
       cbox.kp = r.nominal.valve.kp;
       cbox.ki_per_s = r.nominal.valve.ki_per_s;
@@ -1048,17 +1143,19 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
       for (std::size_t i = 0; i < qs.size(); ++i) {
         const ValveCandidate c = candidate_at(cbox, qs[i], std::isnan(s[i]) ? 1.0 : s[i]);
         const control::DutySystem sys = run.ev.candidate_system(c);
-        rows.push_back({qs[i], qs[i] / kRatedDpBar, std::isnan(s[i]) ? kSizingNaN : c.bandwidth_hz,
-                        std::isnan(s[i]) ? kSizingNaN : spool_bw(sys.valve, 1.0),
-                        std::isnan(s[i]) ? kSizingNaN : spool_bw(sys.valve, 0.5),
-                        std::isnan(c.slew_limit_strokes_per_s) ? kSizingNaN : c.slew_limit_strokes_per_s,
-                        std::isnan(s[i]) ? 0.0 : 1.0});
+        rows.push_back(
+            {qs[i], qs[i] / kRatedDpBar, std::isnan(s[i]) ? kSizingNaN : c.bandwidth_hz,
+             std::isnan(s[i]) ? kSizingNaN : spool_bw(sys.valve, 1.0),
+             std::isnan(s[i]) ? kSizingNaN : spool_bw(sys.valve, 0.5),
+             std::isnan(c.slew_limit_strokes_per_s) ? kSizingNaN : c.slew_limit_strokes_per_s,
+             std::isnan(s[i]) ? 0.0 : 1.0});
       }
       r.curve_flow_csv = stem + "-least-bandwidth.csv";
-      write_csv(r.curve_flow_csv,
-                {"rated_flow_lpm_at_5bar", "flow_gain_lpm_per_bar", "least_small_signal_bandwidth_hz",
-                 "bandwidth_hz_100", "bandwidth_hz_50", "slew_limit_strokes_per_s", "feasible"},
-                rows);
+      write_csv(
+          r.curve_flow_csv,
+          {"rated_flow_lpm_at_5bar", "flow_gain_lpm_per_bar", "least_small_signal_bandwidth_hz",
+           "bandwidth_hz_100", "bandwidth_hz_50", "slew_limit_strokes_per_s", "feasible"},
+          rows);
     }
     if (st.objective != SizingObjective::kCatalogue && st.curves.bandwidth_points >= 2) {
       std::vector<ValveCandidate> c;
@@ -1084,12 +1181,14 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
     // The recommendation verified once on the full model over the whole cycle.
     if (st.verify_full_model) {
       const SizingAnswer& a = r.robust.feasible ? r.robust : r.nominal;
-      const CandidateEvaluation e = run.ev.evaluate({a.valve}, run.nominal, "full-model", true).front();
+      const CandidateEvaluation e =
+          run.ev.evaluate({a.valve}, run.nominal, "full-model", true).front();
       r.verified_full_model = e.feasible;
       r.full_model = evaluation_json(e, true);
       r.full_model["valve"] = valve_json(a.valve);
-      r.full_model["whole_cycle_time_outside_band_s"] =
-          std::isnan(e.whole_cycle_outside_band_s) ? json(nullptr) : json(e.whole_cycle_outside_band_s);
+      r.full_model["whole_cycle_time_outside_band_s"] = std::isnan(e.whole_cycle_outside_band_s)
+                                                            ? json(nullptr)
+                                                            : json(e.whole_cycle_outside_band_s);
     }
   } catch (const Interrupted&) {
     r.interrupted = true;
@@ -1151,7 +1250,8 @@ json sizing_result_json(const SizingResult& r) {
                        {"source", "Sec. 8.1 (L1700-1702); control-notes.md 1D"}};
   j["monotonicity"] = r.monotonicity;
   j["stages"] = r.stages;
-  j["curves"] = {{"least_bandwidth_vs_flow_gain", r.curve_flow_csv.empty() ? json(nullptr) : json(r.curve_flow_csv)},
+  j["curves"] = {{"least_bandwidth_vs_flow_gain",
+                  r.curve_flow_csv.empty() ? json(nullptr) : json(r.curve_flow_csv)},
                  {"response_time_vs_bandwidth",
                   r.curve_bandwidth_csv.empty() ? json(nullptr) : json(r.curve_bandwidth_csv)}};
   j["wall_s"] = r.wall_s;

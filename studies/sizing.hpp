@@ -31,10 +31,10 @@ inline constexpr double kSizingNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct ValveCandidate {
   double rated_flow_lpm_at_5bar = 0;
-  double bandwidth_hz = 0;                         // small-signal spool frequency (8.6)
-  double slew_limit_strokes_per_s = kSizingNaN;    // NaN: the system valve's; 0: none
-  double kp = kSizingNaN, ki_per_s = kSizingNaN;   // NaN: the system's controller
-  std::string label;                               // catalogue row, "baseline", ...
+  double bandwidth_hz = 0;                        // small-signal spool frequency (8.6)
+  double slew_limit_strokes_per_s = kSizingNaN;   // NaN: the system valve's; 0: none
+  double kp = kSizingNaN, ki_per_s = kSizingNaN;  // NaN: the system's controller
+  std::string label;                              // catalogue row, "baseline", ...
 };
 
 // One evaluated constraint. normalised = (value - limit) / scale: <= 0 met, > 0 missed by that
@@ -71,9 +71,9 @@ struct SizingRunOptions {
   std::string db_path = "vdvp.db";
   int threads = 0;
   bool quiet = false;
-  std::string curves_dir;        // "" = next to the database
-  int64_t stop_after_new = -1;   // stop (interrupted) after this many new simulations (tests)
-  bool robust = true;            // run the robust stage when the study has scenarios
+  std::string curves_dir;       // "" = next to the database
+  int64_t stop_after_new = -1;  // stop (interrupted) after this many new simulations (tests)
+  bool robust = true;           // run the robust stage when the study has scenarios
 };
 
 struct SizingResult {

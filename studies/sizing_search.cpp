@@ -87,7 +87,8 @@ LexicographicResult lexicographic_bisection(const SearchBox& box, const SizingOr
   // top bandwidth confirms it).
   for (const CandidateEvaluation& k : known) {
     const double q = k.valve.rated_flow_lpm_at_5bar;
-    if (!k.feasible || q < q_floor || (first >= 0 && q >= up) || (lo_infeasible && q <= lo)) continue;
+    if (!k.feasible || q < q_floor || (first >= 0 && q >= up) || (lo_infeasible && q <= lo))
+      continue;
     const CandidateEvaluation e = eval(q, 1.0, "bracket");
     note(e);
     if (e.feasible) {

@@ -24,7 +24,7 @@ struct SearchBox {
   SizingBounds q, f;
   std::optional<SizingBounds> slew;
   double q_tol = 0.5, f_tol = 1.0;
-  int line_points = 6;  // flow scan at the top bandwidth
+  int line_points = 6;                            // flow scan at the top bandwidth
   double kp = kSizingNaN, ki_per_s = kSizingNaN;  // controller held during the bisection
 };
 ValveCandidate candidate_at(const SearchBox& box, double q, double s);

@@ -25,8 +25,8 @@ SizingBounds bounds(const JsonReader& r, const char* key, double lo, double hi) 
   b.only({"min", "max", "note"});
   SizingBounds out{b.number_in("min", lo, hi), b.number_in("max", lo, hi)};
   if (!(out.hi >= out.lo))
-    throw InputError(r.path(key), "inverted bounds: min " + num(out.lo) + " > max " +
-                                      num(out.hi) + " (the unit is in the key)");
+    throw InputError(r.path(key), "inverted bounds: min " + num(out.lo) + " > max " + num(out.hi) +
+                                      " (the unit is in the key)");
   return out;
 }
 
@@ -64,8 +64,9 @@ std::vector<CatalogueValve> read_valve_catalogue(const std::string& path) {
     if (v.name.empty()) throw InputError(t.where(row), "column \"name\" is empty");
     if (!(v.rated_flow_lpm_at_5bar > 0) || !(v.bandwidth_hz > 0) ||
         !(v.slew_limit_strokes_per_s >= 0))
-      throw InputError(t.where(row), "rated_flow_lpm_at_5bar and bandwidth_hz must be > 0, "
-                                     "slew_limit_strokes_per_s >= 0");
+      throw InputError(t.where(row),
+                       "rated_flow_lpm_at_5bar and bandwidth_hz must be > 0, "
+                       "slew_limit_strokes_per_s >= 0");
     out.push_back(v);
   }
   if (out.empty()) throw InputError(path, "the catalogue has no valves");
@@ -106,7 +107,8 @@ SizingStudy parse_sizing_study(const json& j, const std::string& path) {
                                         num(cycle.t_begin()) + ", " + num(cycle.t_end()) + "] s");
       s.windows.push_back(win);
     }
-    if (s.windows.empty()) throw InputError(r.path("windows"), "empty: omit it for the whole cycle");
+    if (s.windows.empty())
+      throw InputError(r.path("windows"), "empty: omit it for the whole cycle");
   }
 
   const JsonReader d = r.object("decision");
@@ -136,8 +138,9 @@ SizingStudy parse_sizing_study(const json& j, const std::string& path) {
       s.catalogue_path = resolve_path(o.string("file"), path);
       s.catalogue = read_valve_catalogue(s.catalogue_path);
     } else {
-      throw InputError(o.path("type"), "expected \"lexicographic\", \"cost\" or \"catalogue\", got \"" +
-                                           type + "\"");
+      throw InputError(
+          o.path("type"),
+          "expected \"lexicographic\", \"cost\" or \"catalogue\", got \"" + type + "\"");
     }
   }
 
@@ -152,14 +155,16 @@ SizingStudy parse_sizing_study(const json& j, const std::string& path) {
     k.max_time_below_floor_s = c.number_in("max_time_below_floor_s", 0, 1e6, 0);
     if (c.has("oscillation_rms_bar_max"))
       k.oscillation_rms_bar_max = c.number_in("oscillation_rms_bar_max", 0, 1e3);
-    if (c.has("gain_margin_db_min")) k.gain_margin_db_min = c.number_in("gain_margin_db_min", 0, 100);
+    if (c.has("gain_margin_db_min"))
+      k.gain_margin_db_min = c.number_in("gain_margin_db_min", 0, 100);
     if (c.has("phase_margin_deg_min"))
       k.phase_margin_deg_min = c.number_in("phase_margin_deg_min", 0, 180);
     k.flow_gain_margin = c.number_in("flow_gain_margin", 0, 100, 0);
     if (c.has("events")) {
       for (double e : c.numbers("events")) {
         if (e != std::floor(e) || e < 0 || e >= static_cast<double>(cycle.events.size()))
-          throw InputError(c.path("events"), "event " + num(e) + " is not an index of the cycle's " +
+          throw InputError(c.path("events"), "event " + num(e) +
+                                                 " is not an index of the cycle's " +
                                                  std::to_string(cycle.events.size()) + " events");
         k.events.push_back(static_cast<int>(e));
       }
@@ -173,7 +178,8 @@ SizingStudy parse_sizing_study(const json& j, const std::string& path) {
       const bool chosen = s.constraints.events.empty() ||
                           std::count(s.constraints.events.begin(), s.constraints.events.end(),
                                      static_cast<int>(i)) > 0;
-      any = any || (chosen && (e.targets.rise_time_s || e.targets.delay_s || e.targets.overshoot_Pa));
+      any =
+          any || (chosen && (e.targets.rise_time_s || e.targets.delay_s || e.targets.overshoot_Pa));
     }
     if (!any)
       throw InputError(r.path("cycle"), cycle_path +
@@ -200,9 +206,10 @@ SizingStudy parse_sizing_study(const json& j, const std::string& path) {
     p.flow_tolerance_lpm = o.number_in("flow_tolerance_lpm", 1e-6, 1e4, 0.5);
     p.bandwidth_tolerance_hz = o.number_in("bandwidth_tolerance_hz", 1e-6, 1e4, 1.0);
     if (p.global != "bisection" && p.global.rfind("GN_", 0) != 0 && p.global.rfind("LN_", 0) != 0)
-      throw InputError(o.path("global"),
-                       "expected \"bisection\" or a derivative-free NLopt name (GN_*, LN_*), got \"" +
-                           p.global + "\"");
+      throw InputError(
+          o.path("global"),
+          "expected \"bisection\" or a derivative-free NLopt name (GN_*, LN_*), got \"" + p.global +
+              "\"");
     if (p.polish != "none" && p.polish.rfind("LN_", 0) != 0)
       throw InputError(o.path("polish"),
                        "expected \"none\" or a local derivative-free NLopt name (LN_*), got \"" +

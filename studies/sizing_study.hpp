@@ -39,7 +39,7 @@ struct CatalogueValve {
 };
 
 struct SizingConstraints {
-  bool event_targets = true;          // rise time, delay and overshoot from the cycle's events
+  bool event_targets = true;  // rise time, delay and overshoot from the cycle's events
   // The events (indices into the cycle's events table) whose targets are constraints; empty:
   // every event. A target no valve can meet (the pump's own limits) is left out here, stated.
   std::vector<int> events;

@@ -2,14 +2,13 @@
 // step at 2000 rpm, 1.2 s): the answer is feasible and honest, every case is stored and read
 // back, an interrupted sizing continued on the same database gives the uninterrupted answer, 1
 // and 2 threads agree, and an infeasible box names its binding constraint and event.
-#include "studies/sizing.hpp"
-
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
 #include "common/json.hpp"
 #include "results/store.hpp"
+#include "studies/sizing.hpp"
 #include "studies/sizing_study.hpp"
 #include "tests/support.hpp"
 
@@ -47,7 +46,8 @@ class Sizing : public ::testing::Test {
 
   json study() const {
     return json::parse(R"({
-      "name": "t", "system": ")" + src("studies/control/pi-20hz.json") + R"(",
+      "name": "t", "system": ")" +
+                       src("studies/control/pi-20hz.json") + R"(",
       "cycle": "step.csv",
       "decision": {"rated_flow_lpm_at_5bar": {"min": 2, "max": 20},
                    "bandwidth_hz": {"min": 20, "max": 60},
@@ -92,11 +92,13 @@ TEST_F(Sizing, InterruptAndContinueGivesTheUninterruptedAnswerWithOneOrTwoThread
   ASSERT_TRUE(full.nominal.feasible) << constraint_json(full.nominal.evaluation.binding);
   EXPECT_GE(full.nominal.valve.rated_flow_lpm_at_5bar, 2.0);
   EXPECT_LE(full.nominal.valve.rated_flow_lpm_at_5bar, 20.0);
-  EXPECT_DOUBLE_EQ(full.nominal.flow_gain_lpm_per_bar, full.nominal.valve.rated_flow_lpm_at_5bar / 5);
+  EXPECT_DOUBLE_EQ(full.nominal.flow_gain_lpm_per_bar,
+                   full.nominal.valve.rated_flow_lpm_at_5bar / 5);
   EXPECT_GT(full.nominal.bandwidth_hz_100, 0);
   EXPECT_EQ(full.simulations_this_run, full.evaluations);
   // The nominal answer meets every constraint; no scenarios: the robust answer is the nominal.
-  for (const ConstraintValue& c : full.nominal.evaluation.constraints) EXPECT_LE(c.normalised, 0) << c.name;
+  for (const ConstraintValue& c : full.nominal.evaluation.constraints)
+    EXPECT_LE(c.normalised, 0) << c.name;
   expect_same(full.robust, full.nominal);
 
   // Stopped after 5 new simulations, then continued on the same database with one thread.
@@ -155,10 +157,11 @@ TEST(SizingConstraints, NormalisedToTheirTargets) {
   c.events = {e};
   SizingConstraints k;
   k.max_time_outside_band_s = 0.2;
-  const std::vector<std::pair<std::string, double>> s = {
-      {"event0_rise_time_s", 0.15},       {"event0_delay_s", 0.02},
-      {"event0_overshoot_bar", kSizingNaN}, {"time_outside_band_s", 0.1},
-      {"time_below_floor_s", 0.0}};
+  const std::vector<std::pair<std::string, double>> s = {{"event0_rise_time_s", 0.15},
+                                                         {"event0_delay_s", 0.02},
+                                                         {"event0_overshoot_bar", kSizingNaN},
+                                                         {"time_outside_band_s", 0.1},
+                                                         {"time_below_floor_s", 0.0}};
   const auto v = duty_constraints(k, c, 0, 3, s, "cold");
   ASSERT_EQ(v.size(), 4u);  // rise, delay, (no overshoot: undefined), band, floor
   EXPECT_EQ(v[0].name, "rise_time");
@@ -169,6 +172,7 @@ TEST(SizingConstraints, NormalisedToTheirTargets) {
   EXPECT_EQ(v[2].name, "tracking_band");
   EXPECT_NEAR(v[2].normalised, -0.5, 1e-12);
   EXPECT_EQ(v[3].name, "pressure_floor");
+  EXPECT_DOUBLE_EQ(v[3].normalised, -1.0);  // no time below the floor: a whole scale inside
   // An event outside the window is not constrained; an unreached level misses by the limit.
   EXPECT_EQ(duty_constraints(k, c, 1.5, 3, s, "").size(), 2u);
   const auto u = duty_constraints(k, c, 0, 3, {{"event0_rise_time_s", kSizingNaN}}, "");

@@ -1,11 +1,11 @@
 // The sizing search core on constructed problems with known answers: the lexicographic
 // bisection, the non-monotone flow axis, the infeasible case, the robust search from the nominal
 // answer, the least-bandwidth curve and the monotonicity check.
-#include "studies/sizing_search.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "studies/sizing_search.hpp"
 
 namespace vdvp::studies {
 namespace {
@@ -98,8 +98,8 @@ TEST(SizingSearch, InfeasibleNamesItsBindingConstraint) {
 
 TEST(SizingSearch, RobustAnswerIsNeverSmallerThanTheNominal) {
   Constructed nominal;
-  const auto nom = lexicographic_bisection(
-      box(), [&](auto& c, auto& s) { return nominal(c, s); }, 1.0, 0.0, {});
+  const auto nom =
+      lexicographic_bisection(box(), [&](auto& c, auto& s) { return nominal(c, s); }, 1.0, 0.0, {});
   ASSERT_TRUE(nom.feasible);
   // Worst case over scenarios: each scenario tightens the flow and bandwidth needs.
   Constructed cold, hot;
@@ -119,8 +119,8 @@ TEST(SizingSearch, RobustAnswerIsNeverSmallerThanTheNominal) {
   EXPECT_NEAR(rob.best.valve.bandwidth_hz, 20 + 160 / rob.q, 0.06);
   // A scenario that binds nothing beyond the nominal leaves the answer where it is (s from the
   // nominal up, never below).
-  const auto same = lexicographic_bisection(
-      box(), [&](auto& c, auto& s) { return nominal(c, s); }, nom.q, nom.s, {});
+  const auto same = lexicographic_bisection(box(), [&](auto& c, auto& s) { return nominal(c, s); },
+                                            nom.q, nom.s, {});
   EXPECT_DOUBLE_EQ(same.q, nom.q);
   EXPECT_GE(same.best.valve.bandwidth_hz, nom.best.valve.bandwidth_hz);
 }
@@ -129,7 +129,8 @@ TEST(SizingSearch, LeastBandwidthCurve) {
   Constructed p;
   SearchBox b = box();
   const std::vector<double> qs = {5, 8, 20, 40};
-  const std::vector<double> s = least_bandwidth(b, [&](auto& c, auto& st) { return p(c, st); }, qs);
+  const std::vector<double> s = least_bandwidth(
+      b, [&](auto& c, auto& st) { return p(c, st); }, qs);
   ASSERT_EQ(s.size(), 4u);
   EXPECT_TRUE(std::isnan(s[0]));  // below q_min: no bandwidth helps
   for (std::size_t i = 1; i < qs.size(); ++i) {

@@ -1,13 +1,12 @@
 // The sizing study file: the shipped reference parses; bad input is InputError naming the file
 // and the key (inverted bounds, a cycle without events, a catalogue with missing columns, ...).
-#include "studies/sizing_study.hpp"
-
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
 #include "common/error.hpp"
 #include "common/json.hpp"
+#include "studies/sizing_study.hpp"
 #include "tests/support.hpp"
 
 namespace vdvp::studies {
@@ -20,8 +19,10 @@ std::string src(const std::string& rel) { return (fs::path(VDVP_SOURCE_DIR) / re
 
 json minimal() {
   return json::parse(R"({
-    "name": "t", "system": ")" + src("studies/control/pi-20hz.json") + R"(",
-    "cycle": ")" + src("studies/cycles/transmission.csv") + R"(",
+    "name": "t", "system": ")" +
+                     src("studies/control/pi-20hz.json") + R"(",
+    "cycle": ")" + src("studies/cycles/transmission.csv") +
+                     R"(",
     "windows": [{"from_s": 16.8, "to_s": 19.0}],
     "decision": {"rated_flow_lpm_at_5bar": {"min": 2, "max": 20},
                  "bandwidth_hz": {"min": 20, "max": 60}},
