@@ -959,25 +959,49 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
       run.stages.push_back({{"stage", "catalogue: every row"}, {"valves", list}});
       nominal_best = *best;
     } else if (st.objective == SizingObjective::kLexicographic) {
-      const LexicographicResult lex =
-          lexicographic_bisection(run.box, run.oracle(run.nominal), run.q_floor, 0.0, sample);
-      run.candidates_ += lex.candidates;
-      run.stages.push_back(
-          {{"stage", "2: bracketed bisection (flow at the top bandwidth, then bandwidth)"},
-           {"candidates", lex.candidates},
-           {"feasible", lex.feasible},
-           {"trace", lex.trace}});
+      auto s_of = [&](const ValveCandidate& c) {
+        return st.bandwidth_hz.hi > st.bandwidth_hz.lo
+                   ? (c.bandwidth_hz - st.bandwidth_hz.lo) /
+                         (st.bandwidth_hz.hi - st.bandwidth_hz.lo)
+                   : 1.0;
+      };
+      // "Least flow gain, then least bandwidth" scalarised for NLopt: the bandwidth's weight is
+      // below the flow tolerance's, so it only orders candidates of (nearly) equal flow.
+      auto J = [&](const ValveCandidate& c) {
+        return (c.rated_flow_lpm_at_5bar - st.rated_flow_lpm.lo) /
+                   std::max(1e-9, st.rated_flow_lpm.hi - st.rated_flow_lpm.lo) +
+               1e-3 * s_of(c);
+      };
+      LexicographicResult lex;
+      if (st.optimiser.global == "bisection") {
+        lex = lexicographic_bisection(run.box, run.oracle(run.nominal), run.q_floor, 0.0, sample);
+        run.candidates_ += lex.candidates;
+        run.stages.push_back(
+            {{"stage", "2: bracketed bisection (flow at the top bandwidth, then bandwidth)"},
+             {"candidates", lex.candidates},
+             {"feasible", lex.feasible},
+             {"trace", lex.trace}});
+      } else {
+        // An NLopt global stage from the stage-1 best instead (the algorithm comparison).
+        json rep;
+        std::vector<double> x0 =
+            sample.empty() ? std::vector<double>(2 + (st.kp ? 1 : 0) + (st.ki_per_s ? 1 : 0), 0.5)
+                           : run.to_unit(best1.valve, s_of(best1.valve));
+        for (double& x : x0) x = std::clamp(x, 0.0, 1.0);
+        const auto g = run.nlopt_stage(st.optimiser.global, x0, std::max(1, run.remaining()), 0.25,
+                                       J, "global", rep);
+        run.candidates_ += rep["candidates"].get<int64_t>();
+        run.stages.push_back(rep);
+        std::optional<CandidateEvaluation> best = g;
+        if (best1.feasible && (!best || J(best1.valve) < J(best->valve))) best = best1;
+        lex.feasible = best.has_value();
+        lex.best = best ? *best : best1;
+        lex.s = s_of(lex.best.valve);
+        lex.q = lex.best.valve.rated_flow_lpm_at_5bar;
+      }
       nominal_best = lex.best;
       s_nom = lex.s;
       if (lex.feasible && st.optimiser.polish != "none" && run.remaining() > 0) {
-        auto J = [&](const ValveCandidate& c) {
-          return (c.rated_flow_lpm_at_5bar - st.rated_flow_lpm.lo) /
-                     std::max(1e-9, st.rated_flow_lpm.hi - st.rated_flow_lpm.lo) +
-                 1e-3 * (st.bandwidth_hz.hi > st.bandwidth_hz.lo
-                             ? (c.bandwidth_hz - st.bandwidth_hz.lo) /
-                                   (st.bandwidth_hz.hi - st.bandwidth_hz.lo)
-                             : 0.0);
-        };
         json rep;
         const auto pol = run.nlopt_stage(
             st.optimiser.polish, run.to_unit(lex.best.valve, lex.s), std::min(run.remaining(), 12),
@@ -990,11 +1014,7 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
         run.stages.push_back(rep);
         if (better) {
           nominal_best = *pol;
-          s_nom = run.to_unit(pol->valve, 0)[1];
-          s_nom = (st.bandwidth_hz.hi > st.bandwidth_hz.lo)
-                      ? (pol->valve.bandwidth_hz - st.bandwidth_hz.lo) /
-                            (st.bandwidth_hz.hi - st.bandwidth_hz.lo)
-                      : s_nom;
+          s_nom = s_of(pol->valve);
         }
       }
     } else {  // cost
