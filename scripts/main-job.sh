@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job on the built-in reference pump: the Table 2 point, the surrogate DOE of Sec. 8.2.2
 # (64 runs + 32 validation runs) into the default SQLite database vdvp.db, the surrogate fit, and
-# the control systems over the shipped duty cycle.
+# the control systems over the shipped duty cycle, and the valve sizing on the fitted surrogates.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -17,3 +17,23 @@ mkdir -p out
 ./build/cli/vdvp analyze baseline
 ./build/cli/vdvp duty studies/control/pi-20hz.json --cycle studies/cycles/transmission.csv \
   --timeseries out/duty-pi-20hz.csv
+# Valve sizing (issue 10) on the surrogates this job just fitted: the shipped reference study with
+# its system's surrogates replaced by out/coeffs.json; nominal and robust answers beside the
+# dissertation's, the trade-off curves into out/, every case into vdvp.db (a re-run reads them).
+python3 - "$PWD" <<'PY'
+import json, os, sys
+root = sys.argv[1]
+ctl = os.path.join(root, "studies/control")
+s = json.load(open(os.path.join(ctl, "pi-20hz.json")))
+s["name"] = "pi-20hz-fitted"
+s["pump"]["file"] = os.path.join(ctl, s["pump"]["file"])
+s["surrogates"] = os.path.join(root, "out/coeffs.json")
+s["valve"] = os.path.join(ctl, s["valve"])
+json.dump(s, open(os.path.join(root, "out/pi-20hz-fitted.json"), "w"), indent=1)
+st = json.load(open(os.path.join(root, "studies/sizing/reference.json")))
+st["name"] = "reference-fitted"
+st["system"] = os.path.join(root, "out/pi-20hz-fitted.json")
+st["cycle"] = os.path.join(root, "studies/cycles/transmission.csv")
+json.dump(st, open(os.path.join(root, "out/sizing-reference.json"), "w"), indent=1)
+PY
+./build/cli/vdvp size-valve out/sizing-reference.json --db vdvp.db --curves-dir out
