@@ -40,8 +40,11 @@ TEST(CliDocs, ManPageIsGeneratedAndNamesEverySubcommand) {
   ASSERT_FALSE(man.empty()) << kMan << " missing: the vdvp build writes it";
   EXPECT_EQ(man.rfind(".TH VDVP 1", 0), 0u);
   ASSERT_GE(commands_from_help().size(), 6u);
-  for (const std::string& c : commands_from_help())
-    EXPECT_NE(man.find(".SS \"vdvp " + c + "\""), std::string::npos) << c;
+  for (const std::string& c : commands_from_help()) {
+    std::string roff;  // roff writes a hyphen as "\-" (size-valve)
+    for (char ch : c) roff += ch == '-' ? std::string("\\-") : std::string(1, ch);
+    EXPECT_NE(man.find(".SS \"vdvp " + roff + "\""), std::string::npos) << c;
+  }
   for (const char* c : {"vdvp fit surrogate", "vdvp fit spring", "vdvp fit leakage"})
     EXPECT_NE(man.find(std::string(".SS \"") + c + "\""), std::string::npos) << c;
   for (const char* o :
@@ -77,7 +80,7 @@ TEST(CliDocs, BashCompletionIsGeneratedAndCompletesEverySubcommand) {
   for (const std::string& c : commands_from_help())
     EXPECT_NE(top.find(c + "\n"), std::string::npos) << c << " not offered:\n" << top;
   EXPECT_EQ(top.find("internal-docs"), std::string::npos) << top;
-  EXPECT_EQ(complete("vdvp si"), "simulate\n");
+  EXPECT_EQ(complete("vdvp sim"), "simulate\n");  // "si" is also size-valve's prefix
   const std::string fit = complete("vdvp fit ''");
   for (const char* c : {"surrogate\n", "spring\n", "leakage\n"})
     EXPECT_NE(fit.find(c), std::string::npos) << fit;

@@ -145,6 +145,29 @@ TEST_F(Sizing, InfeasibleBoxNamesTheBindingConstraintAndEvent) {
   EXPECT_EQ(out["binding_constraint"]["event"], 0);
 }
 
+TEST_F(Sizing, RobustAnswerIsNeverSmallerAndNamesItsScenario) {
+  json j = study();
+  j["scenarios"] = {{"list", json::array({{{"name", "spring-17pct"}, {"spring_rate_factor", 0.83}},
+                                          {{"name", "air-9pct"}, {"air_fraction", 0.09}}})},
+                    {"monte_carlo", {{"samples", 2}, {"seed", 3}}}};
+  const SizingResult r = run_sizing(load(j), options("d.db", 2));
+  ASSERT_FALSE(r.interrupted);
+  ASSERT_TRUE(r.nominal.feasible);
+  EXPECT_GE(r.robust.valve.rated_flow_lpm_at_5bar, r.nominal.valve.rated_flow_lpm_at_5bar);
+  if (r.robust.valve.rated_flow_lpm_at_5bar == r.nominal.valve.rated_flow_lpm_at_5bar) {
+    EXPECT_GE(r.robust.valve.bandwidth_hz, r.nominal.valve.bandwidth_hz);
+  }
+  ASSERT_EQ(r.robust.scenarios.size(), 3u);  // nominal + the two
+  EXPECT_EQ(r.robust.scenarios[0], "nominal");
+  const std::string& binds = r.robust.evaluation.binding.scenario;
+  EXPECT_TRUE(binds == "nominal" || binds == "spring-17pct" || binds == "air-9pct") << binds;
+  const json out = sizing_result_json(r);
+  EXPECT_EQ(out["robust"]["monte_carlo"]["robust"]["samples"], 2);
+  const double p = out["robust"]["monte_carlo"]["robust"]["probability_meets_all"].get<double>();
+  EXPECT_GE(p, 0.0);
+  EXPECT_LE(p, 1.0);
+}
+
 TEST(SizingConstraints, NormalisedToTheirTargets) {
   control::DutyCycle c;
   control::CycleEvent e;
