@@ -3,17 +3,19 @@
 # reference.json, nominal, no verification, no curves) with each global stage at the same budget
 # of candidates, no polish, one shared database per algorithm. Reports the answer (least flow,
 # then bandwidth), whether it is feasible and how many candidates it took.
-# Usage: benchmarks/sizing_algorithms.sh [PATH/TO/vdvp] [BUDGET]
+# Usage: benchmarks/sizing_algorithms.sh [PATH/TO/vdvp] [BUDGET] [STUDY]   (STUDY: another
+# sizing study with absolute paths, default the reference)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 vdvp=$(realpath "${1:-$root/build/cli/vdvp}")
 budget=${2:-30}
+base=$(realpath "${3:-$root/studies/sizing/reference.json}")
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp" "$root"/studies/sizing/.bench-alg-*.json' EXIT
 printf "%-18s %10s %9s %8s %9s %8s\n" global candidates feasible "Q_N" "f_100" "wall_s"
 for alg in bisection LN_COBYLA GN_ISRES GN_ORIG_DIRECT_L GN_DIRECT_L LN_BOBYQA; do
   study=$root/studies/sizing/.bench-alg-$alg.json
-  python3 - "$root/studies/sizing/reference.json" "$study" "$alg" "$budget" <<'PY'
+  python3 - "$base" "$study" "$alg" "$budget" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))
 j.pop("scenarios", None)

@@ -174,9 +174,12 @@ std::string duty_model_version() { return model_version() + "+duty-1"; }
 
 const std::set<std::string>& duty_output_names() {
   static const std::set<std::string> names = {
-      "response_time_median_s",  "rms_error_bar",       "max_error_bar",   "time_below_ref_s",
-      "time_below_floor_s",      "time_outside_band_s", "spool_within_20", "spool_within_50",
-      "outside_surrogate_box_s", "simulated_s"};
+      "response_time_median_s",  "rms_error_bar",
+      "max_error_bar",           "time_below_ref_s",
+      "time_below_floor_s",      "time_outside_band_s",
+      "spool_within_20",         "spool_within_50",
+      "outside_surrogate_box_s", "simulated_s",
+      "oscillation_rms_bar",     "oscillation_peak_rms_bar"};
   return names;
 }
 
@@ -201,6 +204,9 @@ CaseOutcome duty_outcome(const control::DutyRunResult& r) {
   s.emplace_back("spool_within_50", m.spool_within.size() > 1 ? m.spool_within[1] : nan);
   s.emplace_back("outside_surrogate_box_s", r.outside_box_s);
   s.emplace_back("simulated_s", r.simulated_s);
+  // Sustained oscillation (issue 9): the RMS of the band-passed p_A and its largest 0.5 s window.
+  s.emplace_back("oscillation_rms_bar", m.oscillation_rms_Pa * kBar);
+  s.emplace_back("oscillation_peak_rms_bar", m.oscillation_peak_rms_Pa * kBar);
   for (std::size_t i = 0; i < m.events.size(); ++i) {
     const control::EventMetrics& e = m.events[i];
     const std::string k = kDutyEventPrefix + std::to_string(i) + "_";

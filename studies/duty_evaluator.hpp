@@ -36,7 +36,8 @@ void check_duty_case(const nlohmann::json& resolved, const std::string& where);
 
 // The scalars a duty case stores, fixed names (bar, s): response_time_median_s, rms_error_bar,
 // max_error_bar, time_below_ref_s, time_below_floor_s, time_outside_band_s, spool_within_20,
-// spool_within_50 (NaN without a spool), outside_surrogate_box_s, simulated_s; per event i of the
+// spool_within_50 (NaN without a spool), outside_surrogate_box_s, simulated_s,
+// oscillation_rms_bar, oscillation_peak_rms_bar (control/metrics: band-passed p_A); per event i of the
 // window (in the cycle's order) event<i>_delay_s, event<i>_rise_time_s, event<i>_overshoot_bar,
 // event<i>_settling_s (NaN where undefined) and event<i>_max_error_bar. The real-time factor is
 // not one of them (it depends on the machine; the store keeps the case's wall time).

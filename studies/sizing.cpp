@@ -234,7 +234,7 @@ ConstraintValue make(const std::string& name, double value, double limit, double
 
 }  // namespace
 
-std::string sizing_model_version() { return duty_model_version() + "+sizing-1"; }
+std::string sizing_model_version() { return duty_model_version() + "+sizing-2"; }
 
 std::vector<ConstraintValue> duty_constraints(const SizingConstraints& k,
                                               const control::DutyCycle& cycle, double from_s,
@@ -283,7 +283,8 @@ std::vector<ConstraintValue> duty_constraints(const SizingConstraints& k,
   time_limit("tracking_band", "time_outside_band_s", k.max_time_outside_band_s);
   time_limit("pressure_floor", "time_below_floor_s", k.max_time_below_floor_s);
   if (k.oscillation_rms_bar_max) {
-    const double v = scalar(s, "oscillation_rms_bar");
+    // The largest 0.5 s RMS of the band-passed p_A: a limit cycle anywhere in the window counts.
+    const double v = scalar(s, "oscillation_peak_rms_bar");
     out.push_back(make("oscillation", v, *k.oscillation_rms_bar_max,
                        std::max(*k.oscillation_rms_bar_max, 1e-3), "bar", scenario));
   }

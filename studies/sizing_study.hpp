@@ -45,7 +45,8 @@ struct SizingConstraints {
   std::vector<int> events;
   double max_time_outside_band_s = 0;  // tracking band of the cycle's limits (steady windows)
   double max_time_below_floor_s = 0;   // pressure floor of the cycle's limits
-  // No sustained oscillation (issue 9's oscillation_rms_bar); unset: not constrained.
+  // No sustained oscillation: the largest 0.5 s RMS of the band-passed p_A (issue 9,
+  // oscillation_peak_rms_bar) at most this [bar]; unset: not constrained.
   std::optional<double> oscillation_rms_bar_max;
   // Linearised PI loop margins (control/pi_loop); unset: not constrained.
   std::optional<double> gain_margin_db_min, phase_margin_deg_min;
