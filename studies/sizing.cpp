@@ -329,6 +329,11 @@ class CandidateEvaluator {
       bases_.push_back(resolve_duty_base(b, study.path));
       check_duty_case(bases_.back(), study.path);
     }
+    for (const json& b : bases_) {
+      json f = b;
+      f["plant"] = "full";
+      full_windows_.push_back(f);
+    }
     full_ = resolve_duty_base(
         [&] {
           json b = study.base_duty;
@@ -353,11 +358,13 @@ class CandidateEvaluator {
   int64_t evaluations() const { return static_cast<int64_t>(used_.size()); }
   int64_t simulated() const { return simulated_; }
 
-  // The candidates' worst constraints over `scenarios` (each a scenario JSON or null for the
-  // nominal run), on the run windows (or, `full`, the full model over the whole cycle).
+  // The candidates' worst constraints over `scenarios` (null: the nominal run) on the run
+  // windows; `full_plant`: on the full model, over the run windows or (`whole_cycle`) the cycle.
   std::vector<CandidateEvaluation> evaluate(const std::vector<ValveCandidate>& cands,
                                             const std::vector<json>& scenarios,
-                                            const std::string& stage, bool full = false) {
+                                            const std::string& stage, bool full_plant = false,
+                                            bool whole_cycle = false) {
+    const bool full = full_plant && whole_cycle;
     std::vector<BatchJob> jobs;
     struct Slot {
       std::size_t cand, window;
@@ -370,7 +377,7 @@ class CandidateEvaluator {
       for (const json& sc : scenarios) {
         const std::size_t nw = full ? 1 : bases_.size();
         for (std::size_t w = 0; w < nw; ++w) {
-          json in = apply(full ? full_ : bases_[w], cands[c]);
+          json in = apply(full ? full_ : full_plant ? full_windows_[w] : bases_[w], cands[c]);
           if (!sc.is_null()) in["scenario"] = sc;
           const std::string key = case_key(in, sizing_model_version());
           slots.push_back({c, w, sc.is_null() ? "nominal" : sc.value("name", "scenario"), key});
@@ -400,10 +407,7 @@ class CandidateEvaluator {
       const double t1 = full ? cycle_.t_end() : windows_[s.window].second;
       for (ConstraintValue& k :
            duty_constraints(study_.constraints, cycle_, t0, t1, o.scalars, s.scenario)) {
-        if (full && k.name == "tracking_band") {
-          e.whole_cycle_outside_band_s = k.value;
-          continue;
-        }
+        if (full && k.name == "tracking_band") e.whole_cycle_outside_band_s = k.value;
         if (k.name == "rise_time" && s.scenario == scenarios_front_name(scenarios) &&
             std::isfinite(k.value))
           rises[s.cand].push_back(k.value);
@@ -570,7 +574,7 @@ class CandidateEvaluator {
   const SizingStudy& study_;
   SizingRunOptions options_;
   results::Store store_;
-  std::vector<json> bases_;
+  std::vector<json> bases_, full_windows_;
   json full_;
   std::vector<std::pair<double, double>> windows_;
   control::DutySystem system_;
@@ -1199,7 +1203,9 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
                 rows);
     }
 
-    // The recommendation verified once on the full model over the whole cycle.
+    // The recommendation verified on the full model: the study's constraints on its run
+    // windows (verified_full_model), and once over the whole cycle, reported (that includes the
+    // events the study leaves out).
     if (st.verify_full_model) {
       const SizingAnswer& a = r.robust.feasible ? r.robust : r.nominal;
       const CandidateEvaluation e =
@@ -1207,9 +1213,12 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
       r.verified_full_model = e.feasible;
       r.full_model = evaluation_json(e, true);
       r.full_model["valve"] = valve_json(a.valve);
-      r.full_model["whole_cycle_time_outside_band_s"] = std::isnan(e.whole_cycle_outside_band_s)
-                                                            ? json(nullptr)
-                                                            : json(e.whole_cycle_outside_band_s);
+      const CandidateEvaluation w =
+          run.ev.evaluate({a.valve}, run.nominal, "full-model-cycle", true, true).front();
+      r.full_model["whole_cycle"] = evaluation_json(w, true);
+      r.full_model["whole_cycle"]["time_outside_band_s"] = std::isnan(w.whole_cycle_outside_band_s)
+                                                               ? json(nullptr)
+                                                               : json(w.whole_cycle_outside_band_s);
     }
   } catch (const Interrupted&) {
     r.interrupted = true;
