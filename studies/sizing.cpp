@@ -15,8 +15,11 @@
 #include "control/eh_valve.hpp"
 #include "control/flow_gain.hpp"
 #include "control/io/duty_cycle_io.hpp"
+#include "control/io/scenario_io.hpp"
 #include "control/metrics.hpp"
 #include "control/nlp_bound.hpp"
+#include "control/pi_loop.hpp"
+#include "control/scenario.hpp"
 #include "results/store.hpp"
 #include "solvers/nlopt_min.hpp"
 #include "studies/batch.hpp"
@@ -26,16 +29,6 @@
 #include "studies/json_io.hpp"
 #include "studies/sim_output.hpp"
 #include "studies/sizing_search.hpp"
-
-// control/scenario (helper "robust") and control/pi_loop plug in when they are in the build.
-#if __has_include("control/scenario.hpp")
-#include "control/scenario.hpp"
-#define VDVP_SIZING_SCENARIOS 1
-#endif
-#if __has_include("control/pi_loop.hpp")
-#include "control/pi_loop.hpp"
-#define VDVP_SIZING_PI_LOOP 1
-#endif
 
 namespace vdvp::studies {
 namespace {
@@ -103,7 +96,6 @@ void add_band_errors(const control::DutyCycle& full, const control::DutyRunOptio
 }
 
 // A scenario as it goes into a case's key (the contract's fields; NaN: the cycle's).
-#ifdef VDVP_SIZING_SCENARIOS
 json scenario_json(const control::Scenario& sc) {
   auto n = [](double v) { return std::isnan(v) ? json(nullptr) : json(v); };
   return {{"name", sc.name},
@@ -126,67 +118,9 @@ control::Scenario scenario_from_json(const json& j) {
   sc.v_d0_factor = n("v_d0_factor", 1.0);
   return sc;
 }
-#endif
-
-#ifdef VDVP_SIZING_SCENARIOS
-// The study's "scenarios" section: {"grid": "worst_case" | {axis: [values]} ,
-// "list": [{name, temperature_C, air_fraction, spring_rate_factor, tau_rc_factor, v_d0_factor}],
-// "monte_carlo": {"samples": n, "seed": s}} (control/scenario: grids, ranges, Monte Carlo).
-control::ScenarioSet parse_scenarios(const json& j, const std::string& where) {
-  const JsonReader r(j, where);
-  r.only({"grid", "list", "monte_carlo", "note"});
-  control::ScenarioSet set;
-  if (r.has("grid")) {
-    if (j["grid"].is_string()) {
-      if (j["grid"] != "worst_case")
-        throw InputError(r.path("grid"), "expected \"worst_case\" or an object of axes");
-      set.grid = control::scenario_grid(control::worst_case_axes());
-    } else {
-      const JsonReader g = r.object("grid");
-      g.only(
-          {"temperature_C", "air_fraction", "spring_rate_factor", "tau_rc_factor", "v_d0_factor"});
-      control::ScenarioAxes a;
-      if (g.has("temperature_C")) a.temperature_C = g.numbers("temperature_C");
-      if (g.has("air_fraction")) a.air_fraction = g.numbers("air_fraction");
-      if (g.has("spring_rate_factor")) a.spring_rate_factor = g.numbers("spring_rate_factor");
-      if (g.has("tau_rc_factor")) a.tau_rc_factor = g.numbers("tau_rc_factor");
-      if (g.has("v_d0_factor")) a.v_d0_factor = g.numbers("v_d0_factor");
-      set.grid = control::scenario_grid(a);
-    }
-  }
-  if (r.has("list"))
-    for (const JsonReader& e : r.objects("list")) {
-      e.only({"name", "temperature_C", "air_fraction", "spring_rate_factor", "tau_rc_factor",
-              "v_d0_factor", "note"});
-      control::Scenario sc;
-      sc.name = e.string("name");
-      sc.temperature_C = e.number("temperature_C", kSizingNaN);
-      sc.air_fraction = e.number("air_fraction", kSizingNaN);
-      sc.spring_rate_factor = e.number("spring_rate_factor", 1.0);
-      sc.tau_rc_factor = e.number("tau_rc_factor", 1.0);
-      sc.v_d0_factor = e.number("v_d0_factor", 1.0);
-      set.grid.push_back(sc);
-    }
-  for (const control::Scenario& sc : set.grid) control::check_scenario(sc, where + ": " + sc.name);
-  if (r.has("monte_carlo")) {
-    const JsonReader m = r.object("monte_carlo");
-    m.only({"samples", "seed", "note"});
-    set.monte_carlo_samples = m.integer("samples", 0, 100000, 0);
-    set.seed = static_cast<std::uint64_t>(m.integer("seed", 0, 2000000000, 1));
-  }
-  return set;
-}
-#endif
 
 void apply_scenario_json(control::DutySystem& sys, control::DutyCycle& cycle, const json& j) {
-#ifdef VDVP_SIZING_SCENARIOS
   sys = control::apply_scenario(sys, scenario_from_json(j), &cycle);
-#else
-  (void)sys;
-  (void)cycle;
-  throw InputError("scenario " + j.value("name", std::string("?")),
-                   "scenarios need control/scenario, which is not in this build");
-#endif
 }
 
 // A sizing case: a resolved duty case, optionally with "scenario" (applied to the system and the
@@ -588,7 +522,6 @@ class CandidateEvaluator {
 
 std::vector<ConstraintValue> CandidateEvaluator::margin_constraints(const ValveCandidate& c) const {
   std::vector<ConstraintValue> out;
-#ifdef VDVP_SIZING_PI_LOOP
   const SizingConstraints& k = study_.constraints;
   if (!k.gain_margin_db_min && !k.phase_margin_deg_min) return out;
   const control::DutySystem s = candidate_system(c);
@@ -639,9 +572,6 @@ std::vector<ConstraintValue> CandidateEvaluator::margin_constraints(const ValveC
     v.normalised = (*k.phase_margin_deg_min - worst_pm) / *k.phase_margin_deg_min;
     out.push_back(v);
   }
-#else
-  (void)c;
-#endif
   return out;
 }
 
@@ -838,12 +768,6 @@ struct Run {
 
 SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
   const auto t_start = std::chrono::steady_clock::now();
-#ifndef VDVP_SIZING_PI_LOOP
-  if (st.constraints.gain_margin_db_min || st.constraints.phase_margin_deg_min)
-    throw InputError(st.path,
-                     "constraints.gain_margin_db_min / phase_margin_deg_min need "
-                     "control/pi_loop, which is not in this build");
-#endif
   Run run(st, o);
   SizingResult& r = run.r;
   r.study = st.name;
@@ -892,20 +816,16 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
   }
   run.q_floor = std::max(run.q_floor, st.rated_flow_lpm.lo);
 
-  // Scenarios (helper "robust"): the worst-case grid and the Monte Carlo sample.
-#ifdef VDVP_SIZING_SCENARIOS
+  // Scenarios: the worst-case grid, the named list and the Monte Carlo sample.
   if (!st.scenarios.is_null()) {
-    const control::ScenarioSet set = parse_scenarios(st.scenarios, st.path + ": scenarios");
+    const control::ScenarioSet set =
+        control::parse_scenarios(st.scenarios, st.path + ": scenarios");
     run.grid.push_back(json());
     for (const control::Scenario& sc : set.grid)
       if (sc.name != "nominal") run.grid.push_back(scenario_json(sc));
     for (const control::Scenario& sc : control::monte_carlo_scenarios(set))
       run.mc.push_back(scenario_json(sc));
   }
-#else
-  if (!st.scenarios.is_null())
-    throw InputError(st.path, "scenarios need control/scenario, which is not in this build");
-#endif
 
   run.box.q = st.rated_flow_lpm;
   run.box.f = st.bandwidth_hz;

@@ -58,15 +58,19 @@ void range(const JsonReader& r, const char* key, double min, double max, double&
 ScenarioSet parse_scenarios(const nlohmann::json& j, const std::string& where) {
   if (!j.is_object()) throw InputError(where, "expected an object");
   const JsonReader r(j, where);
-  r.only({"worst_case_corners", "grid", "monte_carlo"});
+  r.only({"worst_case_corners", "grid", "list", "monte_carlo", "note"});
   const ScenarioLimits L;
   ScenarioSet set;
-  const bool corners = r.boolean("worst_case_corners", false);
-  if (corners && r.has("grid"))
+  // "grid": "worst_case" is the same as "worst_case_corners": true.
+  const bool grid_named = r.has("grid") && j.at("grid").is_string();
+  if (grid_named && j.at("grid") != "worst_case")
+    throw InputError(r.path("grid"), "expected \"worst_case\" or an object of axes");
+  const bool corners = r.boolean("worst_case_corners", false) || grid_named;
+  if (corners && r.has("grid") && !grid_named)
     throw InputError(r.path("grid"),
                      "give either \"worst_case_corners\": true or a \"grid\", not both");
   if (corners) set.grid = scenario_grid(worst_case_axes());
-  if (r.has("grid")) {
+  if (r.has("grid") && !grid_named) {
     const JsonReader g = r.object("grid");
     g.only({"temperature_C", "air_fraction", "spring_rate_factor", "tau_rc_factor", "v_d0_factor"});
     ScenarioAxes ax;
@@ -78,9 +82,24 @@ ScenarioSet parse_scenarios(const nlohmann::json& j, const std::string& where) {
     ax.v_d0_factor = axis(g, "v_d0_factor", L.vd0_lo, L.vd0_hi, "V_D0 factor");
     set.grid = scenario_grid(ax);
   }
+  // Named scenarios, one axis or several at their chosen values, after the grid's.
+  if (r.has("list"))
+    for (const JsonReader& e : r.objects("list")) {
+      e.only({"name", "temperature_C", "air_fraction", "spring_rate_factor", "tau_rc_factor",
+              "v_d0_factor", "note"});
+      Scenario sc;
+      sc.name = e.string("name");
+      sc.temperature_C = e.number("temperature_C", std::nan(""));
+      sc.air_fraction = e.number("air_fraction", std::nan(""));
+      sc.spring_rate_factor = e.number("spring_rate_factor", 1.0);
+      sc.tau_rc_factor = e.number("tau_rc_factor", 1.0);
+      sc.v_d0_factor = e.number("v_d0_factor", 1.0);
+      check_scenario(sc, where + ": " + sc.name);
+      set.grid.push_back(sc);
+    }
   if (r.has("monte_carlo")) {
     const JsonReader m = r.object("monte_carlo");
-    m.only({"samples", "seed", "temperature_C", "air_fraction", "spring_rate_spread",
+    m.only({"samples", "seed", "note", "temperature_C", "air_fraction", "spring_rate_spread",
             "tau_rc_factor", "v_d0_factor"});
     if (!m.has("samples")) throw InputError(m.path("samples"), "missing (the number of draws)");
     set.monte_carlo_samples = m.integer("samples", 0, 1000000, 0);

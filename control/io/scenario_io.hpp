@@ -16,7 +16,10 @@
 //       scenario.hpp) "air_fraction": [0.03, 0.09], "spring_rate_spread": 0.17,        // Table 4;
 //       normal, 3 sigma, truncated there "tau_rc_factor": [0.95, 1.05], "v_d0_factor": [0.9, 1.1]}}
 // Grid values and ranges must lie inside ScenarioLimits (the oil model's -40..150 degC, ...).
-// "worst_case_corners" with a "grid" is refused (say which one is meant).
+// "worst_case_corners" with a "grid" is refused (say which one is meant); "grid": "worst_case" is
+// the same as "worst_case_corners": true. "list": [{"name", "temperature_C", "air_fraction",
+// "spring_rate_factor", "tau_rc_factor", "v_d0_factor"}] adds named scenarios after the grid's
+// (absent fields nominal; temperature/air absent: the cycle's). "note" keys are free text.
 #include <nlohmann/json.hpp>
 #include <string>
 

@@ -2,6 +2,7 @@
 // corners, the Monte Carlo block, and the refusals naming file and key.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
@@ -54,6 +55,26 @@ TEST(ScenarioIo, WorstCaseCornersAndEmpty) {
   const ScenarioSet e = parse("{}");
   EXPECT_TRUE(e.grid.empty());
   EXPECT_EQ(e.monte_carlo_samples, 0);
+}
+
+// The shipped sizing study's form: named scenarios after the grid, "grid": "worst_case" as the
+// corners, free-text notes; a named scenario outside the model's range names itself.
+TEST(ScenarioIo, NamedListAndWorstCaseString) {
+  const ScenarioSet s = parse(R"({"note": "one axis at a time",
+    "grid": "worst_case",
+    "list": [{"name": "cold", "temperature_C": -40},
+             {"name": "soft", "spring_rate_factor": 0.83, "note": "Table 4"}]})");
+  const std::size_t corners = scenario_grid(worst_case_axes()).size();
+  ASSERT_EQ(s.grid.size(), corners + 2);
+  EXPECT_EQ(s.grid[corners].name, "cold");
+  EXPECT_EQ(s.grid[corners].temperature_C, -40);
+  EXPECT_TRUE(std::isnan(s.grid[corners].air_fraction));
+  EXPECT_EQ(s.grid[corners + 1].spring_rate_factor, 0.83);
+  EXPECT_EQ(s.grid[corners + 1].tau_rc_factor, 1.0);
+  EXPECT_NE(error_of(R"({"grid": "corners"})").find("study.json: scenarios.grid"),
+            std::string::npos);
+  const std::string e = error_of(R"({"list": [{"name": "frozen", "temperature_C": -60}]})");
+  EXPECT_NE(e.find("frozen"), std::string::npos) << e;
 }
 
 TEST(ScenarioIo, FileReader) {
