@@ -2,6 +2,7 @@
 // the least flow gain and bandwidth meeting every event's targets on the simplified plant, robust
 // over the study's scenarios, verified on the full model; every run stored in the database.
 #include <cmath>
+#include <fstream>
 #include <iostream>
 #include <memory>
 
@@ -93,8 +94,10 @@ std::function<int()> setup(CLI::App& sub) {
       ->required();
   sub.add_option("--threads", a->opt.threads, "worker threads, 0 = all cores")
       ->check(CLI::Range(0, 4096));
-  sub.add_option("--curves-dir", a->opt.curves_dir,
-                 "where the trade-off curve CSVs go (default: the database's directory)");
+  sub.add_option(
+      "--curves-dir", a->opt.curves_dir,
+      "where the trade-off curve CSVs go (default: the database's directory); with it, the "
+      "--json result is also written there as sizing.json");
   sub.add_flag("--json", a->json,
                "print the result as one JSON object: feasible, flow_gain_lpm_per_bar, "
                "rated_flow_lpm_at_5bar, bandwidth_hz_100, bandwidth_hz_50, binding_constraint, "
@@ -104,6 +107,13 @@ std::function<int()> setup(CLI::App& sub) {
     a->opt.quiet = verbosity().quiet;
     const studies::SizingResult r = studies::run_sizing(st, a->opt);
     const nlohmann::json j = studies::sizing_result_json(r);
+    // The result beside its curves, so `vdvp report --sizing DIR` can mark the answers on them.
+    if (!a->opt.curves_dir.empty()) {
+      const std::string path = a->opt.curves_dir + "/sizing.json";
+      std::ofstream out(path);
+      if (!out || !(out << j.dump(2) << "\n"))
+        throw InputError(path, "cannot write the sizing result next to the curves");
+    }
     if (a->json)
       std::cout << j.dump(2) << "\n";
     else

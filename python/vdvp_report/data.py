@@ -264,3 +264,11 @@ class Cli:
             args += ["--to", repr(float(t_to))]
         j = self.run_json(args)
         return j, read_csv(ts)
+
+    def flow_gain(self, system, cycle, desired="model", nlp_nodes=0):
+        """vdvp analyze flow-gain: the 8.1-8.4 requirement (JSON) and K_v(t), beta(t) (CSV)."""
+        name = os.path.splitext(os.path.basename(system))[0]
+        trace = os.path.join(self.workdir, f"flow-gain-{name}-{desired}.csv")
+        j = self.run_json(["analyze", "flow-gain", system, "--cycle", cycle, "--desired", desired,
+                           "--nlp-nodes", str(nlp_nodes), "--csv", trace])
+        return j, read_csv(trace)

@@ -369,6 +369,40 @@ def duty_cycle(ts, name):
     return fig
 
 
+def _segments(ts, col):
+    """A per-event trace as one line with a gap between events (NaN rows)."""
+    t, y, ev = ts["t_s"], ts[col], ts["event"]
+    cut = np.flatnonzero(np.diff(ev) != 0) + 1
+    return np.insert(t, cut, np.nan), np.insert(y, cut, np.nan)
+
+
+def flow_gain(ts, fg, reference):
+    """Figs. 75-76: predicted beta(t) over the events and the valve flow gain K_v(t) each
+    needs (8.1-8.4, vdvp analyze flow-gain --csv), against the governing requirement."""
+    _need(ts, "event", "t_s", "beta_deg", "k_v_lpm_per_bar", what="the flow-gain trace")
+    if not np.any(np.isfinite(ts["k_v_lpm_per_bar"])):
+        raise Missing("K_v(t) is undefined everywhere (every event rate-infeasible)")
+    fig, ax = style.figure("tall", 2, 1, sharex=True)
+    a0, a1 = ax[0, 0], ax[1, 0]
+    a0.plot(*_segments(ts, "beta_deg"), color="tab:blue", lw=1,
+            label=f"predicted $\\beta$ ({fg.get('desired', '?')})")
+    a0.set_ylabel(r"displacement angle $\beta$ [deg]")
+    a0.set_title(f"duty cycle: predicted displacement and flow gain ({fg.get('system', '?')})")
+    a0.legend(loc="upper right")
+    a1.plot(*_segments(ts, "k_v_lpm_per_bar"), color="k", lw=1, label="$K_v(t)$ (8.4)")
+    req = fg.get("flow_gain_lpm_per_bar")
+    if req is not None:
+        a1.axhline(req, color="tab:red", lw=1.2, ls="--",
+                   label=f"governing requirement {req:.3g} (L/min)/bar (event "
+                         f"{fg.get('governing_linear_event', '?')})")
+    style.mark_reference(a1, y=reference, text=f"text: {reference:g} (L/min)/bar (Sec. 8.1)")
+    a1.set_ylabel("flow gain $K_v$ [(L/min)/bar]")
+    a1.set_xlabel("cycle time [s]")
+    a1.set_ylim(bottom=0)
+    a1.legend(loc="upper right")
+    return fig
+
+
 def responses(runs, zooms):
     """Figs. 78, 90-92: p_A of every system against p_ref, the whole run and zooms."""
     if not runs:
@@ -519,20 +553,66 @@ def schedules(s):
     return fig
 
 
-def tradeoff(curves, x_label, y_label, marks):
-    """Valve-sizing trade-off: one curve per CSV (x, y columns), nominal/robust marked."""
-    if not curves:
-        raise Missing("no trade-off curve")
-    fig, ax = style.figure("wide")
-    a = ax[0, 0]
-    for k, (name, x, y) in enumerate(curves):
-        a.plot(x, y, ".-", color=CASE_COLORS[(k + 1) % len(CASE_COLORS)], label=name)
-    for lab, x, y in marks:
-        a.plot(x, y, "*", ms=13, label=lab)
-    a.set_xlabel(x_label)
-    a.set_ylabel(y_label)
-    a.set_title("valve sizing trade-off")
-    a.legend(loc="best")
+def _mark(a, x, y, lab, **kw):
+    if x is not None and y is not None and np.isfinite(x) and np.isfinite(y):
+        a.plot(x, y, ls="none", ms=13, label=lab, **kw)
+
+
+def tradeoff(flow, bw, result, reference):
+    """Valve sizing (Sec. 8.1, vdvp size-valve): least bandwidth against flow gain, and the
+    response time against bandwidth at the chosen flow gain, nominal and robust marked."""
+    if flow is None and bw is None:
+        raise Missing("no trade-off curve CSV")
+    fig, ax = style.figure("wide", 1, 2)
+    a0, a1 = ax[0, 0], ax[0, 1]
+    nom, rob = result, result.get("robust", {})
+    if flow is not None:
+        _need(flow, "flow_gain_lpm_per_bar", "bandwidth_hz_100", what="the least-bandwidth CSV")
+        x = flow["flow_gain_lpm_per_bar"]
+        a0.plot(x, flow["bandwidth_hz_100"], "k.-", lw=1, label="least $f_{100}$ meeting all")
+        if "bandwidth_hz_50" in flow:
+            a0.plot(x, flow["bandwidth_hz_50"], ".--", color="0.5", lw=0.8,
+                    label="its $f_{50}$")
+        if "feasible" in flow and np.any(flow["feasible"] == 0):
+            xi = x[flow["feasible"] == 0]
+            a0.plot(xi, np.zeros_like(xi), "x", color="tab:red", label="no bandwidth suffices")
+        for lab, r, kw in (("nominal", nom, dict(marker="*", color="tab:blue")),
+                           ("robust", rob, dict(marker="P", color="tab:orange"))):
+            _mark(a0, r.get("flow_gain_lpm_per_bar"), r.get("bandwidth_hz_100"), lab, **kw)
+        style.mark_reference(a0, x=reference["flow_gain_lpm_per_bar"], y=None)
+        style.mark_reference(a0, y=reference["bandwidth_hz_100"],
+                             text=f"text: {reference['flow_gain_lpm_per_bar']:g} (L/min)/bar, "
+                                  f"{reference['bandwidth_hz_100']:g} Hz")
+        a0.plot(reference["flow_gain_lpm_per_bar"], reference["bandwidth_hz_100"], "o",
+                mfc="none", color="0.35", ms=9)
+        a0.set_xlabel("flow gain $K_v$ [(L/min)/bar]")
+        a0.set_ylabel("valve bandwidth [Hz]")
+        a0.set_title("least bandwidth against flow gain")
+        a0.set_ylim(bottom=0)
+        a0.legend(loc="best")
+    else:
+        a0.set_visible(False)
+    if bw is not None:
+        _need(bw, "bandwidth_hz_100", "response_time_median_s", what="the response CSV")
+        x, y = bw["bandwidth_hz_100"], 1e3 * bw["response_time_median_s"]
+        a1.plot(x, y, "k-", lw=1, label="median response time")
+        if "feasible" in bw:
+            ok = bw["feasible"] != 0
+            a1.plot(x[ok], y[ok], "o", color="tab:green", ms=5, label="meets every constraint")
+            a1.plot(x[~ok], y[~ok], "o", mfc="none", color="tab:red", ms=5, label="misses one")
+        rt = nom.get("response_time_s")
+        _mark(a1, nom.get("bandwidth_hz_100"), 1e3 * rt if rt is not None else None,
+              "nominal", marker="*", color="tab:blue")
+        style.mark_reference(a1, x=reference["bandwidth_hz_100"],
+                             text=f"text: {reference['bandwidth_hz_100']:g} Hz")
+        a1.set_xlabel("bandwidth at ±100 % $f_{100}$ [Hz]")
+        a1.set_ylabel("median response time [ms]")
+        kv = nom.get("flow_gain_lpm_per_bar")
+        a1.set_title("response time at the nominal flow gain"
+                     + (f" {kv:.3g} (L/min)/bar" if kv is not None else ""))
+        a1.legend(loc="best")
+    else:
+        a1.set_visible(False)
     return fig
 
 

@@ -32,6 +32,10 @@ TABLE3_OUTPUTS = (("q_a_mean_lpm", "Q_A [L/min]", 2), ("eta_v", "η_V [-]", 3),
 FACTOR_COLUMNS = (("speed_rpm", "speed [rpm]"), ("p_out_bar", "p_out [bar]"),
                   ("displacement_fraction", "displacement [-]"),
                   ("temperature_C", "T [°C]"), ("air_fraction", "air [-]"))
+# Figs. 75-76: the baseline's beta from its model over the whole cycle (the text's Fig. 75 beta is
+# its model's), vdvp analyze flow-gain --desired model; the NLP bound is left to the sizing.
+FLOW_GAIN_RUN = ("baseline", "model")
+REF_FLOW_GAIN = 5.0  # (L/min)/bar, Sec. 8.1 (L1700)
 SMALL_STUDY = 10  # up to this many cases, every case is profiled and tabulated
 
 
@@ -308,7 +312,9 @@ def duty_section(rep, control_dir, cycle, t_from, t_to):
         name, path = item
         return name, rep.cli.duty(path, cycle, t_to=t_to, t_from=t_from)
 
+    fg_system = os.path.join(control_dir, FLOW_GAIN_RUN[0] + ".json")
     with concurrent.futures.ThreadPoolExecutor(max_workers=2) as ex:
+        fg_fut = ex.submit(rep.cli.flow_gain, fg_system, cycle, FLOW_GAIN_RUN[1])
         futs = [ex.submit(run, s) for s in systems if os.path.isfile(s[1])]
         for s in systems:
             if not os.path.isfile(s[1]):
@@ -319,6 +325,14 @@ def duty_section(rep, control_dir, cycle, t_from, t_to):
                 results[name] = (j, ts)
             except (RuntimeError, BadInput) as e:
                 failed.append(str(e))
+        try:
+            fg, fg_ts = fg_fut.result()
+            rep.commands.append(f"vdvp analyze flow-gain studies/control/{FLOW_GAIN_RUN[0]}.json "
+                                f"--cycle {os.path.basename(cycle)} --desired {FLOW_GAIN_RUN[1]} "
+                                "--nlp-nodes 0 --json --csv flow-gain.csv")
+        except (RuntimeError, BadInput) as e:
+            fg, fg_ts = None, None
+            rep.note(parts, f"vdvp analyze flow-gain left out: {e}.")
     for f in failed:
         rep.note(parts, f"Duty run left out: {f}.")
     win = "" if t_from is None and t_to is None else \
@@ -336,8 +350,8 @@ def duty_section(rep, control_dir, cycle, t_from, t_to):
         j, ts = results["baseline"]
         rep.figure(parts, "duty-cycle", "Duty cycle and predicted displacement",
                    lambda: figures.duty_cycle(ts, "baseline"),
-                   "As Figs. 75-76 with the baseline's β. K_v(t) and the flow-gain line are "
-                   "not in the duty time series, so they are not drawn.")
+                   "As Figs. 75-76 with the baseline's β over the run window; K_v(t) over the "
+                   "whole cycle is the next figure.")
         ev = [e for e in j.get("events", []) if e.get("kind") == "p_ref_step"]
         step = next((e for e in ev if "Fig. 73" in e.get("label", "")), None) or \
             next((e for e in ev if e.get("rise_time_s") is not None), None)
@@ -348,6 +362,18 @@ def duty_section(rep, control_dir, cycle, t_from, t_to):
                        lambda: figures.step_response(ts, step, REF_STEP),
                        "As Fig. 73; delay and 10-90 % rise from vdvp duty's event metrics; the "
                        "text's 190 ms and ≈40 ms dotted.")
+    if fg is not None:
+        rep.figure(parts, "flow-gain", "Predicted β and K_v(t) against the flow-gain line",
+                   lambda: figures.flow_gain(fg_ts, fg, REF_FLOW_GAIN),
+                   "As Figs. 75-76: over each event of the whole cycle, β of the "
+                   f"{esc(FLOW_GAIN_RUN[0])} system simulated over the cycle (--desired "
+                   f"{esc(FLOW_GAIN_RUN[1])}: the text's Fig. 75 β is its model's, and the "
+                   "baseline is the system it sized the valve for) and the flow gain K_v(t) = "
+                   "|Q|/Δp (8.1-8.4) that β needs; dashed: the governing requirement "
+                   f"{fmt(fg.get('flow_gain_lpm_per_bar'))} (L/min)/bar (rated flow "
+                   f"{fmt(fg.get('rated_flow_lpm_at_5bar'))} L/min at 5 bar per edge); dotted: "
+                   "the text's 5 (L/min)/bar (Sec. 8.1). Gaps: between events, and where Δp "
+                   "(8.1) vanishes.")
     first = runs[0][1]
     t0, t1 = float(first["t_s"][0]), float(first["t_s"][-1])
     allev = next(iter(results.values()))[0].get("events", [])
@@ -397,30 +423,91 @@ def duty_table(results):
             '<th>real-time factor</th></tr>' + "".join(rows) + "</table>")
 
 
+def sizing_file(sizing_dir, result, key, suffix):
+    """A curve CSV of the result: its path as the JSON gives it, else by name in the dir."""
+    p = (result.get("curves") or {}).get(key)
+    for cand in ([p, os.path.join(sizing_dir, os.path.basename(p))] if p else []):
+        if os.path.isfile(cand):
+            return cand
+    found = sorted(f for f in os.listdir(sizing_dir) if f.endswith(suffix))
+    return os.path.join(sizing_dir, found[0]) if found else None
+
+
+def sizing_table(res):
+    def row(name, r, note=""):
+        kv, qn = r.get("flow_gain_lpm_per_bar"), r.get("rated_flow_lpm_at_5bar")
+        if kv is None and qn is not None:
+            kv = qn / 5.0
+        rt = r.get("response_time_s")
+        return (f"<tr><td>{esc(name)}</td><td>{fmt(kv)}</td><td>{fmt(qn)}</td>"
+                f"<td>{fmt(r.get('bandwidth_hz_100'), 1)}</td>"
+                f"<td>{fmt(r.get('bandwidth_hz_50'), 1)}</td>"
+                f"<td>{fmt(1e3 * rt if rt is not None else None, 0)}</td><td>{esc(note)}</td></tr>")
+
+    def status(r):
+        if "feasible" not in r:
+            return ""
+        b = r.get("binding_constraint") or {}
+        return ("feasible" if r["feasible"] else "INFEASIBLE") + (
+            f"; binding {b.get('name')}, scenario {b.get('scenario')}" if b else "")
+
+    req, nlp = res.get("requirement") or {}, res.get("nlp_bound") or {}
+    rob = res.get("robust") or {}
+    mc = ((rob.get("monte_carlo") or {}).get("robust") or {})
+    rows = [row("nominal", res, status(res)),
+            row("robust", rob, status(rob) + (
+                f"; Monte Carlo {fmt(mc.get('probability_meets_all'))} of "
+                f"{mc.get('samples')} samples meet all" if mc else "")),
+            row("8.1-8.4 requirement", req, f"event {req.get('governing_label', '–')}"
+                if req else "not in the result"),
+            row("NLP bound (Ipopt)", nlp, "no margin" if nlp else "not in the result"),
+            row("dissertation", res.get("dissertation") or {}, "Sec. 8.1 (L1700-1702)")]
+    return ('<table><caption>vdvp size-valve result (sizing.json)</caption><tr><th>answer</th>'
+            '<th>flow gain [(L/min)/bar]</th><th>rated flow at 5 bar [L/min]</th>'
+            '<th>f_100 [Hz]</th><th>f_50 [Hz]</th><th>response time [ms]</th><th>note</th></tr>'
+            + "".join(rows) + "</table>")
+
+
 def sizing_section(rep, sizing_dir):
     parts = rep.section("sizing", "Valve sizing trade-off (Ch. 8, Eqs. 8.1-8.4)")
-    files = []
-    if sizing_dir and os.path.isdir(sizing_dir):
-        files = sorted(f for f in os.listdir(sizing_dir) if f.endswith(".csv"))
-    if not files:
-        rep.note(parts, "No valve-sizing result (vdvp size-valve trade-off CSVs"
-                        + (f" in {sizing_dir}" if sizing_dir else "; give --sizing DIR")
+    res_path = os.path.join(sizing_dir, "sizing.json") if sizing_dir else None
+    if not res_path or not os.path.isfile(res_path):
+        rep.note(parts, "No valve-sizing result (vdvp size-valve ... --curves-dir DIR writes its "
+                        "curves and sizing.json there"
+                        + (f"; none in {sizing_dir}" if sizing_dir else "; give --sizing DIR")
                         + "): the trade-off curves are left out.")
         return
-    curves, xl, yl = [], None, None
-    for f in files:
-        d = data.read_csv(os.path.join(sizing_dir, f))
-        cols = [c for c in d if np.all(np.isfinite(d[c]))]
-        if len(cols) < 2:
-            continue
-        xl, yl = xl or cols[0], yl or cols[1]
-        if cols[0] != xl or cols[1] != yl:
-            continue
-        curves.append((os.path.splitext(f)[0], d[cols[0]], d[cols[1]]))
-
+    try:
+        with open(res_path) as f:
+            res = json.load(f)
+        if not isinstance(res, dict):
+            raise ValueError("not a JSON object")
+    except ValueError as e:
+        rep.note(parts, f"Valve-sizing result {res_path} unreadable ({e}): left out.")
+        return
+    curves = {}
+    for key, suffix in (("least_bandwidth_vs_flow_gain", "-least-bandwidth.csv"),
+                        ("response_time_vs_bandwidth", "-response-vs-bandwidth.csv")):
+        p = sizing_file(sizing_dir, res, key, suffix)
+        try:
+            curves[key] = data.read_csv(p) if p else None
+        except BadInput as e:
+            rep.note(parts, f"Trade-off curve left out: {e}.")
+            curves[key] = None
+    ref = res.get("dissertation") or {"flow_gain_lpm_per_bar": 5.0, "bandwidth_hz_100": 20.0}
+    parts.append(f"<p>Study <code>{esc(res.get('study', '?'))}</code>, objective "
+                 f"{esc(res.get('objective', '?'))}, {esc(res.get('evaluations', '?'))} duty "
+                 f"cases; full-model verification: "
+                 f"{'meets every constraint' if res.get('verified_full_model') else 'fails'}.</p>")
     rep.figure(parts, "sizing", "Valve-sizing trade-off curves",
-               lambda: figures.tradeoff(curves, figures.unit_label(xl), figures.unit_label(yl), []),
-               f"From {esc(sizing_dir)}: " + esc(", ".join(files)) + ".")
+               lambda: figures.tradeoff(curves["least_bandwidth_vs_flow_gain"],
+                                        curves["response_time_vs_bandwidth"], res, ref),
+               "vdvp size-valve's two nominal trade-off curves: the least bandwidth meeting "
+               "every constraint against the flow gain, and the median response time against "
+               "the bandwidth at the nominal flow gain; stars: the nominal and robust answers; "
+               f"dotted: the text's {fmt(ref.get('flow_gain_lpm_per_bar'))} (L/min)/bar and "
+               f"{fmt(ref.get('bandwidth_hz_100'), 0)} Hz (Sec. 8.1). From {esc(sizing_dir)}.")
+    parts.append(sizing_table(res))
 
 
 def schedules_section(rep, control_dir):
@@ -581,8 +668,8 @@ def build(args, cli):
         baseline_section(rep)
         duty_section(rep, cli.data("control"), args.cycle or cli.data("cycles", "transmission.csv"),
                      args.duty_from, args.duty_to)
-        sizing_section(rep, args.sizing)
         schedules_section(rep, cli.data("control"))
+    sizing_section(rep, args.sizing)  # reads files only, so also under --no-control
     failures_section(rep, con, all_cases)
     provenance_section(rep, con, args.db, srows)
     subtitle = (f"Database <code>{esc(os.path.abspath(args.db))}</code>, studies: "

@@ -135,7 +135,7 @@ void check_figures(const std::string& out_dir, const RunResult& report) {
   }
   for (const char* want :
        {"pressure-tiny", "qa-tiny", "m1-tiny", "bode", "pole-zero", "step", "duty-cycle",
-        "responses", "tracking", "spool", "spool-shares", "schedules"})
+        "flow-gain", "responses", "tracking", "spool", "spool-shares", "schedules"})
     EXPECT_TRUE(ids.count(want)) << "figure " << want << " missing; notes: " << man.at("notes");
   EXPECT_FALSE(ids.count("parity")) << "no fit in the database: no parity plot";
   EXPECT_FALSE(ids.count("sizing")) << "no sizing result: no trade-off plot";
@@ -227,6 +227,90 @@ TEST_F(CliReport, ReportOfATinyStudyAndTheShippedCycle) {
     SCOPED_TRACE("chromium");
     check_in_chromium(out_, *dir_);
   }
+}
+
+// A sizing dir as `vdvp size-valve --curves-dir DIR` leaves it (the two curve CSVs of
+// studies/sizing.cpp and sizing.json), constructed here: no sizing is run. The curve paths in the
+// JSON point elsewhere, so the report finds the CSVs by name in DIR.
+void write_sizing_dir(const TempDir& dir, const std::string& sdir) {
+  fs::create_directories(sdir);
+  write_text(sdir + "/size-valve-t-least-bandwidth.csv",
+             "rated_flow_lpm_at_5bar,flow_gain_lpm_per_bar,least_small_signal_bandwidth_hz,"
+             "bandwidth_hz_100,bandwidth_hz_50,slew_limit_strokes_per_s,feasible\n"
+             "10,2,nan,nan,nan,nan,0\n15,3,30,27,75,nan,1\n20,4,22,19.8,55,nan,1\n"
+             "25,5,18,16.2,45,nan,1\n");
+  write_text(sdir + "/size-valve-t-response-vs-bandwidth.csv",
+             "small_signal_bandwidth_hz,bandwidth_hz_100,bandwidth_hz_50,response_time_median_s,"
+             "feasible,worst_normalised_violation\n"
+             "5,4.5,12.5,0.3,0,0.5\n20,18,50,0.1,1,-0.1\n40,36,100,0.08,1,-0.2\n");
+  const json bind = {{"name", "rise_time"},   {"event", 3},   {"event_label", "fill 1"},
+                     {"scenario", "nominal"}, {"value", 0.1}, {"limit", 0.12},
+                     {"unit", "s"},           {"met", true},  {"missed_by", 0}};
+  write_json(sdir + "/sizing.json",
+             {{"study", "t"},
+              {"objective", "lexicographic"},
+              {"feasible", true},
+              {"flow_gain_lpm_per_bar", 4.0},
+              {"rated_flow_lpm_at_5bar", 20.0},
+              {"bandwidth_hz_100", 19.8},
+              {"bandwidth_hz_50", 55.0},
+              {"response_time_s", 0.1},
+              {"binding_constraint", bind},
+              {"robust",
+               {{"feasible", true},
+                {"flow_gain_lpm_per_bar", 5.0},
+                {"rated_flow_lpm_at_5bar", 25.0},
+                {"bandwidth_hz_100", 16.2},
+                {"bandwidth_hz_50", 45.0},
+                {"response_time_s", 0.09},
+                {"binding_constraint", bind}}},
+              {"requirement",
+               {{"flow_gain_lpm_per_bar", 3.1},
+                {"rated_flow_lpm_at_5bar", 14.0},
+                {"governing_label", "fill 1"}}},
+              {"nlp_bound", {{"rated_flow_lpm_at_5bar", 11.0}}},
+              {"dissertation",
+               {{"flow_gain_lpm_per_bar", 5.0},
+                {"rated_flow_lpm_at_5bar", 25.0},
+                {"bandwidth_hz_100", 20.0},
+                {"bandwidth_hz_50", 60.0}}},
+              {"evaluations", 12},
+              {"verified_full_model", true},
+              {"curves",
+               {{"least_bandwidth_vs_flow_gain", dir.file("gone/size-valve-t-least-bandwidth.csv")},
+                {"response_time_vs_bandwidth",
+                 dir.file("gone/size-valve-t-response-vs-bandwidth.csv")}}}});
+}
+
+// The sizing section draws both curves with the answers marked, and tabulates them.
+TEST_F(CliReport, SizingCurvesWithTheAnswersMarked) {
+  const std::string sdir = dir_->file("sizing"), out = dir_->file("report-sizing");
+  write_sizing_dir(*dir_, sdir);
+  const RunResult report =
+      run_vdvp({"report", "--db", db_, "--out", out, "--no-control", "--sizing", sdir}, 120);
+  ASSERT_EQ(report.exit_code, 0) << describe(report);
+  const json man = read_json((fs::path(out) / "figures.json").string());
+  const json* fig = nullptr;
+  for (const json& f : man.at("figures"))
+    if (f.at("id") == "sizing") fig = &f;
+  ASSERT_NE(fig, nullptr) << man.dump(1);
+  const std::string file = (fs::path(out) / fig->at("file").get<std::string>()).string();
+  EXPECT_GT(fs::file_size(file), 10000u);
+  EXPECT_EQ(png_size(file), (std::pair<int, int>{1000, 500}));
+  ASSERT_EQ(fig->at("axes").size(), 2u) << "both trade-off curves";
+  EXPECT_NE(fig->at("axes")[0].at("xlabel").get<std::string>().find("[(L/min)/bar]"),
+            std::string::npos);
+  EXPECT_NE(fig->at("axes")[0].at("ylabel").get<std::string>().find("[Hz]"), std::string::npos);
+  EXPECT_NE(fig->at("axes")[1].at("xlabel").get<std::string>().find("[Hz]"), std::string::npos);
+  EXPECT_NE(fig->at("axes")[1].at("ylabel").get<std::string>().find("[ms]"), std::string::npos);
+  const std::string html = read_text((fs::path(out) / "index.html").string());
+  for (const char* row : {"<td>nominal</td><td>4.000</td><td>20.000</td>",
+                          "<td>robust</td><td>5.000</td><td>25.000</td>",
+                          "<td>8.1-8.4 requirement</td><td>3.100</td>",
+                          "<td>NLP bound (Ipopt)</td><td>2.200</td><td>11.000</td>",
+                          "<td>dissertation</td><td>5.000</td><td>25.000</td><td>20.0</td>"})
+    EXPECT_NE(html.find(row), std::string::npos) << row;
+  EXPECT_EQ(man.at("notes").dump().find("valve-sizing"), std::string::npos) << man.at("notes");
 }
 
 TEST(CliReportBadInput, EmptyForeignAndMissingDatabasesExit2) {
