@@ -7,6 +7,7 @@ README's --json and CSV contracts.
 import csv
 import json
 import os
+import re
 import sqlite3
 import subprocess
 import tempfile
@@ -241,6 +242,7 @@ class Cli:
 
     def simulate_profile(self, case_params, tag):
         """Re-simulates a stored case (its canonical params, pump inlined) for its profile."""
+        tag = re.sub(r"[^A-Za-z0-9_.-]", "_", str(tag))  # study names may hold '/' or ':'
         case_file = os.path.join(self.workdir, f"case-{tag}.json")
         prof = os.path.join(self.workdir, f"profile-{tag}.csv")
         with open(case_file, "w") as f:

@@ -525,6 +525,23 @@ def schedules_section(rep, control_dir):
                ", studies/control/README.md), not the author's data.")
 
 
+def duty_studies_section(rep, rows, cases_by_name):
+    parts = rep.section("duty-studies", "Duty-cycle and valve-sizing studies in the database")
+    parts.append("<p>Their cases are duty-cycle runs (the duty evaluator of the batch engine), not "
+                 "full-model revolutions, so they have no chamber figures; vdvp size-valve keeps "
+                 "one small study per stage and candidate batch. Failed cases are listed below "
+                 "with the others.</p>")
+    body = []
+    for s in rows:
+        cs = cases_by_name.get(s["name"], [])
+        done = sum(1 for c in cs if c["status"] == "done")
+        failed = sum(1 for c in cs if c["status"] == "failed")
+        body.append(f"<tr><td>{esc(s['name'])}</td><td>{len(cs)}</td><td>{done}</td>"
+                    f"<td>{failed}</td><td>{esc(s.get('model_version') or '')}</td></tr>")
+    parts.append('<table><tr><th>study</th><th>cases</th><th>done</th><th>failed</th>'
+                 '<th>model version</th></tr>' + "".join(body) + "</table>")
+
+
 def failures_section(rep, con, all_cases):
     parts = rep.section("failures", "Failed and warned cases")
     rows = []
@@ -661,8 +678,16 @@ def build(args, cli):
     rep = Report(args.out, cli)
     area_cache = {}
     all_cases = []
+    # Duty-cycle studies (vdvp sweep of a base_duty study, and the many small studies vdvp
+    # size-valve registers) hold no full-model case: they are listed, not drawn per study.
+    duty_rows = [s for s in srows if "+duty" in (s.get("model_version") or "")]
     for s in srows:
-        all_cases.append((s["name"], model_section(rep, con, s, area_cache)))
+        if s in duty_rows:
+            all_cases.append((s["name"], data.cases(con, s["name"])))
+        else:
+            all_cases.append((s["name"], model_section(rep, con, s, area_cache)))
+    if duty_rows:
+        duty_studies_section(rep, duty_rows, dict(all_cases))
     surrogate_section(rep, con)
     if not args.no_control:
         baseline_section(rep)
