@@ -609,7 +609,7 @@ def tradeoff(flow, bw, result, reference):
         a1.set_ylabel("median response time [ms]")
         kv = nom.get("flow_gain_lpm_per_bar")
         a1.set_title("response time at the nominal flow gain"
-                     + (f" {kv:.3g} (L/min)/bar" if kv is not None else ""))
+                     + (f"\n{kv:.3g} (L/min)/bar" if kv is not None else ""), fontsize=11)
         a1.legend(loc="best")
     else:
         a1.set_visible(False)
