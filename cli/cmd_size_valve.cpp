@@ -55,8 +55,9 @@ void print_text(const nlohmann::json& j) {
   print_answer("robust ", j["robust"]);
   if (j["robust"].contains("monte_carlo"))
     std::cout << "  Monte Carlo: the robust valve meets every constraint in "
-              << num(j["robust"]["monte_carlo"]["robust"]["probability_meets_all"]) << " of "
-              << j["robust"]["monte_carlo"]["robust"]["samples"] << " samples\n";
+              << j["robust"]["monte_carlo"]["robust"]["meets_all"] << " of "
+              << j["robust"]["monte_carlo"]["robust"]["samples"] << " samples (the nominal valve in "
+              << j["robust"]["monte_carlo"]["nominal"]["meets_all"] << ")\n";
   const auto& d = j["dissertation"];
   std::cout << "dissertation (Sec. 8.1): " << num(d["flow_gain_lpm_per_bar"]) << " (L/min)/bar ("
             << num(d["rated_flow_lpm_at_5bar"]) << " L/min at 5 bar), "

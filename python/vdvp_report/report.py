@@ -456,7 +456,7 @@ def sizing_table(res):
     mc = ((rob.get("monte_carlo") or {}).get("robust") or {})
     rows = [row("nominal", res, status(res)),
             row("robust", rob, status(rob) + (
-                f"; Monte Carlo {fmt(mc.get('probability_meets_all'))} of "
+                f"; Monte Carlo {mc.get('meets_all')} of "
                 f"{mc.get('samples')} samples meet all" if mc else "")),
             row("8.1-8.4 requirement", req, f"event {req.get('governing_label', '–')}"
                 if req else "not in the result"),
