@@ -37,7 +37,6 @@ struct FlowGainArgs {
 double lpm(double q) { return units::m3_per_s_to_lpm(q); }
 double bar(double p) { return units::pa_to_bar(p); }
 double deg(double b) { return units::rad_to_deg(b); }
-json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 json bound_json(const control::NlpBound& b) {
   return {{"feasible", b.feasible},

@@ -766,6 +766,18 @@ struct Run {
 
 }  // namespace
 
+namespace {
+// A catalogue row as a candidate of the search.
+ValveCandidate catalogue_candidate(const CatalogueValve& v) {
+  ValveCandidate c;
+  c.label = v.name;
+  c.rated_flow_lpm_at_5bar = v.rated_flow_lpm_at_5bar;
+  c.bandwidth_hz = v.bandwidth_hz;
+  c.slew_limit_strokes_per_s = v.slew_limit_strokes_per_s;
+  return c;
+}
+}  // namespace
+
 SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
   const auto t_start = std::chrono::steady_clock::now();
   Run run(st, o);
@@ -859,14 +871,7 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
     double s_nom = 1.0;
     if (st.objective == SizingObjective::kCatalogue) {
       std::vector<ValveCandidate> rows;
-      for (const CatalogueValve& v : st.catalogue) {
-        ValveCandidate c;
-        c.label = v.name;
-        c.rated_flow_lpm_at_5bar = v.rated_flow_lpm_at_5bar;
-        c.bandwidth_hz = v.bandwidth_hz;
-        c.slew_limit_strokes_per_s = v.slew_limit_strokes_per_s;
-        rows.push_back(c);
-      }
+      for (const CatalogueValve& v : st.catalogue) rows.push_back(catalogue_candidate(v));
       const std::vector<CandidateEvaluation> e = run.ev.evaluate(rows, run.nominal, "catalogue");
       json list = json::array();
       const CandidateEvaluation* best = nullptr;
@@ -1007,11 +1012,7 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
       if (st.objective == SizingObjective::kCatalogue) {
         std::vector<ValveCandidate> rows;
         for (const CatalogueValve& v : st.catalogue) {
-          ValveCandidate c;
-          c.label = v.name;
-          c.rated_flow_lpm_at_5bar = v.rated_flow_lpm_at_5bar;
-          c.bandwidth_hz = v.bandwidth_hz;
-          c.slew_limit_strokes_per_s = v.slew_limit_strokes_per_s;
+          const ValveCandidate c = catalogue_candidate(v);
           if (!r.nominal.feasible || !Run::lex_less(CandidateEvaluation{c}, r.nominal.evaluation) ||
               c.rated_flow_lpm_at_5bar >= r.nominal.valve.rated_flow_lpm_at_5bar)
             rows.push_back(c);
