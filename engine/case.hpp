@@ -67,12 +67,20 @@ struct StatorMode {
   double p_D0 = 0;  // initial control pressure for kFreeFlow, gauge [Pa]
 };
 
+// How an orifice flow enters the volumes on its two sides (Sec. 3.5, 3.7). kText: the same
+// volume flow in both, each at its own density, as (3.1) with (3.19-3.20) print it: mass is not
+// conserved where the pressures differ (0.35-1.9 %). kUpstream: the flow carries the upstream
+// density (the density of the 3.21 bulk modulus, d ln rho / dp = 1 / K_mix), so the receiving
+// volume gains the mass the other loses. README "Orifice density".
+enum class OrificeDensity { kUpstream, kText };
+
 struct SolverSettings {
   double rtol = 1e-5;          // measured: mean Q_A, M_1 within 0.1 % of 100x tighter (benchmark)
   double atol_pressure = 5.0;  // Pa
   double max_step_deg = 2.0;   // shaft degrees
   int max_order = 5;
   bool analytic_jacobian = true;
+  OrificeDensity orifice_density = OrificeDensity::kUpstream;
 };
 
 struct RunSettings {
@@ -100,6 +108,6 @@ struct Case {
 // Reading a case file: engine/io/case_io.hpp.
 
 // Model version: part of every result key; bump when results of the same input change.
-inline constexpr const char* kModelVersion = "vdvp-full-1";
+inline constexpr const char* kModelVersion = "vdvp-full-2";
 
 }  // namespace vdvp::engine

@@ -9,7 +9,7 @@ namespace vdvp::engine {
 struct FullPumpModel::Probes {
   const Scratch* dc = nullptr;  // the chambers' observer scratch: per-DC values
   int p_hp, p_lp, p_a, q_a, q_in, q_delivery, q_suction, q_floor, q_kin, m_dc, m_vo, m_1, m_p,
-      m_p_energy, beta, beta_dot, p_d, p_sc = -1, q_se = -1, q_case = -1, q_d = -1;
+      m_p_text, beta, beta_dot, p_d, p_sc = -1, q_se = -1, q_case = -1, q_d = -1;
 };
 
 void add_pump(SystemBuilder& b, const Case& c, const CaseFluid& f,
@@ -71,14 +71,15 @@ FullPumpModel::FullPumpModel(const Case& c, std::shared_ptr<const GeometryTables
   // Outputs integrated exactly as quadratures, in the order of enum Quadrature.
   sys_->set_quadratures(
       {"outlet.q_a", "dc.q_in", "dc.q_delivery", "dc.q_suction", "dc.q_floor", "dc.q_kin",
-       bal + ".m_1", "dc.m_dc", bal + ".m_vo", "dc.m_p", "dc.m_p_energy", "dc.p_hp", "dc.p_lp",
-       "outlet.p_a", pd, "stator.beta"},
+       bal + ".m_1", "dc.m_dc", bal + ".m_vo", "dc.m_p", "dc.m_p_text", "dc.p_hp", "dc.p_lp",
+       "outlet.p_a", pd, "stator.beta", "dc.mass_in", "dc.mass_out", "dc.mass_floor"},
       [&] {
         // Scaled to one revolution's integral: flows ~1e-4 m^3/s, moments ~1 N m, pressures
         // ~1e5 Pa.
         const double T = 2 * std::numbers::pi / c_.op.omega;
         std::vector<double> a(kQuadCount, 1e-6 * T);
-        for (int i : {kQuadQa, kQuadQin, kQuadQdelivery, kQuadQsuction, kQuadQfloor, kQuadQkin})
+        for (int i : {kQuadQa, kQuadQin, kQuadQdelivery, kQuadQsuction, kQuadQfloor, kQuadQkin,
+                      kQuadMassIn, kQuadMassOut, kQuadMassFloor})
           a[i] = 1e-10 * T;
         for (int i : {kQuadPhp, kQuadPlp, kQuadPa, kQuadPd}) a[i] = 1.0 * T;
         a[kQuadBeta] = 1e-9 * T;
@@ -100,7 +101,7 @@ FullPumpModel::FullPumpModel(const Case& c, std::shared_ptr<const GeometryTables
   p.m_vo = s.signal(bal + ".m_vo");
   p.m_1 = s.signal(bal + ".m_1");
   p.m_p = s.signal("dc.m_p");
-  p.m_p_energy = s.signal("dc.m_p_energy");
+  p.m_p_text = s.signal("dc.m_p_text");
   p.beta = s.signal("stator.beta");
   p.beta_dot = s.signal("stator.beta_dot");
   p.p_d = s.signal(pd);
@@ -138,7 +139,7 @@ void FullPumpModel::observe(double t, const double* y, Observables& o) const {
   o.m_vo = s.value(p.m_vo);
   o.m_1 = s.value(p.m_1);  // (3.82)
   o.m_p = s.value(p.m_p);
-  o.m_p_energy = s.value(p.m_p_energy);
+  o.m_p_text = s.value(p.m_p_text);
   o.beta = s.value(p.beta);
   o.beta_dot = s.value(p.beta_dot);
   o.p_d_gauge = s.value(p.p_d);

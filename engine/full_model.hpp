@@ -45,9 +45,12 @@ struct Observables {
   double q_suction = 0;   // flow from the suction port into the DCs, sum Q_rLPi
   double q_floor_sum = 0;
   double q_kin = 0;                    // kinematic flow: delivery-stroke parts of dV/dt (Sec. 5.4)
-  double m_dc = 0, m_vo = 0, m_1 = 0;  // (3.54), (3.81), (3.82); positive increases beta
-  double m_p = 0;                      // shaft torque (3.41), positive when it resists rotation
-  double m_p_energy = 0;               // energy-consistent torque -sum p_i dV_i/dphi + inertia
+  double m_dc = 0, m_vo = 0, m_1 = 0;  // (3.54) and (3.81) corrected (tip loads, bore-normal vane
+                                       // arm, distributed oil), (3.82); positive increases beta
+  // Shaft torque, positive when it resists rotation: m_p energy-consistent (3.41 with the vane
+  // tip loads: -sum p_i dV_i/dphi + inertia), m_p_text (3.41) as printed.
+  double m_p = 0;
+  double m_p_text = 0;
   double beta = 0, beta_dot = 0;
   double p_d_gauge = 0;  // control pressure; with a locked stator the p_D that would hold it (8.2)
   double p_sc_gauge = 0;
@@ -66,12 +69,15 @@ enum Quadrature : int {
   kQuadMdc,
   kQuadMvo,
   kQuadMp,
-  kQuadMpEnergy,
+  kQuadMpText,
   kQuadPhp,
   kQuadPlp,
   kQuadPa,
   kQuadPd,
   kQuadBeta,
+  kQuadMassIn,  // mass flows / rho(p_tank): from the tank, to the outlet, floor make-up
+  kQuadMassOut,
+  kQuadMassFloor,
   kQuadCount
 };
 

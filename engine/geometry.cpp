@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <sstream>
+#include <utility>
 
 namespace vdvp::engine {
 
@@ -172,7 +173,7 @@ Eccentricity eccentricity(const PumpGeometry& g, double beta) {
   }
   ec.theta = std::atan2(o.Y, o.X);
   const double lL = g.l * g.L;
-  ec.de = lL * std::sin(beta) / ec.e;                               // from (3.2)
+  ec.de = lL * std::sin(beta) / ec.e;  // from (3.2)
   ec.d2e = (lL * std::cos(beta) - ec.de * ec.de) / ec.e;
   ec.dtheta = (lL * std::cos(beta) - g.L * g.L) / (ec.e * ec.e);  // as in (3.14)
   ec.d2theta = -lL * std::sin(beta) * (1 + 2 * ec.dtheta) / (ec.e * ec.e);
@@ -197,8 +198,8 @@ DcGeometry dc_geometry(const PumpGeometry& g, double alpha, double phi, double b
   // (3.11): d/dphi of the sector integral is the difference of the integrand at the ends.
   d.V_phi = 0.5 * H * (r2.lam * r2.lam - r1.lam * r1.lam) - 0.5 * w * H * (r1.d_phi + r2.d_phi);
   // (3.13)
-  d.V_beta = 0.5 * H * (G_beta(o, t2, p2) - G_beta(o, t1, p1)) -
-             0.5 * w * H * (r1.d_beta + r2.d_beta);
+  d.V_beta =
+      0.5 * H * (G_beta(o, t2, p2) - G_beta(o, t1, p1)) - 0.5 * w * H * (r1.d_beta + r2.d_beta);
   // (3.53) in closed form: every pressure force on the arc passes through O3, so the moment about
   // O1 is O3 x (net force), and the net force of a uniform pressure on a circular arc is
   // p H times the chord turned by -90 deg.
@@ -220,11 +221,30 @@ DcGeometry dc_geometry(const PumpGeometry& g, double alpha, double phi, double b
   d.rv_phiphi = r2.d_phiphi;
   d.rv_phibeta = r2.d_phibeta;
   d.rv_betabeta = r2.d_betabeta;
-  // (3.79): O3 x (unit normal at the centroid point) = (O3 x P0) / R.
-  const auto P0 = stator_point(g, r0.lam, phi);
-  d.gamma_o = (g.L * std::cos(beta) * P0[1] - g.L * std::sin(beta) * P0[0]) / g.R;
-  // (3.80): (O2 + lambda u) x u = O2 x u.
-  d.gamma_v = g.l * std::sin(p2);
+  // Oil (corrects 3.79): the oil turning with the rotor carries the centrifugal pressure
+  // p = rho w^2 rho'^2 / 2 (rho' from O2); its work on the stator and on the vane tips in a
+  // virtual beta-rotation is d/dbeta of the oil's kinetic energy T = w^2/2 rho int rho'^2 dV
+  // (sector minus the half vanes), by Gauss-Legendre over the arc. Stored as the arm of the
+  // lumped centrifugal force rho V_s r_o w^2 (V_s: the swept volume, without dead volume).
+  {
+    static const auto gl = [] {
+      std::pair<std::vector<double>, std::vector<double>> n;
+      gauss_legendre(8, n.first, n.second);
+      return n;
+    }();
+    double dT = 0;  // int lambda^3 lambda_beta dpsi over the sector
+    for (size_t k = 0; k < gl.first.size(); ++k) {
+      const Ray ray = ray_from_terms(ray_terms(g, o, phi + gl.first[k] * alpha));
+      dT += gl.second[k] * alpha * ray.lam * ray.lam * ray.lam * ray.d_beta;
+    }
+    dT -= 0.5 * w * (r1.lam * r1.lam * r1.d_beta + r2.lam * r2.lam * r2.d_beta);
+    const double Vs = d.V - g.dead_volume;
+    d.gamma_o = Vs > 0 ? 0.5 * H * dT / (Vs * d.ro) : 0.0;
+  }
+  // Vane (corrects 3.80): the stator pushes the vane tip along the bore normal n, not along the
+  // vane. Radial balance makes that force m a_r / (n.u), and its moment about O1 is
+  // O3 x n m a_r / (n.u) = m a_r d lambda / d beta (differentiate |O2 + lambda u - O3| = R).
+  d.gamma_v = r2.d_beta;
   return d;
 }
 
@@ -251,7 +271,8 @@ double dc_tau_quadrature(const PumpGeometry& g, double alpha, double phi, double
   for (int i = 0; i < n; ++i) {
     const double psi = phi + x[i] * alpha;
     const Ray ray = ray_from_terms(ray_terms(g, o, psi));
-    const double lp = alpha * ray.d_phi;  // erratum (3.51): d lambda / d kappa = alpha d lambda / d phi
+    const double lp =
+        alpha * ray.d_phi;  // erratum (3.51): d lambda / d kappa = alpha d lambda / d phi
     const double g1x = g.l - ray.lam * std::cos(psi), g1y = ray.lam * std::sin(psi);  // (3.46-3.47)
     const double g3x = g1x - O3x, g3y = g1y - O3y;                                    // (3.43-3.44)
     const double d1x = -lp * std::cos(psi) + alpha * ray.lam * std::sin(psi);         // (3.49)
@@ -259,6 +280,19 @@ double dc_tau_quadrature(const PumpGeometry& g, double alpha, double phi, double
     tau += wt[i] * g.H * std::hypot(d1x, d1y) * (g1x * g3y - g1y * g3x) / g.R;        // (3.53)
   }
   return tau;
+}
+
+double rotor_added_inertia(const PumpGeometry& g, double rho, double beta, int n_phi) {
+  double sum = 0;
+  for (int j = 0; j < n_phi; ++j) {
+    const double phi = 2 * kPi * j / n_phi;
+    for (int i = 0; i < g.n_dc(); ++i) {
+      const DcGeometry d = dc_geometry(g, g.alpha[i], phi + g.offset[i], beta);
+      sum +=
+          g.vane_mass * d.rv_beta * d.gamma_v + rho * (d.V - g.dead_volume) * d.ro_beta * d.gamma_o;
+    }
+  }
+  return sum / n_phi;
 }
 
 std::vector<double> displaced_volumes(const PumpGeometry& g, double beta) {

@@ -3,9 +3,9 @@
 //
 // Frame (Fig. 10): pivot O1 at the origin, rotor centre O2 = (l, 0), stator centre
 // O3 = (L cos b, L sin b) with b = beta counter-clockwise. Angles psi about O2 are measured
-// clockwise from the direction O2->O1, so a ray at psi has unit vector u(psi) = (-cos psi, sin psi).
-// A DC with centroid angle phi and half-angle alpha spans psi in [phi - alpha, phi + alpha]; its
-// leading vane (kappa = +1) is at phi + alpha and the shaft turns towards increasing phi.
+// clockwise from the direction O2->O1, so a ray at psi has unit vector u(psi) = (-cos psi, sin
+// psi). A DC with centroid angle phi and half-angle alpha spans psi in [phi - alpha, phi + alpha];
+// its leading vane (kappa = +1) is at phi + alpha and the shaft turns towards increasing phi.
 //
 // Everything here is evaluated in closed form. In particular the volume integral (3.9) has an exact
 // antiderivative, so no quadrature error enters the tables; tests check it against Gauss-Legendre
@@ -16,15 +16,15 @@
 namespace vdvp::engine {
 
 struct PumpGeometry {
-  double l = 0.041;          // pivot to rotor centre [m]
-  double L = 0.041;          // pivot to stator centre [m]
-  double R = 0.029;          // stator inner radius [m]
-  double r = 0.0248;         // rotor radius [m]
-  double H = 0.01895;        // vane height = rotor axial length [m]
-  double w = 0.0018;         // vane width (thickness) [m]
-  double l_v = 0.011;        // vane length [m]
-  double vane_mass = 0.0;    // m_v [kg]
-  double dead_volume = 0.0;  // volume per DC not swept by the vanes (chamfers, slot ends) [m^3]
+  double l = 0.041;            // pivot to rotor centre [m]
+  double L = 0.041;            // pivot to stator centre [m]
+  double R = 0.029;            // stator inner radius [m]
+  double r = 0.0248;           // rotor radius [m]
+  double H = 0.01895;          // vane height = rotor axial length [m]
+  double w = 0.0018;           // vane width (thickness) [m]
+  double l_v = 0.011;          // vane length [m]
+  double vane_mass = 0.0;      // m_v [kg]
+  double dead_volume = 0.0;    // volume per DC not swept by the vanes (chamfers, slot ends) [m^3]
   std::vector<double> alpha;   // DC half-angles alpha_i [rad] (Table 1 spans / 2)
   std::vector<double> offset;  // DC centroid angle minus shaft angle [rad]
   double beta_min = 0.0;       // [rad]
@@ -67,8 +67,12 @@ struct DcGeometry {
   // from which the inertial accelerations (3.33-3.34, 3.57-3.58) are formed directly.
   double ro, ro_phi, ro_beta, ro_phiphi, ro_phibeta, ro_betabeta;
   double rv, rv_phi, rv_beta, rv_phiphi, rv_phibeta, rv_betabeta;
-  double gamma_o;  // Gamma_o (3.79): moment arm of a radial force through the oil centroid point
-  double gamma_v;  // Gamma_v (3.80): moment arm of a radial force along the leading vane
+  // Moment arms on the stator (positive increases beta). gamma_o: of the oil's centrifugal force
+  // rho V_s r_o w^2, from the distributed centrifugal pressure (replaces 3.79, whose lumped form
+  // is ~13 % too small); gamma_v: of the leading vane's radial load, d lambda{1}/d beta (replaces
+  // 3.80, which applies the tip reaction along the vane and is ~67 % too large).
+  double gamma_o;
+  double gamma_v;
 };
 DcGeometry dc_geometry(const PumpGeometry& g, double alpha, double phi, double beta);
 
@@ -77,6 +81,11 @@ DcGeometry dc_geometry(const PumpGeometry& g, double alpha, double phi, double b
 double dc_volume_quadrature(const PumpGeometry& g, double alpha, double phi, double beta, int n);
 // tau_DC by n-point Gauss-Legendre quadrature of (3.53) as printed.
 double dc_tau_quadrature(const PumpGeometry& g, double alpha, double phi, double beta, int n);
+
+// Revolution mean of the moment of inertia the vanes and the oil (density rho) add to the stator
+// at beta: sum_i < m_v (dlambda{1}/dbeta)^2 + rho V_s dr_o/dbeta gamma_o > over n_phi shaft
+// angles (the beta'' coefficient of M_vo, engine/pump_components.cpp) [kg m^2].
+double rotor_added_inertia(const PumpGeometry& g, double rho, double beta, int n_phi = 360);
 
 // Geometric displacement: sum over DCs of V(ODC) - V(IDC) (Sec. 3.4, 3.17-3.18) [m^3/rev].
 double displacement(const PumpGeometry& g, double beta);

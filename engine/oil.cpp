@@ -38,7 +38,6 @@ inline Tait tait(double p_abs_Pa, double T_C) {
   return {kRhoS * (1.0 - kAlphaS * T_K), B, std::log1p(p_abs_Pa / (kPaPerBar * B))};
 }
 
-
 }  // namespace
 
 // Tait form: rho = rho_T / (1 - a1*ln((B + p)/B)), p in bar absolute.
@@ -57,6 +56,11 @@ double Hlp32Oil::bulk_modulus(double p_abs_Pa, double T_C) const {
 double Hlp32Oil::bulk_modulus_dp(double p_abs_Pa, double T_C) const {
   const Tait t = tait(p_abs_Pa, T_C);
   return 1.0 / kA1 - t.x - 1.0;
+}
+
+// bulk_modulus() is the tangent modulus of density(), so int dp / K = ln rho.
+double Hlp32Oil::log_density(double p_abs_Pa, double T_C) const {
+  return std::log(density(p_abs_Pa, T_C));
 }
 
 // mu = mu0*exp(B*(50 - T)/(C + T) + alpha(T)*p), T in degC, p in Pa.

@@ -19,6 +19,9 @@ class OilModel {
   virtual double bulk_modulus(double p_abs_Pa, double T_C) const = 0;
   virtual double bulk_modulus_dp(double p_abs_Pa, double T_C) const = 0;  // dK/dp (-), analytic
   virtual double viscosity(double p_abs_Pa, double T_C) const = 0;        // Pa*s, dynamic
+  // int dp / K from a model-fixed reference: ln(rho / rho_ref) of the density whose tangent
+  // modulus is bulk_modulus(). The mass-conserving orifice form weighs flows with it.
+  virtual double log_density(double p_abs_Pa, double T_C) const = 0;
   // Throws InputError(where, ...) when (p, T) lies outside the model's stated validity range.
   virtual void check_range(double p_abs_Pa, double T_C, const std::string& where) const = 0;
 };
@@ -40,6 +43,7 @@ class Hlp32Oil final : public OilModel {
   double bulk_modulus(double p_abs_Pa, double T_C) const override;
   double bulk_modulus_dp(double p_abs_Pa, double T_C) const override;
   double viscosity(double p_abs_Pa, double T_C) const override;
+  double log_density(double p_abs_Pa, double T_C) const override;
   void check_range(double p_abs_Pa, double T_C, const std::string& where) const override;
 };
 
@@ -53,12 +57,13 @@ class ConstantOil final : public OilModel {
   double bulk_modulus(double, double) const override { return k_; }
   double bulk_modulus_dp(double, double) const override { return 0.0; }
   double viscosity(double, double) const override { return mu_; }
+  // The constant density stays what the orifices use; a constant K compresses as exp(p / K).
+  double log_density(double p_abs_Pa, double) const override { return p_abs_Pa / k_; }
   void check_range(double p_abs_Pa, double T_C, const std::string& where) const override;
 
  private:
   double rho_, k_, mu_;
 };
-
 
 // Density of dry air at STP (273.15 K, 101.325 kPa): p*M/(R*T) with M = 28.9647 g/mol,
 // R = 8.314462 J/(mol K) -> 1.2922 kg/m^3. Eq. 3.22 assumes air at STP.

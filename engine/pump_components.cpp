@@ -22,6 +22,7 @@ CaseFluid case_fluid(const Case& c) {
   f.mu = p.oil->viscosity(p.lines.p_tank, f.T_C);
   f.orifice_c = p.flow.discharge_coefficient * std::sqrt(2.0 / f.rho);
   f.inv_ps = 1.0 / p.flow.tanh_scale;
+  f.upstream_density = c.solver.orifice_density == OrificeDensity::kUpstream;
   return f;
 }
 
@@ -34,6 +35,11 @@ double CaseFluid::k_mix_dp(double p_abs) const {
   if (p_abs < 1e3) return 0.0;
   return mixture_bulk_modulus_dp(oil->bulk_modulus(p_abs, T_C), oil->bulk_modulus_dp(p_abs, T_C),
                                  p_abs, air);
+}
+
+double CaseFluid::log_density(double p_abs) const {
+  const double p = std::max(p_abs, 1e3);
+  return air * std::log(p) + oil->log_density(p, T_C) + (p_abs - p) / k_mix(p);
 }
 
 void CaseFluid::orifice(double area, double dp, double& q, double& dq) const {
@@ -68,18 +74,31 @@ struct DisplacementChambers::Work final : Scratch {
         K(n),
         V(n),
         p(n),
-        vdot(n) {}
+        vdot(n),
+        L(n),
+        dn_dp(n),
+        dn_dhp(n),
+        dn_dlp(n),
+        dqd_dp(n),
+        dqd_dhp(n),
+        dqs_dp(n),
+        dqs_dlp(n) {}
   std::vector<GeoRow> geo;
   std::vector<double> a_hp, a_lp, q_hp, q_lp, g_hp, g_lp, net, q_fl, dqfl_dp, dqfl_dhp, dqfl_dlp, K,
       V, p, vdot;
+  // Orifice density: L = ln rho per DC; the DC's net inflow and the ports' flows with their
+  // derivatives (d net / d p_i, p_hp, p_lp; delivery flow out of / suction flow into the DC by
+  // p_i and the port pressure). With the text's form they are the volume flows and +-g.
+  std::vector<double> L, dn_dp, dn_dhp, dn_dlp, dqd_dp, dqd_dhp, dqs_dp, dqs_dlp;
   double phi = 0, omega = 0, beta = 0, beta_dot = 0;
   double p_hp = 0, p_lp = 0, q_in = 0, dqin = 0, q_delivery = 0, q_suction = 0;
+  double q_in_lp = 0, dqin_lp = 0;  // the filter flow as the suction port receives it, d/dp_lp
   // The lookups and the purely kinematic terms depend on (phi, omega, beta, dbeta/dt) only.
   // CVODE evaluates the right-hand side, the Jacobian and the quadratures of one step at the
   // same t, so most calls reuse them.
   double kin_phi = std::numeric_limits<double>::quiet_NaN(), kin_omega = 0, kin_beta = 0,
          kin_beta_dot = 0;
-  double mvo0 = 0, c_add = 0, m_inert = 0;
+  double mvo0 = 0, c_add = 0, m_inert = 0, m_inert_text = 0;
   // At ShaftSpeed::kInput: a second workspace and buffers for the phi column of the Jacobian.
   std::unique_ptr<Work> fd;
   std::vector<double> x_fd, f0, f1;
@@ -108,7 +127,7 @@ DisplacementChambers::DisplacementChambers(const Case& c, const CaseFluid& f,
   add_input({"g_a", "m^3/(s Pa)", false, 1e-9});
   if (i_phi_ >= 0) add_input({"omega", "rad/s", true, 100.0});
   for (const char* n : {"m_dc", "mvo0", "c_add", "q_delivery", "q_suction", "q_in", "q_floor",
-                        "q_kin", "m_p", "m_p_energy"})
+                        "q_kin", "m_p", "m_p_text", "mass_in", "mass_out", "mass_floor"})
     add_output({n, ""});
 }
 
@@ -156,7 +175,7 @@ void DisplacementChambers::kinematics(Work& w) const {
   // against r ~ 40 mm, phi'' ~ 300 rad/s^2 against phi'^2 ~ 1e4 rad^2/s^2 at 1000 rpm), and the
   // circumferential r phi'' only accelerates the rotating oil and vanes on the shaft (M_p).
   const double omega = w.omega;
-  double mvo0 = 0, c_add = 0, m_inert = 0;
+  double mvo0 = 0, c_add = 0, m_inert = 0, m_inert_text = 0;
   for (int i = 0; i < n_dc_; ++i) {
     const double phi_i = w.phi + g.offset[i];
     GeoRow& q = w.geo[i];
@@ -166,21 +185,28 @@ void DisplacementChambers::kinematics(Work& w) const {
     // Inertial loads. Radial accelerations r'' - r phi'^2 with r(phi, beta) from (3.29-3.30)
     // (re-derived; see errata of 3.57-3.76); the beta'' term is carried separately (c_add).
     const double mo = f_.rho * q[kV], mv = g.vane_mass, bd = w.beta_dot, o2 = omega * omega;
-    const double aro =
-        (q[kRoPhiPhi] - q[kRo]) * o2 + 2 * q[kRoPhiBeta] * omega * bd + q[kRoBetaBeta] * bd * bd;
     const double arv =
         (q[kRvPhiPhi] - q[kRv]) * o2 + 2 * q[kRvPhiBeta] * omega * bd + q[kRvBetaBeta] * bd * bd;
-    // The stator carries the reaction of the centripetal force: -m a_r along the radial line.
-    mvo0 -= mo * aro * q[kGammaO] + mv * arv * q[kGammaV];
-    c_add -= mo * q[kRoBeta] * q[kGammaO] + mv * q[kRvBeta] * q[kGammaV];
+    // Oil: it turns with the rotor, so its centrifugal part is rho V_s r_o w^2 on the arm
+    // gamma_o of the distributed pressure (geometry.hpp); the stator-motion terms stay lumped.
+    const double mos = f_.rho * (q[kV] - g.dead_volume);
+    const double aro = -q[kRo] * o2 + 2 * q[kRoPhiBeta] * omega * bd + q[kRoBetaBeta] * bd * bd;
+    // The stator carries the reaction of the centripetal loads: -m a_r on the arms gamma.
+    mvo0 -= mos * aro * q[kGammaO] + mv * arv * q[kGammaV];
+    c_add -= mos * q[kRoBeta] * q[kGammaO] + mv * q[kRvBeta] * q[kGammaV];
     // Circumferential acceleration 2 r' phi' (constant speed); the shaft supplies m r a_c.
     const double aco = 2 * (q[kRoPhi] * omega + q[kRoBeta] * bd) * omega;
     const double acv = 2 * (q[kRvPhi] * omega + q[kRvBeta] * bd) * omega;
-    m_inert += mo * q[kRo] * aco + mv * q[kRv] * acv;
+    m_inert_text += mo * q[kRo] * aco + mv * q[kRv] * acv;  // second sum of (3.41)
+    // The vane's radial load reaches the stator along the bore normal; its component across the
+    // vane loads the slot, a torque m a_r d lambda / d phi that (3.41) leaves out (its mean is
+    // zero: with it the vane's shaft power is dT/dt).
+    m_inert += mv * arv * q[kRvPhi];
   }
   w.mvo0 = mvo0;
   w.c_add = c_add;
-  w.m_inert = m_inert;
+  w.m_inert = m_inert + m_inert_text;
+  w.m_inert_text = m_inert_text;
   w.kin_phi = w.phi;
   w.kin_omega = w.omega;
   w.kin_beta = w.beta;
@@ -206,7 +232,11 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
   if (!(w.phi == w.kin_phi && w.omega == w.kin_omega && w.beta == w.kin_beta &&
         w.beta_dot == w.kin_beta_dot))
     kinematics(w);
-  double m_dc = 0, m_psi = 0, m_en = 0, q_kin = 0, q_del = 0, q_suc = 0, q_fl = 0;
+  double m_dc = 0, m_psi = 0, m_tip = 0, q_kin = 0, q_del = 0, q_suc = 0, q_fl = 0;
+  const bool up = f_.upstream_density;
+  const double L_hp = up ? f_.log_density(w.p_hp) : 0, L_lp = up ? f_.log_density(w.p_lp) : 0;
+  const double iK_hp = up ? 1 / f_.k_mix(w.p_hp) : 0, iK_lp = up ? 1 / f_.k_mix(w.p_lp) : 0;
+  double m_floor = 0;
   for (int i = 0; i < n_dc_; ++i) {
     const GeoRow& q = w.geo[i];
     const double p = y[i];
@@ -214,7 +244,49 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
     const double vdot = w.vdot[i];
     f_.orifice(w.a_hp[i], w.p_hp - p, w.q_hp[i], w.g_hp[i]);
     f_.orifice(w.a_lp[i], w.p_lp - p, w.q_lp[i], w.g_lp[i]);
-    const double net = w.q_hp[i] + w.q_lp[i] - vdot;
+    // The DC's inflow and the ports' flows. Upstream density: a flow into the DC arrives as
+    // q rho_up / rho_DC, a flow out of it reaches the port as q rho_DC / rho_port.
+    double in_hp = w.q_hp[i], in_lp = w.q_lp[i], dh_p = -w.g_hp[i], dh_h = w.g_hp[i],
+           dl_p = -w.g_lp[i], dl_l = w.g_lp[i];
+    double out_hp = -w.q_hp[i], do_p = w.g_hp[i], do_h = -w.g_hp[i];
+    double su_lp = w.q_lp[i], ds_p = -w.g_lp[i], ds_l = w.g_lp[i];
+    if (up) {
+      const double Li = f_.log_density(p), iKi = 1 / f_.k_mix(p);
+      w.L[i] = Li;
+      auto scale = [](double qv, double g, double e, double iK_up, double iK_dn, double& v,
+                      double& d_up, double& d_dn) {
+        // v = qv e with e = rho_up / rho_dn: dv/dp_up = e (g + qv / K_up), dv/dp_dn likewise.
+        v = qv * e;
+        d_up = e * (g + qv * iK_up);
+        d_dn = e * (-g - qv * iK_dn);
+      };
+      if (w.q_hp[i] > 0) {  // port -> DC
+        scale(w.q_hp[i], w.g_hp[i], std::exp(L_hp - Li), iK_hp, iKi, in_hp, dh_h, dh_p);
+      } else if (w.q_hp[i] < 0) {  // DC -> port: the port receives -q rho_i / rho_hp
+        double v, du, dd;
+        scale(-w.q_hp[i], w.g_hp[i], std::exp(Li - L_hp), iKi, iK_hp, v, du, dd);
+        out_hp = v;
+        do_p = du;
+        do_h = dd;
+      }
+      if (w.q_lp[i] > 0) {  // suction port -> DC
+        scale(w.q_lp[i], w.g_lp[i], std::exp(L_lp - Li), iK_lp, iKi, in_lp, dl_l, dl_p);
+      } else if (w.q_lp[i] < 0) {  // DC -> suction port (a backflow)
+        double v, du, dd;
+        scale(-w.q_lp[i], w.g_lp[i], std::exp(Li - L_lp), iKi, iK_lp, v, du, dd);
+        su_lp = -v;
+        ds_p = -du;
+        ds_l = -dd;
+      }
+    }
+    w.dn_dp[i] = dh_p + dl_p;
+    w.dn_dhp[i] = dh_h;
+    w.dn_dlp[i] = dl_l;
+    w.dqd_dp[i] = do_p;
+    w.dqd_dhp[i] = do_h;
+    w.dqs_dp[i] = ds_p;
+    w.dqs_dlp[i] = ds_l;
+    const double net = in_hp + in_lp - vdot;
     w.net[i] = net;
     // Sec. 5.3 floor: below p_floor the DC is fed by a make-up source that exactly cancels any
     // further pressure drop, faded out smoothly over `band`. It is integrated and reported, so
@@ -229,26 +301,58 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
     }
     if (sf > 0 && net < 0) {
       w.q_fl[i] = -net * sf;
-      w.dqfl_dp[i] = (w.g_hp[i] + w.g_lp[i]) * sf - net * ds;
-      w.dqfl_dhp[i] = -w.g_hp[i] * sf;
-      w.dqfl_dlp[i] = -w.g_lp[i] * sf;
+      w.dqfl_dp[i] = -w.dn_dp[i] * sf - net * ds;
+      w.dqfl_dhp[i] = -w.dn_dhp[i] * sf;
+      w.dqfl_dlp[i] = -w.dn_dlp[i] * sf;
     } else {
       w.q_fl[i] = w.dqfl_dp[i] = w.dqfl_dhp[i] = w.dqfl_dlp[i] = 0;
     }
-    q_del -= w.q_hp[i];
-    q_suc += w.q_lp[i];
+    q_del += out_hp;
+    q_suc += su_lp;
     q_fl += w.q_fl[i];
+    if (up) m_floor += w.q_fl[i] * std::exp(w.L[i]);
     w.V[i] = q[kV];
     if (!(w.V[i] > 0)) return false;
     if (vdot < 0) q_kin -= vdot;
     const double pg = p - kAtmosphere;
-    m_dc += q[kTau] * pg;   // (3.54)
-    m_psi += q[kPsi] * pg;  // first sum of (3.41)
-    m_en -= q[kVphi] * pg;  // energy-consistent pressure torque
+    // Vane tip loads: the DC's pressure on its half of each vane tip (w H / 2, radial) reaches
+    // the stator along the bore normal. It lowers the stator moment of the arc (3.53) by
+    // p w H/2 (dlambda1/dbeta + dlambda2/dbeta) and adds the shaft torque p w H/2 (dlambda1/dphi
+    // + dlambda2/dphi) that (3.41) leaves out; with both, the moment and the torque are the
+    // virtual work of the DC pressure, p dV/dbeta and -p dV/dphi (3.9-3.13).
+    m_dc += q[kVbeta] * pg;              // (3.54) with the tip loads
+    m_psi += q[kPsi] * pg;               // first sum of (3.41)
+    m_tip -= (q[kVphi] + q[kPsi]) * pg;  // the tip loads' torque
   }
   w.q_delivery = q_del;
   w.q_suction = q_suc;
   f_.orifice(pump.lines.A_filter, pump.lines.p_tank - w.p_lp, w.q_in, w.dqin);  // (3.27)
+  const double L_t = up ? f_.log_density(pump.lines.p_tank) : 0;
+  w.q_in_lp = w.q_in;
+  w.dqin_lp = -w.dqin;
+  if (up) {
+    const double e = std::exp((w.q_in > 0 ? L_t : L_lp) - L_lp);
+    w.q_in_lp = w.q_in * e;
+    w.dqin_lp = e * (-w.dqin - (w.q_in > 0 ? w.q_in * iK_lp : 0.0));
+  }
+  // Mass flows over the density at tank pressure (for the balance; either orifice form).
+  {
+    auto rel = [&](double p_abs) {
+      return std::exp(f_.log_density(p_abs) - f_.log_density(pump.lines.p_tank));
+    };
+    out[kMassIn] = w.q_in * (w.q_in > 0 ? 1.0 : rel(w.p_lp));
+    const double qa = ctx.u[kQa];
+    // The delivery port gives q_a at its own density either way (the outlet orifice takes the
+    // text's form: a backflow arrives at the port's density, ~1e-3 off rho(p_A)).
+    out[kMassOut] = qa * rel(w.p_hp);
+    if (!up) {
+      m_floor = 0;
+      for (int i = 0; i < n_dc_; ++i) m_floor += w.q_fl[i] * rel(w.p[i]);
+    } else {
+      m_floor *= std::exp(-L_t);
+    }
+    out[kMassFloor] = m_floor;
+  }
   out[kMdc] = m_dc;
   out[kMvo0] = w.mvo0;
   out[kCadd] = w.c_add;
@@ -257,8 +361,8 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
   out[kQin] = w.q_in;
   out[kQfloor] = q_fl;
   out[kQkin] = q_kin;
-  out[kMp] = m_psi + w.m_inert;
-  out[kMpEnergy] = m_en + w.m_inert;
+  out[kMp] = m_psi + m_tip + w.m_inert;   // energy-consistent torque
+  out[kMpText] = m_psi + w.m_inert_text;  // (3.41) as printed
   return std::isfinite(m_dc);
 }
 
@@ -271,8 +375,8 @@ bool DisplacementChambers::derivatives(const Context& ctx, Scratch* s, double* f
   }
   // (3.23) with the flow signs of (3.19): the port gains what the DCs push into it (erratum).
   f[n_dc_] = f_.k_mix(w.p_hp) / l.V_HP * (w.q_delivery - ctx.u[kQa]);
-  f[n_dc_ + 1] = f_.k_mix(w.p_lp) / l.V_LP * (w.q_in - w.q_suction);  // (3.26)
-  if (i_phi_ >= 0) f[i_phi_] = w.omega;                               // d phi / dt, as in (3.10)
+  f[n_dc_ + 1] = f_.k_mix(w.p_lp) / l.V_LP * (w.q_in_lp - w.q_suction);  // (3.26)
+  if (i_phi_ >= 0) f[i_phi_] = w.omega;                                  // d phi / dt, as in (3.10)
   return true;
 }
 
@@ -285,30 +389,30 @@ bool DisplacementChambers::jacobian(const Context& ctx, Scratch* s, JacobianBloc
   auto& C = J.gx;
   for (int i = 0; i < n_dc_; ++i) {
     const double kv = w.K[i] / w.V[i];
-    A(i, i) = f_.k_mix_dp(w.p[i]) / w.V[i] * (w.net[i] + w.q_fl[i]) +
-              kv * (-w.g_hp[i] - w.g_lp[i] + w.dqfl_dp[i]);
-    A(i, hp) = kv * (w.g_hp[i] + w.dqfl_dhp[i]);
-    A(i, lp) = kv * (w.g_lp[i] + w.dqfl_dlp[i]);
-    A(hp, i) = Khp / l.V_HP * w.g_hp[i];
-    A(hp, hp) -= Khp / l.V_HP * w.g_hp[i];
-    A(lp, i) = Klp / l.V_LP * w.g_lp[i];
-    A(lp, lp) -= Klp / l.V_LP * w.g_lp[i];
+    A(i, i) =
+        f_.k_mix_dp(w.p[i]) / w.V[i] * (w.net[i] + w.q_fl[i]) + kv * (w.dn_dp[i] + w.dqfl_dp[i]);
+    A(i, hp) = kv * (w.dn_dhp[i] + w.dqfl_dhp[i]);
+    A(i, lp) = kv * (w.dn_dlp[i] + w.dqfl_dlp[i]);
+    A(hp, i) = Khp / l.V_HP * w.dqd_dp[i];
+    A(hp, hp) += Khp / l.V_HP * w.dqd_dhp[i];
+    A(lp, i) = -Klp / l.V_LP * w.dqs_dp[i];
+    A(lp, lp) -= Klp / l.V_LP * w.dqs_dlp[i];
     const GeoRow& q = w.geo[i];
-    C(kMdc, i) = q[kTau];
-    C(kQdelivery, i) = w.g_hp[i];
-    C(kQdelivery, hp) -= w.g_hp[i];
-    C(kQsuction, i) = -w.g_lp[i];
-    C(kQsuction, lp) += w.g_lp[i];
+    C(kMdc, i) = q[kVbeta];
+    C(kQdelivery, i) = w.dqd_dp[i];
+    C(kQdelivery, hp) += w.dqd_dhp[i];
+    C(kQsuction, i) = w.dqs_dp[i];
+    C(kQsuction, lp) += w.dqs_dlp[i];
     C(kQfloor, i) = w.dqfl_dp[i];
     C(kQfloor, hp) += w.dqfl_dhp[i];
     C(kQfloor, lp) += w.dqfl_dlp[i];
-    C(kMp, i) = q[kPsi];
-    C(kMpEnergy, i) = -q[kVphi];
+    C(kMp, i) = -q[kVphi];
+    C(kMpText, i) = q[kPsi];
   }
   C(kQin, lp) = -w.dqin;
   A(hp, hp) +=
       f_.k_mix_dp(w.p_hp) / l.V_HP * (w.q_delivery - ctx.u[kQa]) - Khp / l.V_HP * ctx.u[kGa];
-  A(lp, lp) += f_.k_mix_dp(w.p_lp) / l.V_LP * (w.q_in - w.q_suction) - Klp / l.V_LP * w.dqin;
+  A(lp, lp) += f_.k_mix_dp(w.p_lp) / l.V_LP * (w.q_in_lp - w.q_suction) + Klp / l.V_LP * w.dqin_lp;
   // q_a enters through its input: the port linearised it in p_hp itself (its conductance g_a
   // above); the composer adds its sensitivity through any other state (a line behind it).
   J.fu(hp, kQa) = -Khp / l.V_HP;

@@ -16,9 +16,13 @@ namespace vdvp::engine {
 struct CaseFluid {
   double rho = 0, mu = 0, orifice_c = 0, inv_ps = 0;  // orifice_c = Cd sqrt(2/rho) (3.19)
   double T_C = 0, air = 0;
+  bool upstream_density = true;  // Case::solver.orifice_density == kUpstream
   std::shared_ptr<const OilModel> oil;
   double k_mix(double p_abs) const;     // (3.21), floored at 1 kPa for Newton iterates
   double k_mix_dp(double p_abs) const;  // its derivative
+  // ln(rho_mix) of the density whose tangent modulus is k_mix: d/dp = 1 / k_mix(p) exactly
+  // (r_air ln p + the oil's int dp / K_oil, same 1 kPa floor).
+  double log_density(double p_abs) const;
   // Turbulent orifice (3.19-3.20): q = Cd A tanh(dp/ps) sqrt(2|dp|/rho), and dq/d(dp).
   void orifice(double area, double dp, double& q, double& dq) const;
 };
@@ -32,7 +36,10 @@ enum class ShaftSpeed { kConstant, kInput };
 // States p_dc1..p_dcN, p_hp, p_lp [Pa abs] and, at ShaftSpeed::kInput, phi [rad] (phi' = omega).
 // Inputs beta, beta_dot (kinematics), q_a (the flow the outlet takes from the delivery port),
 // g_a = d q_a / d p_hp (its conductance, for the Jacobian) and, at ShaftSpeed::kInput, omega
-// [rad/s]. Outputs the flows and moments of Sec. 3.8-3.10.
+// [rad/s]. Outputs the flows and moments of Sec. 3.8-3.10: m_dc and m_p are the energy-consistent
+// stator moment and shaft torque (with the vane tip loads), m_p_text the torque of (3.41) as
+// printed; mass_in (from the tank), mass_out (to the outlet) and mass_floor (make-up) are mass
+// flows divided by the density at tank pressure [m^3/s], for the mass balance.
 class DisplacementChambers final : public Component {
  public:
   DisplacementChambers(const Case& c, const CaseFluid& f, std::shared_ptr<const GeometryTables> geo,
@@ -48,7 +55,10 @@ class DisplacementChambers final : public Component {
     kQfloor,
     kQkin,
     kMp,
-    kMpEnergy,
+    kMpText,
+    kMassIn,
+    kMassOut,
+    kMassFloor,
     kOutCount
   };
   enum In { kBeta, kBetaDot, kQa, kGa, kOmega };

@@ -1,6 +1,7 @@
 #include "engine/pump_summary.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <string>
 
@@ -9,6 +10,11 @@
 #include "engine/stator.hpp"
 
 namespace vdvp::engine {
+
+double stator_natural_frequency_hz(const Pump& p, double rho, double beta) {
+  const double i_s = p.adjustment.I_S, i_vo = rotor_added_inertia(p.geometry, rho, beta);
+  return natural_frequency_hz(p.adjustment, beta) * std::sqrt(i_s / (i_s + i_vo));
+}
 
 PumpSummary summarize(const Pump& p, int n_beta) {
   if (n_beta < 1) throw InputError("n_beta", "must be >= 1, got " + std::to_string(n_beta));

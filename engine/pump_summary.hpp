@@ -23,6 +23,10 @@ struct PumpSummary {
   std::optional<double> p_d_hold_zero;
 };
 
+// The stator's natural frequency at beta with the rotating group's inertia (Sec. 6.4, Eq. 8.21:
+// sqrt(b_L^2 k(beta) / (I_S + I_vo)) / 2 pi, I_vo = rotor_added_inertia, oil density rho) [Hz].
+double stator_natural_frequency_hz(const Pump& p, double rho, double beta);
+
 // The gap and the natural frequency vary over the stroke: their extremes are taken over
 // n_beta + 1 evenly spaced beta values from beta_min to beta_max (n_beta >= 1).
 PumpSummary summarize(const Pump& p, int n_beta);

@@ -1,5 +1,4 @@
 #include "engine/simulate.hpp"
-#include "common/units.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -8,6 +7,8 @@
 #include <sstream>
 
 #include "common/error.hpp"
+#include "common/units.hpp"
+#include "engine/pump_summary.hpp"
 
 namespace vdvp::engine {
 
@@ -251,7 +252,10 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
   res.m_dc_mean = means[kQuadMdc];
   res.m_vo_mean = means[kQuadMvo];
   res.m_p_mean = means[kQuadMp];
-  res.m_p_energy_mean = means[kQuadMpEnergy];
+  res.m_p_text_mean = means[kQuadMpText];
+  res.mass_in_mean = means[kQuadMassIn];
+  res.mass_out_mean = means[kQuadMassOut];
+  res.mass_floor_mean = means[kQuadMassFloor];
   res.p_hp_mean = means[kQuadPhp];
   res.p_lp_mean = means[kQuadPlp];
   res.p_a_mean = means[kQuadPa];
@@ -271,8 +275,11 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
   res.eta_v = res.q_theoretical > 0 ? res.q_a.mean / res.q_theoretical : 0;
   const double hyd_power = res.q_a.mean * (res.p_hp_mean - res.p_lp_mean);
   res.eta_t = res.m_p_mean > 0 ? hyd_power / (c.op.omega * res.m_p_mean) : 0;
-  res.eta_t_energy = res.m_p_energy_mean > 0 ? hyd_power / (c.op.omega * res.m_p_energy_mean) : 0;
   res.eta_m = res.eta_v > 0 ? res.eta_t / res.eta_v : 0;
+  res.eta_t_text = res.m_p_text_mean > 0 ? hyd_power / (c.op.omega * res.m_p_text_mean) : 0;
+  res.eta_m_text = res.eta_v > 0 ? res.eta_t_text / res.eta_v : 0;
+  // Sec. 6.4 / (8.21) with the inertia the vanes and oil add to I_S at the mean beta.
+  res.stator_natural_hz = stator_natural_frequency_hz(*c.pump, case_fluid(c).rho, res.beta_mean);
   res.solver = cv.stats();
   for (const auto& [k, v] : res.scalars(c))
     if (!std::isfinite(v))
@@ -308,14 +315,18 @@ std::vector<std::pair<std::string, double>> SimulationResult::scalars(const Case
       {"m_dc_mean_nm", m_dc_mean},
       {"m_vo_mean_nm", m_vo_mean},
       {"torque_mean_nm", m_p_mean},
-      {"torque_energy_mean_nm", m_p_energy_mean},
+      {"torque_text_nm", m_p_text_mean},
       {"p_hp_mean_bar", (p_hp_mean - kAtmosphere) / units::kPaPerBar},
       {"p_lp_mean_bar", (p_lp_mean - kAtmosphere) / units::kPaPerBar},
       {"p_d_mean_bar", p_d_mean / units::kPaPerBar},
       {"eta_v", eta_v},
       {"eta_m", eta_m},
       {"eta_t", eta_t},
-      {"eta_t_energy", eta_t_energy},
+      {"eta_m_text", eta_m_text},
+      {"eta_t_text", eta_t_text},
+      {"mass_balance_error",
+       mass_in_mean > 0 ? (mass_out_mean - mass_in_mean - mass_floor_mean) / mass_in_mean : 0.0},
+      {"stator_natural_hz", stator_natural_hz},
       {"revolutions", static_cast<double>(revolutions)},
       {"steady", steady ? 1.0 : 0.0},
       {"wall_time_s", wall_time_s},

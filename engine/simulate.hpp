@@ -19,14 +19,19 @@ struct SignalStats {
 struct SimulationResult {
   // Per-revolution statistics over the last revolution.
   SignalStats q_a, m_1;
-  double m_dc_mean = 0, m_vo_mean = 0, m_p_mean = 0, m_p_energy_mean = 0;
+  // m_p_mean: energy-consistent torque; m_p_text_mean: (3.41) as printed (Table 2 comparison).
+  double m_dc_mean = 0, m_vo_mean = 0, m_p_mean = 0, m_p_text_mean = 0;
   double p_hp_mean = 0, p_lp_mean = 0, p_a_mean = 0;
   double q_in_mean = 0, q_delivery_mean = 0, q_suction_mean = 0, q_floor_mean = 0, q_kin_mean = 0;
   double p_d_mean = 0;  // gauge; locked stator: the p_D that holds it (8.2)
   double beta_mean = 0, beta_final = 0;
   double displacement = 0;   // geometric displacement at the mean beta [m^3/rev]
   double q_theoretical = 0;  // n V_p [m^3/s]
-  double eta_v = 0, eta_t = 0, eta_m = 0, eta_t_energy = 0;  // (5.2)-(5.4)
+  // Mass flows over the density at tank pressure, from the tank, to the outlet, floor make-up.
+  double mass_in_mean = 0, mass_out_mean = 0, mass_floor_mean = 0;
+  double eta_v = 0, eta_t = 0, eta_m = 0;  // (5.2)-(5.4) with m_p_mean
+  double eta_t_text = 0, eta_m_text = 0;   // (5.3)-(5.4) with m_p_text_mean
+  double stator_natural_hz = 0;            // with the vane and oil inertia (see scalars)
   int revolutions = 0;
   bool steady = false;
   double last_change = 0;  // relative change of the steady-state monitors in the last revolution

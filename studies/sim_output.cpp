@@ -64,9 +64,16 @@ std::string summary_text(const engine::Case& c, const engine::SimulationResult& 
     << ", M_vo " << get("m_vo_mean_nm") << "; + increases beta)\n";
   s << "  M_1 amplitude     " << get("m1_amplitude_nm") << " N m at " << get("m1_frequency_hz")
     << " Hz\n";
-  s << "  shaft torque      " << get("torque_mean_nm") << " N m (3.41), energy-consistent "
-    << get("torque_energy_mean_nm") << " N m\n";
+  s << "  shaft torque      " << get("torque_mean_nm")
+    << " N m (energy-consistent: 3.41 with the vane tip loads)\n";
   s << "  eta_V eta_M eta_T " << get("eta_v") << " " << get("eta_m") << " " << get("eta_t") << "\n";
+  s << "  as printed (3.41) torque " << get("torque_text_nm") << " N m, eta_M " << get("eta_m_text")
+    << ", eta_T " << get("eta_t_text") << " (for Table 2)\n";
+  s << "  mass balance      " << std::setprecision(2) << get("mass_balance_error")
+    << " (out - in - make-up) / in\n"
+    << std::setprecision(3);
+  s << "  stator f_n        " << get("stator_natural_hz")
+    << " Hz (Sec. 6.4 with the vane and oil inertia)\n";
   s << "  p_D to hold beta  " << get("p_d_mean_bar") << " bar\n";
   s << "  floor make-up     " << get("q_floor_lpm") << " L/min\n";
   s << "  revolutions " << r.revolutions << (r.steady ? " (steady)" : " (NOT steady)") << ", steps "

@@ -162,7 +162,8 @@ Case parse_case(const nlohmann::json& j, const std::string& where, const std::st
     }
     if (m.has("solver")) {
       const JsonReader s = m.object("solver");
-      s.only({"rtol", "atol_Pa", "max_step_deg", "max_order", "jacobian", "note"});
+      s.only(
+          {"rtol", "atol_Pa", "max_step_deg", "max_order", "jacobian", "orifice_density", "note"});
       c.solver.rtol = s.number_in("rtol", 1e-12, 0.1, c.solver.rtol);
       c.solver.atol_pressure = s.number_in("atol_Pa", 1e-9, 1e5, c.solver.atol_pressure);
       c.solver.max_step_deg = s.number_in("max_step_deg", 1e-4, 360, c.solver.max_step_deg);
@@ -171,6 +172,12 @@ Case parse_case(const nlohmann::json& j, const std::string& where, const std::st
       if (jac != "analytic" && jac != "fd")
         throw InputError(s.path("jacobian"), "expected analytic or fd, got \"" + jac + "\"");
       c.solver.analytic_jacobian = jac == "analytic";
+      const std::string od = s.string("orifice_density", "upstream");
+      if (od != "upstream" && od != "text")
+        throw InputError(s.path("orifice_density"),
+                         "expected upstream or text, got \"" + od + "\"");
+      c.solver.orifice_density =
+          od == "upstream" ? OrificeDensity::kUpstream : OrificeDensity::kText;
     }
     if (m.has("run")) {
       const JsonReader s = m.object("run");

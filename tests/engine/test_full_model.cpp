@@ -69,6 +69,15 @@ TEST(FullModel, JacobianMatchesFiniteDifferencesFreeStator) {
   check_jacobian(parse_case(j, "test", VDVP_SOURCE_DIR));
 }
 
+// The text's orifice form (one volume flow on both sides) keeps its own Jacobian; the default
+// (upstream density) is checked above.
+TEST(FullModel, JacobianMatchesFiniteDifferencesTextOrificeDensity) {
+  nlohmann::json j = table2_json();
+  j["operating_point"]["displacement_fraction"] = 0.3;  // backflows through both ports
+  j["model"]["solver"] = {{"orifice_density", "text"}};
+  check_jacobian(parse_case(j, "test", VDVP_SOURCE_DIR));
+}
+
 // Sec. 6.4 / Eq. 8.21: 78.8-87.2 Hz over the beta range.
 TEST(FullModel, StatorNaturalFrequencyRange) {
   const Pump p = load_pump(std::string(VDVP_SOURCE_DIR) + "/studies/pumps/reference.json");

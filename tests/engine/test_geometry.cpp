@@ -212,3 +212,96 @@ TEST(Geometry, TauSumsToZeroOverAFullRing) {
 
 }  // namespace
 }  // namespace vdvp::engine
+
+// --- inertial moments on the stator against the kinetic energy (issue 11, item 3) -----------
+// The independent kinetic energies are in tests/engine/fixtures.hpp.
+
+namespace vdvp::engine {
+namespace {
+
+using testing::oil_kinetic_energy;
+using testing::PrintedRay;
+using testing::vane_kinetic_energy;
+
+TEST(Geometry, MeanVaneMomentIsTheBetaDerivativeOfTheVaneKineticEnergy) {
+  const PumpGeometry g = reference_geometry();
+  const double w = 1500 * 2 * std::numbers::pi / 60, h = 1e-5;
+  const int n = 720;
+  for (double beta : {1.0 * kDeg, 2.8 * kDeg, 5.6 * kDeg}) {
+    double m_model = 0, m_text = 0;  // revolution means of -m a_r gamma_v and of (3.80)'s arm
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < g.n_dc(); ++i) {
+        const double phi = 2 * std::numbers::pi * j / n + g.offset[i];
+        const DcGeometry d = dc_geometry(g, g.alpha[i], phi, beta);
+        const double f = -g.vane_mass * (d.rv_phiphi - d.rv) * w * w;
+        m_model += f * d.gamma_v;
+        m_text += f * g.l * std::sin(phi + g.alpha[i]);  // (3.80) as printed
+      }
+    m_model /= n;
+    m_text /= n;
+    const double dT = (vane_kinetic_energy(g, beta + h, w, n) -
+                       vane_kinetic_energy(g, beta - h, w, n)) / (2 * h);
+    EXPECT_NEAR(m_model / dT, 1.0, 1e-6) << "beta " << beta / kDeg;
+    EXPECT_GT(m_text / dT, 1.6) << "beta " << beta / kDeg;  // (3.80): ~67 % too large
+    EXPECT_LT(m_text / dT, 1.75) << "beta " << beta / kDeg;
+  }
+}
+
+TEST(Geometry, OilMomentIsTheBetaDerivativeOfTheOilKineticEnergy) {
+  const PumpGeometry g = reference_geometry();
+  const double w = 3000 * 2 * std::numbers::pi / 60, rho = 850, h = 1e-6;
+  // Per DC and instant: rho V_s r_o w^2 gamma_o = dT/dbeta at fixed phi.
+  for (double beta : {1.5 * kDeg, 5.6 * kDeg})
+    for (double phi : {0.2, 1.3, 2.9, 4.4, 5.8}) {
+      const DcGeometry d = dc_geometry(g, g.alpha[2], phi + g.offset[2], beta);
+      const double m = rho * (d.V - g.dead_volume) * d.ro * w * w * d.gamma_o;
+      const double dT = (oil_kinetic_energy(g, 2, phi, beta + h, rho, w) -
+                         oil_kinetic_energy(g, 2, phi, beta - h, rho, w)) / (2 * h);
+      EXPECT_NEAR(m, dT, 1e-5 * std::abs(dT) + 1e-9) << "beta " << beta / kDeg << " phi " << phi;
+    }
+  // Revolution mean of all DCs, and the lumped term of (3.57) with (3.79) against it.
+  const int n = 360;
+  const double beta = 5.6 * kDeg;
+  double m_model = 0, m_text = 0, T_p = 0, T_m = 0;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < g.n_dc(); ++i) {
+      const double phi = 2 * std::numbers::pi * j / n;
+      const DcGeometry d = dc_geometry(g, g.alpha[i], phi + g.offset[i], beta);
+      const double V = d.V - g.dead_volume;
+      m_model += rho * V * d.ro * w * w * d.gamma_o;
+      const double psi = phi + g.offset[i];
+      const double lam0 = 2 * d.ro - g.r;
+      const double Px = g.l - lam0 * std::cos(psi), Py = lam0 * std::sin(psi);
+      const double gamma_text = g.L * (std::cos(beta) * Py - std::sin(beta) * Px) / g.R;  // (3.79)
+      m_text -= rho * V * (d.ro_phiphi - d.ro) * w * w * gamma_text;
+      T_p += oil_kinetic_energy(g, i, phi, beta + 1e-5, rho, w);
+      T_m += oil_kinetic_energy(g, i, phi, beta - 1e-5, rho, w);
+    }
+  const double dT = (T_p - T_m) / (2e-5 * n);
+  EXPECT_NEAR(m_model / n / dT, 1.0, 1e-5);
+  EXPECT_GT(m_text / n / dT, 0.85);  // the lumped oil term is ~12 % short of it
+  EXPECT_LT(m_text / n / dT, 0.90);
+}
+
+TEST(Geometry, AddedInertiaOfTheRotatingGroup) {
+  const PumpGeometry g = reference_geometry();
+  const double beta = 5.6 * kDeg;
+  // Vanes alone: sum_i < m_v (dlambda/dbeta)^2 >, with lambda of (3.6) differenced in beta.
+  double I_v = 0;
+  const int n = 360;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < g.n_dc(); ++i) {
+      const double psi = 2 * std::numbers::pi * j / n + g.offset[i] + g.alpha[i];
+      const double lb =
+          (PrintedRay(g, beta + 1e-6).lam(psi) - PrintedRay(g, beta - 1e-6).lam(psi)) / 2e-6;
+      I_v += g.vane_mass * lb * lb / n;
+    }
+  EXPECT_NEAR(rotor_added_inertia(g, 0.0, beta), I_v, 1e-6 * I_v);
+  // The oil adds to it; both stay far below the stator's 1.03e-3 kg m^2.
+  const double I = rotor_added_inertia(g, 850.0, beta);
+  EXPECT_GT(I, I_v);
+  EXPECT_LT(I, 0.1 * 1.03e-3);
+}
+
+}  // namespace
+}  // namespace vdvp::engine

@@ -14,6 +14,9 @@
 #include <numbers>
 
 #include "engine/case.hpp"
+#include "engine/geometry.hpp"
+#include "engine/pump_components.hpp"
+#include "engine/stator.hpp"
 #include "common/error.hpp"
 
 namespace vdvp::engine {
@@ -43,10 +46,11 @@ TEST(Simulate, Table2Targets) {
   EXPECT_NEAR(r.displacement * 1e6, 25.0, 0.05);
   EXPECT_NEAR(r.q_theoretical / kLpm, 37.5, 0.05);
   EXPECT_NEAR(r.q_a.mean / kLpm, 35.3, 0.5);      // Table 2 simulated flow
-  EXPECT_NEAR(r.m_p_mean, 2.42, 0.05);            // Table 2 simulated torque
+  EXPECT_NEAR(r.m_p_text_mean, 2.42, 0.05);       // Table 2 simulated torque, (3.41) as printed
   EXPECT_NEAR(r.eta_v, 0.94, 0.01);
-  EXPECT_GT(r.m_p_mean, 2.06);                    // above the theoretical torque
-  EXPECT_LT(r.m_p_energy_mean, r.m_p_mean);       // (3.28) ignores the vane width
+  EXPECT_GT(r.m_p_text_mean, 2.06);               // above the theoretical torque
+  EXPECT_GT(r.m_p_mean, 2.06);                    // the energy-consistent one too
+  EXPECT_LT(r.m_p_mean, r.m_p_text_mean);         // (3.28) ignores the vane tip loads
   EXPECT_NEAR(r.q_floor_mean / kLpm, 0.0, 1e-3);  // the 0.3 bar floor is not needed here
   // Seven vanes: Q_A and M_1 ripple at 7x the shaft frequency (Eq. 8.16).
   EXPECT_NEAR(r.q_a.frequency_hz, 7 * 1500 / 60.0, 1e-9);
@@ -89,6 +93,12 @@ TEST(Simulate, FloorSourceKeepsBalanceWhenSuctionStarves) {
   nlohmann::json pump = nlohmann::json::parse(in);
   pump["lines"]["A_filter_mm2"] = 40.0;  // a clogged filter: the DCs cannot fill
   j["pump"] = pump;
+  // With upstream density (the default) the mass balance closes with the make-up; the volume
+  // balances below hold in the text's form, where every orifice passes one volume.
+  const SimulationResult m = simulate(make_case(j));
+  EXPECT_GT(m.mass_floor_mean, 0.0);
+  EXPECT_NEAR((m.mass_in_mean + m.mass_floor_mean) / m.mass_out_mean, 1.0, 1e-3);
+  j["model"]["solver"] = {{"orifice_density", "text"}};
   const SimulationResult r = simulate(make_case(j));
   EXPECT_GT(r.q_floor_mean / kLpm, 0.1);
   for (const auto& o : r.last_revolution)
@@ -130,6 +140,89 @@ TEST(Simulate, Table3FlowDirections) {
     EXPECT_TRUE(r->steady);
     EXPECT_NEAR(r->q_floor_mean / kLpm, 0.0, 1e-3);
   }
+}
+
+// --- issue 11, item 3: the corrected forces against independent computations ----------------
+
+// Cross-check: the model's revolution-mean inertial moment (tables, lumped accelerations) equals
+// d<T>/dbeta of the kinetic energy of the vanes and of the oil turning with the rotor, computed
+// from the printed lambda (3.6) alone (tests/engine/fixtures.hpp).
+TEST(Simulate, MeanInertialMomentIsTheBetaDerivativeOfTheKineticEnergy) {
+  const Case c = make_case(table2_json());
+  const SimulationResult& r = table2_result();
+  const PumpGeometry& g = c.pump->geometry;
+  const double rho = case_fluid(c).rho, w = c.op.omega, h = 1e-5;
+  auto T = [&](double beta) {
+    double t = testing::vane_kinetic_energy(g, beta, w, 360);
+    for (int j = 0; j < 360; ++j)
+      for (int i = 0; i < g.n_dc(); ++i)
+        t += testing::oil_kinetic_energy(g, i, 2 * std::numbers::pi * j / 360, beta, rho, w) / 360;
+    return t;
+  };
+  const double dT = (T(c.op.beta + h) - T(c.op.beta - h)) / (2 * h);
+  EXPECT_NEAR(r.m_vo_mean / dT, 1.0, 2e-3) << "M_vo " << r.m_vo_mean << " dT/dbeta " << dT;
+}
+
+// The shaft's work over a steady revolution is the DCs' pressure work: mean(M_p w) =
+// mean(sum_i -p_i dV_i/dt) plus the mean inertial power (the oil's angular momentum carried in
+// and out; the vanes' is zero), with dV/dphi from the closed-form geometry at the sampled
+// pressures. (3.41) as printed misses it by ~7 %: it leaves out the vane tip loads.
+TEST(Simulate, ShaftTorqueClosesTheEnergyBalance) {
+  const Case c = make_case(table2_json());
+  const SimulationResult& r = table2_result();
+  const PumpGeometry& g = c.pump->geometry;
+  const double rho = case_fluid(c).rho, w = c.op.omega, beta = c.op.beta;
+  double p_work = 0, inertial = 0;
+  for (const Observables& o : r.last_revolution)
+    for (int i = 0; i < g.n_dc(); ++i) {
+      const DcGeometry d = dc_geometry(g, g.alpha[i], o.phi + g.offset[i], beta);
+      p_work -= (o.p_dc[i] - kAtmosphere) * d.V_phi * w;
+      inertial += rho * d.V * d.ro * 2 * d.ro_phi * w * w * w;  // oil, 2 r' phi' of (3.33)
+    }
+  const double n = static_cast<double>(r.last_revolution.size());
+  const double shaft = r.m_p_mean * w, work = (p_work + inertial) / n;
+  EXPECT_NEAR(shaft / work, 1.0, 2e-3) << "shaft " << shaft << " W, p dV work " << work << " W";
+  EXPECT_GT(r.m_p_text_mean / r.m_p_mean, 1.05);
+  // The balance's other side: the hydraulic power and the orifice losses stay below it.
+  EXPECT_LT(r.q_a.mean * (r.p_a_mean - c.pump->lines.p_tank), shaft);
+}
+
+// Mass conservation (upstream density, the default): over a steady revolution the mass drawn
+// from the tank leaves through the outlet to 1e-4. With the text's form (one volume flow into
+// volumes of different density) it does not.
+TEST(Simulate, MassInEqualsMassOutWithUpstreamDensity) {
+  const SimulationResult& r = table2_result();
+  EXPECT_NEAR(r.mass_floor_mean, 0.0, 1e-12);
+  EXPECT_NEAR(r.mass_out_mean / r.mass_in_mean, 1.0, 1e-4);
+  nlohmann::json j = table2_json();
+  j["model"]["solver"] = {{"orifice_density", "text"}};
+  const SimulationResult t = simulate(make_case(j));
+  EXPECT_GT(std::abs(t.mass_out_mean / t.mass_in_mean - 1.0), 2e-3);
+  // The two forms differ in Q_A by about the mass error.
+  EXPECT_NEAR(t.q_a.mean / r.q_a.mean, 1.0, 0.03);
+}
+
+TEST(Simulate, OrificeDensityOptionIsChecked) {
+  nlohmann::json j = table2_json();
+  j["model"]["solver"] = {{"orifice_density", "downstream"}};
+  try {
+    make_case(j);
+    FAIL() << "accepted orifice_density downstream";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("orifice_density"), std::string::npos) << e.what();
+  }
+}
+
+// Sec. 6.4 with the vane and oil inertia: sqrt(b_L^2 k / (I_S + I_vo)) / 2 pi.
+TEST(Simulate, StatorNaturalFrequencyWithTheRotatingGroup) {
+  const Case c = make_case(table2_json());
+  const SimulationResult& r = table2_result();
+  const AdjustmentSystem& a = c.pump->adjustment;
+  const double i_vo = rotor_added_inertia(c.pump->geometry, case_fluid(c).rho, r.beta_mean);
+  EXPECT_GT(i_vo, 0.0);
+  EXPECT_NEAR(r.stator_natural_hz,
+              natural_frequency_hz(a, r.beta_mean) * std::sqrt(a.I_S / (a.I_S + i_vo)), 1e-9);
+  EXPECT_LT(r.stator_natural_hz, natural_frequency_hz(a, r.beta_mean));
 }
 
 // Halving the table step must shrink the change of the mean outputs (second-order interpolation).
