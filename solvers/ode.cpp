@@ -28,6 +28,15 @@ std::string OdeOptions::IsValid(int n) const {
   return "";
 }
 
+namespace {
+// What the callbacks see: the system and, for error weights with references, the tolerances.
+struct CallbackData {
+  OdeSystem* system = nullptr;
+  double rtol = 0;
+  std::vector<double> atol, ref;
+};
+}  // namespace
+
 struct CvodeIntegrator::Impl {
   SUNContext ctx = nullptr;
   void* mem = nullptr;
@@ -53,31 +62,46 @@ struct CvodeIntegrator::Impl {
   bool stopped_at_event = false;
   bool terminated = false;
   double event_restart_h = 0.0;  // > 0 after a restart at an event: the step size before it
+  CallbackData cb;               // CVODE's user data
 };
 
 namespace {
 
 int rhs_cb(realtype t, N_Vector y, N_Vector ydot, void* user) {
-  auto* sys = static_cast<OdeSystem*>(user);
+  auto* sys = static_cast<CallbackData*>(user)->system;
   return sys->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot)) ? 0 : 1;
 }
 
 int quad_cb(realtype t, N_Vector y, N_Vector qdot, void* user) {
-  auto* sys = static_cast<OdeSystem*>(user);
+  auto* sys = static_cast<CallbackData*>(user)->system;
   return sys->quadrature_rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(qdot)) ? 0 : 1;
 }
 
 int root_cb(realtype t, N_Vector y, realtype* g, void* user) {
-  auto* sys = static_cast<OdeSystem*>(user);
+  auto* sys = static_cast<CallbackData*>(user)->system;
   return sys->event_functions(t, N_VGetArrayPointer(y), g) ? 0 : 1;
 }
 
 int jac_cb(realtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* user, N_Vector, N_Vector,
            N_Vector) {
-  auto* sys = static_cast<OdeSystem*>(user);
+  auto* sys = static_cast<CallbackData*>(user)->system;
   const int n = static_cast<int>(SUNDenseMatrix_Rows(J));
   Eigen::Map<Eigen::MatrixXd> Jm(SUNDenseMatrix_Data(J), n, n);  // SUNDIALS dense is column-major
   return sys->jacobian(t, N_VGetArrayPointer(y), N_VGetArrayPointer(fy), Jm) ? 0 : 1;
+}
+
+int ewt_cb(N_Vector y, N_Vector ewt, void* user) {
+  auto* d = static_cast<CallbackData*>(user);
+  const double* yv = N_VGetArrayPointer(y);
+  double* w = N_VGetArrayPointer(ewt);
+  const int n = static_cast<int>(d->ref.size());
+  d->system->error_reference(yv, d->ref.data());
+  for (int i = 0; i < n; ++i) {
+    const double tol = d->rtol * std::abs(yv[i] - d->ref[i]) + d->atol[i];
+    if (!(tol > 0)) return -1;
+    w[i] = 1.0 / tol;
+  }
+  return 0;
 }
 
 void err_cb(int, const char* module, const char* function, char* msg, void* data) {
@@ -105,8 +129,14 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& system, const OdeOptions& o)
   if (impl_->mem == nullptr) throw SolverError("CVodeCreate failed");
   check(CVodeSetErrHandlerFn(impl_->mem, err_cb, &impl_->last_error), "CVodeSetErrHandlerFn");
   check(CVodeInit(impl_->mem, rhs_cb, 0.0, impl_->y), "CVodeInit");
-  check(CVodeSetUserData(impl_->mem, &system_), "CVodeSetUserData");
-  if (o.atol.size() == 1) {
+  impl_->cb.system = &system_;
+  check(CVodeSetUserData(impl_->mem, &impl_->cb), "CVodeSetUserData");
+  if (system.has_error_reference()) {
+    impl_->cb.rtol = o.rtol;
+    impl_->cb.atol = o.atol.size() == 1 ? std::vector<double>(n, o.atol[0]) : o.atol;
+    impl_->cb.ref.assign(n, 0.0);
+    check(CVodeWFtolerances(impl_->mem, ewt_cb), "CVodeWFtolerances");
+  } else if (o.atol.size() == 1) {
     check(CVodeSStolerances(impl_->mem, o.rtol, o.atol[0]), "CVodeSStolerances");
   } else {
     impl_->atol = N_VNew_Serial(n, impl_->ctx);

@@ -57,6 +57,13 @@ class OdeSystem {
   virtual bool on_event(double /*t*/, double* /*y*/, const std::vector<EventRecord>& /*fired*/) {
     return false;
   }
+  // Optional references for the error weights. With has_error_reference(), the local error of
+  // component i is weighed by 1 / (rtol |y_i - r_i(y)| + atol_i) instead of CVODE's
+  // 1 / (rtol |y_i| + atol_i): the same error test as if y_i - r_i were the state. A pressure
+  // whose flow is set by a small drop to a neighbour is then held relative to that drop, not to
+  // its absolute value. r_i = 0 keeps the usual weight.
+  virtual bool has_error_reference() const { return false; }
+  virtual void error_reference(const double* /*y*/, double* /*r*/) const {}
 };
 
 struct OdeOptions {

@@ -1,10 +1,9 @@
-#include "solvers/ode.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "common/error.hpp"
+#include "solvers/ode.hpp"
 
 namespace vdvp::solvers {
 namespace {
@@ -21,8 +20,8 @@ class Robertson : public OdeSystem {
   }
   bool has_jacobian() const override { return true; }
   bool jacobian(double, const double* y, const double*, Eigen::Ref<Eigen::MatrixXd> J) override {
-    J << -0.04, 1e4 * y[2], 1e4 * y[1], 0.04, -1e4 * y[2] - 6e7 * y[1], -1e4 * y[1], 0,
-        6e7 * y[1], 0;
+    J << -0.04, 1e4 * y[2], 1e4 * y[1], 0.04, -1e4 * y[2] - 6e7 * y[1], -1e4 * y[1], 0, 6e7 * y[1],
+        0;
     return true;
   }
 };
@@ -37,6 +36,50 @@ class Relax : public OdeSystem {
     return true;
   }
 };
+
+// A small oscillation x = y - C on a large offset C (a port pressure riding on the outlet
+// pressure): y' = -sin t with y(0) = C + 1. rtol |y| hides x; weighing y against C resolves it.
+class Offset : public OdeSystem {
+ public:
+  static constexpr double kC = 1e6;
+  bool reference = false;
+  int size() const override { return 1; }
+  bool rhs(double t, const double*, double* f) override {
+    f[0] = -std::sin(t);
+    return true;
+  }
+  bool has_error_reference() const override { return reference; }
+  void error_reference(const double*, double* r) const override { r[0] = kC; }
+};
+
+double offset_error(bool reference, long* steps) {
+  Offset sys;
+  sys.reference = reference;
+  OdeOptions o;
+  o.rtol = 1e-6;
+  o.atol = {1e-8};
+  CvodeIntegrator cv(sys, o);
+  const double y0 = Offset::kC + 1.0;
+  cv.reset(0, &y0);
+  double worst = 0, y = 0;
+  for (int k = 1; k <= 100; ++k) {
+    const double t = 0.2 * k;
+    cv.step_to(t);
+    cv.interpolate(t, &y);
+    worst = std::max(worst, std::abs(y - Offset::kC - std::cos(t)));
+  }
+  *steps = cv.stats().steps;
+  return worst;
+}
+
+TEST(CvodeIntegrator, ErrorReferenceHoldsTheDifferenceNotTheOffset) {
+  long plain_steps = 0, ref_steps = 0;
+  const double plain = offset_error(false, &plain_steps);
+  const double ref = offset_error(true, &ref_steps);
+  EXPECT_GT(plain, 1e-2);  // rtol |y| = 1: the oscillation of 1 is barely followed
+  EXPECT_LT(ref, 1e-4);    // rtol |x| + atol
+  EXPECT_GT(ref_steps, plain_steps);
+}
 
 TEST(CvodeIntegrator, RobertsonMatchesReferenceAtT40) {
   Robertson sys;
