@@ -1,5 +1,6 @@
 #include "engine/full_model.hpp"
 
+#include <cmath>
 #include <numbers>
 
 #include "engine/line_load.hpp"
@@ -84,6 +85,16 @@ FullPumpModel::FullPumpModel(const Case& c, std::shared_ptr<const GeometryTables
         a[kQuadBeta] = 1e-9 * T;
         return a;
       }());
+  p_tank_ = c_.pump->lines.p_tank;
+  if (c_.outlet.kind == OutletModel::Kind::kLine) {
+    if (c_.outlet.load_kind != OutletModel::Kind::kFixedPressure)
+      i_line_ = sys_->state_offset("outlet");
+  }
+  if (i_line_ < 0) {
+    OutletModel direct = c_.outlet;
+    if (direct.kind == OutletModel::Kind::kLine) direct.kind = OutletModel::Kind::kFixedPressure;
+    load_ = std::make_unique<Outlet>("load", c_, fluid, direct);
+  }
   Probes& p = *probes_;
   const System& s = *sys_;
   p.dc = s.scratch("dc");
@@ -113,6 +124,28 @@ FullPumpModel::FullPumpModel(const Case& c, std::shared_ptr<const GeometryTables
 }
 
 FullPumpModel::~FullPumpModel() = default;
+
+// The flows that matter are set by small drops across orifices: Q_A by p_HP - p_A across the
+// load orifice (tens of Pa where the flow is small, (3.24)), Q_in by p_tank - p_LP across the
+// filter (3.27), a DC's port flows by its drop to the port it is open to (3.19). CVODE's default
+// weight rtol |p| + atol holds p_HP at 18 bar only to ~19 Pa, the size of the drop itself, so
+// the Q_A ripple came out up to 2x too large. Weighing each pressure relative to the pressure
+// across its orifice is the error test of integrating the drop itself as the state.
+void FullPumpModel::error_reference(const double* y, double* r) const {
+  const int n = size();
+  for (int i = 0; i < n; ++i) r[i] = 0.0;
+  const double p_hp = y[i_hp()], p_lp = y[i_lp()];
+  if (i_line_ >= 0) {
+    r[i_hp()] = y[i_line_];
+  } else {
+    double q = 0, dq = 0, p_a = 0, dpa = 0;
+    load_->flow(p_hp, q, dq, p_a, dpa);
+    r[i_hp()] = p_a;
+  }
+  r[i_lp()] = p_tank_;
+  for (int i = 0; i < n_dc_; ++i)  // the nearer port: the one the DC is open to
+    r[i] = std::abs(y[i] - p_hp) < std::abs(y[i] - p_lp) ? p_hp : p_lp;
+}
 
 void FullPumpModel::observe(double t, const double* y, Observables& o) const {
   const System& s = *sys_;

@@ -101,6 +101,9 @@ class FullPumpModel final : public solvers::OdeSystem {
     return sys_->on_event(t, y, fired);
   }
 
+  bool has_error_reference() const override { return true; }
+  void error_reference(const double* y, double* r) const override;
+
   void initial_state(double* y) const { sys_->initial_state(y); }
   std::vector<double> abs_tolerances() const { return sys_->abs_tolerances(); }
   void observe(double t, const double* y, Observables& o) const;
@@ -110,6 +113,7 @@ class FullPumpModel final : public solvers::OdeSystem {
   int i_lp() const { return n_dc_ + 1; }
   int i_beta() const { return i_beta_; }
   int i_pd() const { return i_pd_; }
+  int i_line() const { return i_line_; }  // an outlet line's pressure state, -1 without one
   bool free_stator() const { return i_beta_ >= 0; }
   const Case& case_() const { return c_; }
   const System& system() const { return *sys_; }
@@ -119,6 +123,11 @@ class FullPumpModel final : public solvers::OdeSystem {
   Case c_;
   std::unique_ptr<System> sys_;
   int n_dc_, i_beta_ = -1, i_pd_ = -1;
+  // Error references (error_reference): the load-side pressure of the load orifice, a line
+  // state (i_line_ >= 0) or the outlet evaluated at p_HP, and the tank pressure behind the filter.
+  int i_line_ = -1;
+  std::unique_ptr<Outlet> load_;
+  double p_tank_ = 0;
   // Signal indices read by observe().
   struct Probes;
   std::unique_ptr<Probes> probes_;
