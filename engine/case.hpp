@@ -76,10 +76,13 @@ struct SolverSettings {
 };
 
 struct RunSettings {
-  int min_revolutions = 3;
+  int min_revolutions = 3;  // the steady test needs three: the first is discarded
   int max_revolutions = 60;
-  double steady_tol = 1e-3;      // relative change of mean Q_A and mean M_1 between blocks
-  int average_revolutions = 3;   // block length: results are means over the last block
+  // Steady when the change of mean Q_A and mean M_1 between successive revolutions, plus its
+  // extrapolated remainder, is below this (relative; engine/simulate.cpp).
+  double steady_tol = 1e-3;
+  int average_revolutions = 3;   // results are means over up to this many last revolutions
+                                 // (never the first)
   double duration_s = 0;         // free stator: simulate this long (0: until steady)
   double output_dphi_deg = 0.5;  // profile and time-series resolution
   long max_steps = 3000000;      // integrator step budget for the whole run

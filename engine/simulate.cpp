@@ -1,5 +1,4 @@
 #include "engine/simulate.hpp"
-#include "common/units.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -8,6 +7,7 @@
 #include <sstream>
 
 #include "common/error.hpp"
+#include "common/units.hpp"
 
 namespace vdvp::engine {
 
@@ -74,8 +74,34 @@ double sampled_p_d_gauge(const Case& c, const FullPumpModel& model, double t, co
   return 0.0;
 }
 
-double rel_change(double now, double before, double scale) {
-  return std::abs(now - before) / std::max(std::abs(now), scale);
+// The steady test's error estimate for one monitor from its last three revolution means x:
+// the last change d plus the remainder of a geometric decay at the observed rate rho (d rho /
+// (1 - rho)), relative to |x| (floored at scale). A rate of 1/2 or more is no decay the
+// extrapolation can trust (scatter or a slow drift): the remainder is then the larger change.
+double steady_error(const std::vector<std::vector<double>>& history, int i, double scale) {
+  const size_t n = history.size();
+  const double x = history[n - 1][i];
+  const double d = std::abs(x - history[n - 2][i]);
+  const double d_prev = std::abs(history[n - 2][i] - history[n - 3][i]);
+  const double rho = d_prev > 0 ? d / d_prev : 0.0;
+  const double rest = rho < 0.5 ? d * rho / (1 - rho) : std::max(d, d_prev);
+  return (d + rest) / std::max(std::abs(x), scale);
+}
+
+// A finished case's final state moved to this case's operating point: the port and DC pressures
+// keep their place between p_LP and p_HP, with p_HP (and a line behind it) shifted by the change
+// of the outlet pressure; everything else is taken as it is.
+void warm_state(const FullPumpModel& model, const WarmStart& w, double* y) {
+  const int n_dc = model.n_dc();
+  std::copy(w.state.begin(), w.state.end(), y);
+  const double dp = model.case_().op.p_out - w.op.p_out;
+  const double hp = w.state[model.i_hp()], lp = w.state[model.i_lp()];
+  const double hp_new = std::max(hp + dp, lp + 1.0);
+  const double span = hp - lp, span_new = hp_new - lp;
+  if (span > 0)
+    for (int i = 0; i < n_dc; ++i) y[i] = std::max(lp + (w.state[i] - lp) * span_new / span, 1e3);
+  y[model.i_hp()] = hp_new;
+  if (model.i_line() >= 0) y[model.i_line()] += dp;  // the line's pressure moves with the outlet
 }
 
 }  // namespace
@@ -144,6 +170,8 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
   solvers::CvodeIntegrator cv(model, oo);
   std::vector<double> y(n);
   model.initial_state(y.data());
+  if (opt.warm_start && !model.free_stator() && static_cast<int>(opt.warm_start->state.size()) == n)
+    warm_state(model, *opt.warm_start, y.data());
   cv.reset(0.0, y.data());
 
   const bool free = model.free_stator();
@@ -156,13 +184,7 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
   std::vector<Observables> rev(n_out);
   std::vector<double> q_prev(kQuadCount, 0.0), q_now(kQuadCount, 0.0), means(kQuadCount, 0.0);
   std::vector<std::vector<double>> history;  // exact per-revolution means
-  const int B = c.run.average_revolutions;
-  auto block_mean = [&](int end, int i) {  // mean over revolutions [end - B, end)
-    double sum = 0;
-    for (int r = end - B; r < end; ++r) sum += history[r][i];
-    return sum / B;
-  };
-  const double m_scale = 0.01;  // N m: M_1 can cross zero, compare against this floor
+  const double m_scale = 0.01;               // N m: M_1 can cross zero, compare against this floor
   const double q_scale = 1e-3 * units::kM3sPerLpm;
   for (int k = 0; k < max_revs; ++k) {
     for (int j = 1; j <= n_out; ++j) {
@@ -198,13 +220,13 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
     q_prev = q_now;
     history.push_back(m_rev);
     res.revolutions = k + 1;
-    // Steady when the mean over the last B revolutions matches the B before it: blocks average
-    // out the revolution-to-revolution scatter the error control leaves at low speed.
+    // The start-up transient is gone after about one revolution (revolution 2 is within 1e-5 of
+    // revolution 10 in mean Q_A), so successive single-revolution means are compared: steady
+    // when the last change plus its trend-extrapolated remainder is below steady_tol.
     const int nh = static_cast<int>(history.size());
-    if (nh >= 2 * B) {
-      res.last_change =
-          std::max(rel_change(block_mean(nh, kQuadQa), block_mean(nh - B, kQuadQa), q_scale),
-                   rel_change(block_mean(nh, kQuadM1), block_mean(nh - B, kQuadM1), m_scale));
+    if (nh >= 3) {
+      res.last_change = std::max(steady_error(history, kQuadQa, q_scale),
+                                 steady_error(history, kQuadM1, m_scale));
       if (!free && k + 1 >= c.run.min_revolutions && res.last_change < c.run.steady_tol) {
         res.steady = true;
         break;
@@ -212,8 +234,10 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
     }
   }
   {
+    // Means over the last revolutions, up to average_revolutions of them, the first one (the
+    // transient) left out whenever there is another.
     const int nh = static_cast<int>(history.size());
-    const int b = std::min(B, nh);
+    const int b = std::max(1, std::min(c.run.average_revolutions, nh - 1));
     for (int i = 0; i < kQuadCount; ++i) {
       double sum = 0;
       for (int r = nh - b; r < nh; ++r) sum += history[r][i];
@@ -274,6 +298,8 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
   res.eta_t_energy = res.m_p_energy_mean > 0 ? hyd_power / (c.op.omega * res.m_p_energy_mean) : 0;
   res.eta_m = res.eta_v > 0 ? res.eta_t / res.eta_v : 0;
   res.solver = cv.stats();
+  res.final_state.resize(n);
+  cv.interpolate(res.revolutions * period, res.final_state.data());
   for (const auto& [k, v] : res.scalars(c))
     if (!std::isfinite(v))
       throw SolverError("the run produced a non-finite " + k +

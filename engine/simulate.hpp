@@ -2,6 +2,7 @@
 // Runs one case of the full model: revolution by revolution until periodic steady state (locked
 // stator) or for a given duration (free stator), sampling at fixed shaft-angle steps.
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -29,7 +30,10 @@ struct SimulationResult {
   double eta_v = 0, eta_t = 0, eta_m = 0, eta_t_energy = 0;  // (5.2)-(5.4)
   int revolutions = 0;
   bool steady = false;
-  double last_change = 0;  // relative change of the steady-state monitors in the last revolution
+  // Relative change of the steady-state monitors in the last revolution plus its extrapolated
+  // remainder (the steady test's error estimate).
+  double last_change = 0;
+  std::vector<double> final_state;  // the state at the end of the last revolution (WarmStart)
   solvers::OdeStats solver;
   double wall_time_s = 0;
   double table_build_s = 0;
@@ -41,8 +45,20 @@ struct SimulationResult {
   std::vector<std::pair<std::string, double>> scalars(const Case& c) const;
 };
 
+// The state a finished run ended in (at a whole revolution, so at shaft angle 0) and the
+// operating point it ran at: a starting point for a neighbouring case.
+struct WarmStart {
+  std::vector<double> state;
+  OperatingPoint op;
+};
+
 struct SimulateOptions {
   bool keep_timeseries = false;
+  // Start from a finished case instead of the port pressures (FullPumpModel::initial_state):
+  // its pressures shifted to this case's outlet pressure. Ignored unless its state has this
+  // model's size and the stator locked (a free one starts from its given beta). Results then
+  // depend on the source case, within the steady tolerance.
+  std::optional<WarmStart> warm_start;
 };
 
 // Tables for a case: the two beta rows around a locked stator, the whole stroke for a free one.

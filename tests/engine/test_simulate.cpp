@@ -158,6 +158,77 @@ TEST(Simulate, LoadLineOutlet) {
   EXPECT_GT(pa_g, 3.0);
 }
 
+// Issue 11: at small load-orifice drops the Q_A ripple is set by p_HP - p_A of tens of Pa, which
+// the default weight rtol |p_HP| + atol did not resolve (30.8 against 16.75 L/min at 5500 rpm,
+// 13.3 against 6.1 at 600 rpm). The defaults must give it within 2 % of a 100x tighter run.
+Case doe_point(double rpm, double p_bar, double fraction, double tol_scale) {
+  nlohmann::json j = table2_json();
+  j["operating_point"]["speed_rpm"] = rpm;
+  j["operating_point"]["p_out_bar"] = p_bar;
+  j["operating_point"]["displacement_fraction"] = fraction;
+  Case c = make_case(j);
+  c.solver.rtol *= tol_scale;
+  c.solver.atol_pressure *= tol_scale;
+  return c;
+}
+
+void expect_ripple_converged(double rpm, double p_bar, double fraction) {
+  const SimulationResult a = simulate(doe_point(rpm, p_bar, fraction, 1.0));
+  const SimulationResult b = simulate(doe_point(rpm, p_bar, fraction, 0.01));
+  EXPECT_NEAR(a.q_a.amplitude / b.q_a.amplitude, 1.0, 0.02) << rpm << " rpm, " << p_bar << " bar";
+  EXPECT_NEAR(a.q_a.mean / b.q_a.mean, 1.0, 0.02);
+  EXPECT_NEAR(a.m_1.amplitude / b.m_1.amplitude, 1.0, 0.02);
+  EXPECT_NEAR(a.m_p_mean / b.m_p_mean, 1.0, 0.02);
+}
+
+TEST(Simulate, DefaultTolerancesResolveTheRippleAtHighSpeedAndSmallDisplacement) {
+  expect_ripple_converged(5500, 18, 0.2);
+}
+
+TEST(Simulate, DefaultTolerancesResolveTheRippleAtLowSpeedAndSmallDisplacement) {
+  expect_ripple_converged(600, 5 + 26.0 / 3, 0.2);  // the DOE level 13.67 bar
+}
+
+// Issue 12: the transient is gone after one revolution, so the steady test discards it and
+// stops on successive revolutions (it used to force 2 x 3 + 1 = 7), with the outputs as a long
+// run gives them.
+TEST(Simulate, SteadyTestStopsAfterThreeRevolutionsWithTheLongRunsOutputs) {
+  const SimulationResult& r = table2_result();
+  EXPECT_TRUE(r.steady);
+  EXPECT_LE(r.revolutions, 4);
+  Case c = make_case(table2_json());
+  c.run.min_revolutions = 12;
+  const SimulationResult l = simulate(c);
+  EXPECT_EQ(l.revolutions, 12);
+  EXPECT_NEAR(r.q_a.mean / l.q_a.mean, 1.0, 0.02);
+  EXPECT_NEAR(r.q_a.amplitude / l.q_a.amplitude, 1.0, 0.02);
+  EXPECT_NEAR(r.m_1.mean / l.m_1.mean, 1.0, 0.02);
+  EXPECT_NEAR(r.m_1.amplitude / l.m_1.amplitude, 1.0, 0.02);
+  EXPECT_NEAR(r.m_p_mean / l.m_p_mean, 1.0, 0.02);
+  EXPECT_NEAR(r.eta_v / l.eta_v, 1.0, 0.02);
+}
+
+// A warm start from a neighbouring finished case lands on the same steady state as a cold start.
+TEST(Simulate, WarmStartFromANeighbourGivesTheColdStartsResult) {
+  const SimulationResult& from = table2_result();
+  ASSERT_EQ(from.final_state.size(), 7u + 2u);  // seven DCs, p_HP, p_LP
+  nlohmann::json j = table2_json();
+  j["operating_point"]["p_out_bar"] = 8.0;
+  j["operating_point"]["speed_rpm"] = 1800;
+  const Case c = make_case(j);
+  const SimulationResult cold = simulate(c);
+  SimulateOptions o;
+  o.warm_start = WarmStart{from.final_state, make_case(table2_json()).op};
+  const SimulationResult warm = simulate(c, o);
+  EXPECT_TRUE(warm.steady);
+  EXPECT_LE(warm.revolutions, cold.revolutions);
+  EXPECT_NEAR(warm.q_a.mean / cold.q_a.mean, 1.0, 0.02);
+  EXPECT_NEAR(warm.q_a.amplitude / cold.q_a.amplitude, 1.0, 0.02);
+  EXPECT_NEAR(warm.m_1.mean / cold.m_1.mean, 1.0, 0.02);
+  EXPECT_NEAR(warm.m_p_mean / cold.m_p_mean, 1.0, 0.02);
+  EXPECT_NEAR((warm.p_hp_mean - cold.p_hp_mean) / 1e5, 0.0, 0.01);
+}
+
 }  // namespace
 }  // namespace vdvp::engine
 
