@@ -1,5 +1,6 @@
 #include "engine/full_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -125,26 +126,32 @@ FullPumpModel::FullPumpModel(const Case& c, std::shared_ptr<const GeometryTables
 
 FullPumpModel::~FullPumpModel() = default;
 
-// The flows that matter are set by small drops across orifices: Q_A by p_HP - p_A across the
-// load orifice (tens of Pa where the flow is small, (3.24)), Q_in by p_tank - p_LP across the
-// filter (3.27), a DC's port flows by its drop to the port it is open to (3.19). CVODE's default
-// weight rtol |p| + atol holds p_HP at 18 bar only to ~19 Pa, the size of the drop itself, so
-// the Q_A ripple came out up to 2x too large. Weighing each pressure relative to the pressure
-// across its orifice is the error test of integrating the drop itself as the state.
+// The port flows that matter are set by small drops across orifices: Q_A by p_HP - p_A across
+// the load orifice (tens of Pa where the flow is small, (3.24)), Q_in by p_tank - p_LP across the
+// filter (3.27). CVODE's weight rtol |p| + atol held p_HP at 18 bar only to ~19 Pa, the size of
+// the drop itself, so the Q_A ripple came out up to 2x too large (issue 11). So p_HP is held to
+// rtol min(|p_HP|, kDropWeight |p_HP - p_A|) + atol: the error test of integrating the drop as
+// the state, scaled so that Q_A ~ sqrt(drop) is held to ~kDropWeight rtol / 2 relative (5e-4 at
+// the defaults; rtol itself would hold it to 5e-6 and cost 40 % more steps), never looser than
+// before. p_LP is held relative to its filter drop. The DC pressures keep CVODE's weight: their
+// port drops are large except in the open windows, where the port pressures above follow them
+// (the 64 + 32 DOE and Table 3 meet a 100x tighter run within 0.9 % so, and weighing the
+// DCs against their nearer port costs 13 % more steps).
+// The reference r_i encodes the weight: rtol |y_i - r_i| + atol.
 void FullPumpModel::error_reference(const double* y, double* r) const {
+  constexpr double kDropWeight = 100;
   const int n = size();
   for (int i = 0; i < n; ++i) r[i] = 0.0;
-  const double p_hp = y[i_hp()], p_lp = y[i_lp()];
+  const double p_hp = y[i_hp()];
+  double p_a = 0;
   if (i_line_ >= 0) {
-    r[i_hp()] = y[i_line_];
+    p_a = y[i_line_];
   } else {
-    double q = 0, dq = 0, p_a = 0, dpa = 0;
+    double q = 0, dq = 0, dpa = 0;
     load_->flow(p_hp, q, dq, p_a, dpa);
-    r[i_hp()] = p_a;
   }
+  r[i_hp()] = p_hp - std::min(std::abs(p_hp), kDropWeight * std::abs(p_hp - p_a));
   r[i_lp()] = p_tank_;
-  for (int i = 0; i < n_dc_; ++i)  // the nearer port: the one the DC is open to
-    r[i] = std::abs(y[i] - p_hp) < std::abs(y[i] - p_lp) ? p_hp : p_lp;
 }
 
 void FullPumpModel::observe(double t, const double* y, Observables& o) const {
