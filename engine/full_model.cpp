@@ -1,5 +1,7 @@
 #include "engine/full_model.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <numbers>
 
 #include "engine/line_load.hpp"
@@ -85,6 +87,16 @@ FullPumpModel::FullPumpModel(const Case& c, std::shared_ptr<const GeometryTables
         a[kQuadBeta] = 1e-9 * T;
         return a;
       }());
+  p_tank_ = c_.pump->lines.p_tank;
+  if (c_.outlet.kind == OutletModel::Kind::kLine) {
+    if (c_.outlet.load_kind != OutletModel::Kind::kFixedPressure)
+      i_line_ = sys_->state_offset("outlet");
+  }
+  if (i_line_ < 0) {
+    OutletModel direct = c_.outlet;
+    if (direct.kind == OutletModel::Kind::kLine) direct.kind = OutletModel::Kind::kFixedPressure;
+    load_ = std::make_unique<Outlet>("load", c_, fluid, direct);
+  }
   Probes& p = *probes_;
   const System& s = *sys_;
   p.dc = s.scratch("dc");
@@ -114,6 +126,34 @@ FullPumpModel::FullPumpModel(const Case& c, std::shared_ptr<const GeometryTables
 }
 
 FullPumpModel::~FullPumpModel() = default;
+
+// The port flows that matter are set by small drops across orifices: Q_A by p_HP - p_A across
+// the load orifice (tens of Pa where the flow is small, (3.24)), Q_in by p_tank - p_LP across the
+// filter (3.27). CVODE's weight rtol |p| + atol held p_HP at 18 bar only to ~19 Pa, the size of
+// the drop itself, so the Q_A ripple came out up to 2x too large (issue 11). So p_HP is held to
+// rtol min(|p_HP|, kDropWeight |p_HP - p_A|) + atol: the error test of integrating the drop as
+// the state, scaled so that Q_A ~ sqrt(drop) is held to ~kDropWeight rtol / 2 relative (5e-4 at
+// the defaults; rtol itself would hold it to 5e-6 and cost 40 % more steps), never looser than
+// before. p_LP is held relative to its filter drop. The DC pressures keep CVODE's weight: their
+// port drops are large except in the open windows, where the port pressures above follow them
+// (the 64 + 32 DOE and Table 3 meet a 100x tighter run within 0.9 % so, and weighing the
+// DCs against their nearer port costs 13 % more steps).
+// The reference r_i encodes the weight: rtol |y_i - r_i| + atol.
+void FullPumpModel::error_reference(const double* y, double* r) const {
+  constexpr double kDropWeight = 100;
+  const int n = size();
+  for (int i = 0; i < n; ++i) r[i] = 0.0;
+  const double p_hp = y[i_hp()];
+  double p_a = 0;
+  if (i_line_ >= 0) {
+    p_a = y[i_line_];
+  } else {
+    double q = 0, dq = 0, dpa = 0;
+    load_->flow(p_hp, q, dq, p_a, dpa);
+  }
+  r[i_hp()] = p_hp - std::min(std::abs(p_hp), kDropWeight * std::abs(p_hp - p_a));
+  r[i_lp()] = p_tank_;
+}
 
 void FullPumpModel::observe(double t, const double* y, Observables& o) const {
   const System& s = *sys_;
