@@ -1,52 +1,12 @@
 #include "studies/evaluate.hpp"
-#include "engine/io/case_io.hpp"
 
 #include <filesystem>
-#include <map>
-#include <mutex>
-#include <tuple>
 
+#include "engine/io/case_io.hpp"
+#include "engine/table_cache.hpp"
 #include "studies/sim_output.hpp"
 
 namespace vdvp::studies {
-
-namespace {
-
-// Tables depend only on the pump, the table options and (locked stator) the beta window, so a
-// DOE over operating points builds each set once. Building is deterministic, so two threads
-// racing to build the same entry produce identical tables; the first one stored wins.
-class TableCache {
- public:
-  std::pair<std::shared_ptr<const engine::GeometryTables>, std::shared_ptr<const engine::AreaTable>>
-  get(const engine::Case& c) {
-    const std::string pump_key = c.pump->fingerprint;
-    const bool locked = c.stator.kind == engine::StatorMode::Kind::kLocked;
-    const auto gkey = std::make_tuple(pump_key, c.run.tables.dphi_deg, c.run.tables.n_beta,
-                                      locked ? c.op.beta : -1e300);
-    const auto akey = std::make_tuple(pump_key, c.run.tables.dphi_deg, 0, 0.0);
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      auto g = geo_.find(gkey);
-      auto a = areas_.find(akey);
-      if (g != geo_.end() && a != areas_.end()) return {g->second, a->second};
-    }
-    auto g = engine::build_geometry_tables(c);
-    auto a = engine::build_area_table(*c.pump, c.run.tables);
-    std::lock_guard<std::mutex> lock(mu_);
-    if (geo_.size() > 256) geo_.clear();  // bound memory on very large studies
-    auto gi = geo_.emplace(gkey, g).first;
-    auto ai = areas_.emplace(akey, a).first;
-    return {gi->second, ai->second};
-  }
-
- private:
-  using Key = std::tuple<std::string, double, int, double>;
-  std::mutex mu_;
-  std::map<Key, std::shared_ptr<const engine::GeometryTables>> geo_;
-  std::map<Key, std::shared_ptr<const engine::AreaTable>> areas_;
-};
-
-}  // namespace
 
 std::string model_version() { return engine::kModelVersion; }
 
@@ -65,15 +25,17 @@ Profile revolution_profile(const engine::Case& c, const engine::SimulationResult
 }
 
 Evaluator engine_evaluator(bool record_profiles) {
-  auto cache = std::make_shared<TableCache>();
-  return [cache, record_profiles](const DesignPoint& point) {
+  return [record_profiles](const DesignPoint& point) {
     // The pump is inlined in a resolved case; relative paths inside it resolve from the
     // working directory.
-    const engine::Case c = engine::parse_case(
-        point.resolved_case, "case " + std::to_string(point.index),
-        std::filesystem::current_path().string());
-    auto [geo, areas] = cache->get(c);
-    const engine::SimulationResult r = engine::simulate(c, {}, geo, areas);
+    const engine::Case c =
+        engine::parse_case(point.resolved_case, "case " + std::to_string(point.index),
+                           std::filesystem::current_path().string());
+    // Tables from the process-wide cache: every case and thread of every study in this process
+    // that has the same pump shares them (bit-identical to building them per case).
+    engine::TableCache& tables = engine::TableCache::process();
+    const engine::SimulationResult r =
+        engine::simulate(c, {}, tables.geometry(c), tables.areas(*c.pump, c.run.tables));
     CaseOutcome out;
     out.status = "done";
     out.exit_class = "ok";

@@ -8,8 +8,9 @@
 
 namespace vdvp::studies {
 
-// Thread-safe; lookup tables are shared between cases of the same pump. With record_profiles the
-// last revolution is returned as a profile named "revolution".
+// Thread-safe; lookup tables come from engine::TableCache::process(), so every case of a pump
+// shares them. With record_profiles the last revolution is returned as a profile named
+// "revolution".
 Evaluator engine_evaluator(bool record_profiles = false);
 // Part of every case key: bump engine::kModelVersion when results of the same input change.
 std::string model_version();
