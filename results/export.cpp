@@ -5,6 +5,9 @@
 #include <iomanip>
 #include <set>
 #include <sstream>
+#include <vector>
+
+#include "results/column_units.hpp"
 
 namespace vdvp::results {
 namespace {
@@ -44,24 +47,53 @@ std::string format_number(double x) {
   return std::string(buf, end);
 }
 
+namespace {
+
+struct ExportLayout {
+  std::vector<std::string> factors, outputs;  // outputs sorted by name, factors win
+  bool reused = false;                        // some row was copied from another study
+};
+
+ExportLayout layout_of(const StudyInfo& info, const std::vector<CaseRow>& rows) {
+  ExportLayout l;
+  l.factors = info.factor_columns;
+  std::set<std::string> factor_set(info.factor_columns.begin(), info.factor_columns.end());
+  std::set<std::string> outputs;
+  for (const auto& r : rows) {
+    for (const auto& [n, v] : r.scalars)
+      if (!factor_set.count(n)) outputs.insert(n);
+    if (!r.reused_from.empty()) l.reused = true;
+  }
+  l.outputs.assign(outputs.begin(), outputs.end());
+  return l;
+}
+
+std::vector<std::string> column_names(const ExportLayout& l, const ExportOptions& options) {
+  std::vector<std::string> c = {"index", "key", "status", "exit_class"};
+  c.insert(c.end(), l.factors.begin(), l.factors.end());
+  c.insert(c.end(), l.outputs.begin(), l.outputs.end());
+  if (options.timing) {
+    c.push_back("wall_time_s");
+    c.push_back("attempts");
+  }
+  if (l.reused) c.push_back("reused_from");
+  c.push_back("error");
+  return c;
+}
+
+}  // namespace
+
 void export_csv(const Store& store, const std::string& study, std::ostream& out,
                 const ExportOptions& options) {
   const StudyInfo info = store.study(study);
   const auto rows = store.list_cases(study, options.status);
-  std::set<std::string> factor_set(info.factor_columns.begin(), info.factor_columns.end());
-  std::set<std::string> outputs;
-  for (const auto& r : rows)
-    for (const auto& [n, v] : r.scalars)
-      if (!factor_set.count(n)) outputs.insert(n);
-
-  out << "index,key,status,exit_class";
-  for (const auto& f : info.factor_columns) out << ',' << csv_field(f);
-  for (const auto& s : outputs) out << ',' << csv_field(s);
-  if (options.timing) out << ",wall_time_s,attempts";
-  out << ",error\n";
+  const ExportLayout l = layout_of(info, rows);
+  const auto names = column_names(l, options);
+  for (size_t i = 0; i < names.size(); ++i) out << (i ? "," : "") << csv_field(names[i]);
+  out << '\n';
   for (const auto& r : rows) {
     out << r.index << ',' << r.key << ',' << r.status << ',' << r.exit_class;
-    for (const auto& f : info.factor_columns) {
+    for (const auto& f : l.factors) {
       std::string v;
       for (const auto& [n, x] : r.factors)
         if (n == f) v = opt_number(x);
@@ -69,12 +101,26 @@ void export_csv(const Store& store, const std::string& study, std::ostream& out,
     }
     // r.scalars is sorted by name, as is `outputs`: merge.
     auto it = r.scalars.begin();
-    for (const auto& s : outputs) {
+    for (const auto& s : l.outputs) {
       while (it != r.scalars.end() && it->first < s) ++it;
       out << ',' << ((it != r.scalars.end() && it->first == s) ? opt_number(it->second) : "");
     }
     if (options.timing) out << ',' << opt_number(r.wall_time_s) << ',' << r.attempts;
+    if (l.reused) out << ',' << csv_field(r.reused_from);
     out << ',' << csv_field(r.error) << '\n';
+  }
+}
+
+void export_units_csv(const Store& store, const std::string& study, std::ostream& out,
+                      const ExportOptions& options) {
+  const StudyInfo info = store.study(study);
+  const ExportLayout l = layout_of(info, store.list_cases(study, options.status));
+  const auto stored = store.units();
+  out << "column,unit\n";
+  for (const auto& n : column_names(l, options)) {
+    auto it = stored.find(n);
+    out << csv_field(n) << ',' << csv_field(it != stored.end() ? it->second : column_unit(n))
+        << '\n';
   }
 }
 
@@ -95,6 +141,8 @@ nlohmann::json export_json(const Store& store, const std::string& study,
     o["factors"] = std::move(f);
     o["scalars"] = std::move(s);
     o["solver"] = r.solver;
+    o["reused_from"] =
+        r.reused_from.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.reused_from);
     if (options.timing) {
       o["wall_time_s"] = opt_json(r.wall_time_s);
       o["attempts"] = r.attempts;
@@ -115,7 +163,9 @@ void print_table(const std::vector<CaseRow>& rows, std::ostream& out) {
     out << std::left << std::setw(7) << r.index << std::setw(9) << r.status << std::setw(16)
         << (r.exit_class.empty() ? "-" : r.exit_class) << std::right << std::setw(10)
         << (wall.str().empty() ? "-" : wall.str()) << "  " << std::left << std::setw(14)
-        << r.key.substr(0, 12) << one_line(r.error) << '\n';
+        << r.key.substr(0, 12)
+        << (r.reused_from.empty() ? "" : "(reused from study '" + r.reused_from + "') ")
+        << one_line(r.error) << '\n';
   }
 }
 

@@ -2,6 +2,8 @@
 
 #include <cassert>
 
+#include "results/column_units.hpp"
+
 namespace vdvp::results {
 namespace {
 
@@ -136,10 +138,81 @@ CREATE VIEW case_inputs AS
   FROM case_factors f JOIN cases c USING(case_id) JOIN studies s USING(study_id);
 )sql";
 
+// Version 2 (additive; a version-1 file migrates in place on its first read-write open):
+// - cases.status gains 'invalid': an input error, never retried on resume (a run failure,
+//   'failed', is retried as before);
+// - cases.reused_from_case / reused_from: the result was not computed for this study but
+//   copied from an earlier case with the same key (case_id and that study's name);
+// - runs.heartbeat_at: the runner's lease, renewed while it runs (a 'running' run whose
+//   heartbeat is old is stale even if its pid now belongs to another process);
+// - units: column name -> unit of every factor and output stored (results/column_units.hpp);
+// - cases_by_key: the lookup of the result cache across studies.
+const char* kSchemaV2 = R"sql(
+ALTER TABLE cases ADD COLUMN reused_from_case INTEGER REFERENCES cases(case_id);
+ALTER TABLE cases ADD COLUMN reused_from TEXT;
+ALTER TABLE runs ADD COLUMN heartbeat_at TEXT;
+CREATE INDEX cases_by_key ON cases(key, status);
+CREATE TABLE units(
+  name TEXT PRIMARY KEY,
+  unit TEXT NOT NULL
+) WITHOUT ROWID;
+)sql";
+
+// The status CHECK cannot be altered with ALTER TABLE. Widening it is one of the changes
+// SQLite documents as safe through writable_schema (every stored row satisfies the new
+// constraint; the on-disk format is unchanged): rewrite the CREATE text, bump schema_version
+// so every connection reloads the schema, and check integrity before the commit.
+void widen_case_status(Db& db) {
+  const std::string from = "CHECK(status IN ('pending','running','done','failed'))";
+  const std::string to = "CHECK(status IN ('pending','running','done','failed','invalid'))";
+  const int64_t cookie = db.scalar_int("PRAGMA schema_version");
+  db.exec("PRAGMA writable_schema = ON");
+  try {
+    auto up = db.prepare(
+        "UPDATE sqlite_master SET sql = replace(sql, ?1, ?2) "
+        "WHERE type = 'table' AND name = 'cases' AND instr(sql, ?1) > 0");
+    up.bind(1, from).bind(2, to).run();
+    if (sqlite3_changes(db.get()) != 1)
+      throw StoreError("migration to schema 2: the cases table has no status CHECK to widen",
+                       SQLITE_CORRUPT);
+    db.exec("PRAGMA schema_version = " + std::to_string(cookie + 1));
+  } catch (...) {
+    db.exec("PRAGMA writable_schema = OFF");
+    throw;
+  }
+  db.exec("PRAGMA writable_schema = OFF");
+  auto check = db.prepare("PRAGMA quick_check");
+  const std::string ok = check.step() ? check.col_text(0) : "";
+  check.reset();
+  if (ok != "ok") throw StoreError("migration to schema 2: quick_check says " + ok, SQLITE_CORRUPT);
+}
+
+// Units of the columns an older file already holds.
+void fill_units(Db& db) {
+  std::vector<std::string> names;
+  {
+    auto q = db.prepare("SELECT name FROM case_factors UNION SELECT name FROM scalars");
+    while (q.step()) names.push_back(q.col_text(0));
+  }
+  record_units(db, names);
+}
+
+void to_v2(Db& db) {
+  widen_case_status(db);
+  // Input errors an older vdvp stored as failed: from now on they are not retried either.
+  db.exec("UPDATE cases SET status='invalid' WHERE status='failed' AND exit_class='bad_input'");
+  fill_units(db);
+}
+
 }  // namespace
 
+void record_units(Db& db, const std::vector<std::string>& names) {
+  auto ins = db.prepare("INSERT OR IGNORE INTO units(name, unit) VALUES(?, ?)");
+  for (const auto& n : names) ins.bind(1, n).bind(2, column_unit(n)).run();
+}
+
 const std::vector<Migration>& migrations() {
-  static const std::vector<Migration> steps = {{1, kSchemaV1}};
+  static const std::vector<Migration> steps = {{1, kSchemaV1}, {2, kSchemaV2, to_v2}};
   return steps;
 }
 
@@ -147,7 +220,10 @@ void migrate(Db& db, int from, int target, const std::vector<Migration>& steps) 
   assert(from <= target);
   Transaction tx(db);
   for (const auto& m : steps) {
-    if (m.to_version > from && m.to_version <= target) db.exec(m.sql);
+    if (m.to_version > from && m.to_version <= target) {
+      db.exec(m.sql);
+      if (m.apply) m.apply(db);
+    }
   }
   db.exec("PRAGMA application_id = " + std::to_string(kApplicationId));
   db.exec("PRAGMA user_version = " + std::to_string(target));

@@ -15,9 +15,11 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <tuple>
 #include <unordered_map>
 
 #include "common/error.hpp"
+#include "results/export.hpp"
 #include "results/provenance.hpp"
 #include "results/schema.hpp"
 
@@ -26,7 +28,8 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr const char* kNow = "strftime('%Y-%m-%dT%H:%M:%fZ','now')";
-constexpr std::array<const char*, 4> kStatuses = {"pending", "running", "done", "failed"};
+constexpr std::array<const char*, 5> kStatuses = {"pending", "running", "done", "failed",
+                                                  "invalid"};
 bool is_status(const std::string& s) {
   return std::find(kStatuses.begin(), kStatuses.end(), s) != kStatuses.end();
 }
@@ -128,13 +131,47 @@ bool StoreOptions::IsValid(std::string* error) const {
   return true;
 }
 
+std::string fault_message(const std::string& path, int code, const std::string& detail,
+                          int busy_timeout_ms) {
+  const std::string kept =
+      " Nothing already stored was lost: every case committed before this point is intact "
+      "in the database.";
+  const std::string waited =
+      busy_timeout_ms >= 0 ? " (waited " + std::to_string(busy_timeout_ms) + " ms)" : "";
+  switch (code & 0xFF) {
+    case SQLITE_FULL:
+      return path + ": the disk is full (or the database reached its size limit) while storing " +
+             "results [" + detail + "]." + kept +
+             " Free some space, then run the same command again to resume: only the cases "
+             "not yet stored are computed.";
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      return path + ": database is locked by another process" + waited + " [" + detail + "]." +
+             kept +
+             " When the other process has finished, run the same command again; it resumes "
+             "where this one stopped.";
+    case SQLITE_IOERR:
+      return path + ": I/O error while storing results [" + detail + "]." + kept +
+             " Check the disk, then run the same command again to resume.";
+    case SQLITE_READONLY:
+      return path + ": the database became read-only while storing results [" + detail + "]." +
+             kept + " Make it writable, then run the same command again to resume.";
+    default:
+      return path + ": " + detail;
+  }
+}
+
+void Store::rethrow_fault(const StoreError& e) const {
+  throw StoreError(fault_message(path_, e.code(), e.what(), options_.busy_timeout_ms), e.code());
+}
+
 void rethrow_as_input_error(const std::string& path, const StoreError& e, int busy_timeout_ms) {
   switch (e.code() & 0xFF) {
     case SQLITE_BUSY:
-    case SQLITE_LOCKED:
-      throw InputError(path, "database is locked by another process (waited " +
-                                 std::to_string(busy_timeout_ms) +
-                                 " ms); retry when it has finished");
+    case SQLITE_LOCKED: {
+      std::string msg = fault_message(path, e.code(), e.what(), busy_timeout_ms);
+      throw InputError(path, msg.substr(path.size() + 2));
+    }
     case SQLITE_READONLY:
       throw InputError(path, std::string("database is read-only: ") + e.what());
     case SQLITE_CANTOPEN:
@@ -224,12 +261,13 @@ Store::Store(const std::string& path, const StoreOptions& options)
                                  " is newer than this vdvp supports (" +
                                  std::to_string(kSchemaVersion) + "); use a newer vdvp");
     if (version < 1) throw InputError(path, "vdvp database without a schema version");
+    // An older file stays readable as it is (the queries fall back to what it has); a
+    // read-write open migrates it in place.
     if (version < kSchemaVersion) {
       if (options.read_only)
-        throw InputError(path, "database schema version " + std::to_string(version) +
-                                   " is older than " + std::to_string(kSchemaVersion) +
-                                   "; run `vdvp sweep` on it once to migrate");
-      upgrade = true;
+        version_ = static_cast<int>(version);
+      else
+        upgrade = true;
     }
   } else if (app == 0 && objects == 0) {
     if (options.read_only || options.must_exist)
@@ -275,8 +313,8 @@ Store::Store(const std::string& path, const StoreOptions& options)
   }
 }
 
-RunPlan Store::begin_run(const StudySpec& spec, const std::vector<CaseSpec>& cases,
-                         const RunSpec& run) {
+Store::Registration Store::check_registration(const StudySpec& spec,
+                                              const std::vector<CaseSpec>& cases) const {
   const std::string where = "study '" + spec.name + "'";
   if (spec.name.empty()) throw InputError("study", "name is empty");
   {
@@ -289,23 +327,131 @@ RunPlan Store::begin_run(const StudySpec& spec, const std::vector<CaseSpec>& cas
                                     c.key + ")");
     }
   }
+  Registration reg;
+  {
+    auto q =
+        db_.prepare("SELECT study_id, model_version, factor_columns FROM studies WHERE name=?");
+    q.bind(1, spec.name);
+    if (!q.step()) return reg;
+    reg.study_id = q.col_int(0);
+    const std::string mv = q.col_text(1);
+    reg.factor_columns = nlohmann::json::parse(q.col_text(2)).get<std::vector<std::string>>();
+    if (mv != spec.model_version)
+      throw InputError(path_ + ": " + where,
+                       "was run with model version '" + mv + "' but this vdvp has '" +
+                           spec.model_version +
+                           "'; give the study a new name or use another database");
+  }
+  {
+    auto q = db_.prepare("SELECT key, case_id, idx, status FROM cases WHERE study_id=?");
+    q.bind(1, reg.study_id);
+    while (q.step()) reg.by_key[q.col_text(0)] = {q.col_int(1), q.col_int(2), q.col_text(3)};
+  }
+  // A study may grow (its stored cases all still in the design), not shrink or change.
+  std::unordered_map<std::string, int64_t> wanted;
+  for (const auto& c : cases) wanted.emplace(c.key, c.index);
+  std::vector<const StoredCase*> missing;
+  for (const auto& [key, sc] : reg.by_key)
+    if (!wanted.count(key)) missing.push_back(&sc);
+  if (missing.empty()) return reg;
+  std::sort(missing.begin(), missing.end(),
+            [](const StoredCase* a, const StoredCase* b) { return a->index < b->index; });
+  int64_t added = 0;
+  for (const auto& c : cases) added += reg.by_key.count(c.key) ? 0 : 1;
+  std::string list;
+  auto fq = db_.prepare("SELECT name, value FROM case_factors WHERE case_id=? ORDER BY name");
+  const size_t shown = std::min<size_t>(missing.size(), 5);
+  for (size_t i = 0; i < shown; ++i) {
+    std::string fs;
+    fq.bind(1, missing[i]->case_id);
+    std::map<std::string, std::string> vals;
+    while (fq.step()) vals[fq.col_text(0)] = fq.is_null(1) ? "" : format_number(fq.col_double(1));
+    fq.reset();
+    for (const auto& f : reg.factor_columns)
+      if (vals.count(f)) fs += (fs.empty() ? "" : ", ") + f + "=" + vals[f];
+    list += (i ? "; " : "") + std::string("design point ") + std::to_string(missing[i]->index) +
+            (fs.empty() ? "" : " (" + fs + ")");
+  }
+  if (missing.size() > shown) list += "; ...";
+  throw InputError(path_ + ": " + where,
+                   std::to_string(missing.size()) + " of its " + std::to_string(reg.by_key.size()) +
+                       " stored case(s) are not in this definition (" + list + ")" +
+                       (added ? " and " + std::to_string(added) + " of its points are new" : "") +
+                       "; a study may grow under its name (new levels, points or samples) but "
+                       "not shrink or change: give the changed study a new name or use another "
+                       "database");
+}
+
+std::optional<Store::Source> Store::find_source(const std::string& key, int64_t study_id,
+                                                bool need_profiles) const {
+  const bool v2 = version_ >= 2;
+  auto q = db_.prepare(
+      std::string("SELECT c.case_id, c.status, s.name, ") +
+      (v2 ? "c.reused_from_case, c.reused_from " : "NULL, NULL ") +
+      "FROM cases c JOIN studies s USING(study_id) WHERE c.key=?1 AND c.study_id<>?2 AND "
+      "(c.status='invalid' OR (c.status='done' AND (?3=0 OR EXISTS(SELECT 1 FROM profiles p "
+      "WHERE p.case_id=c.case_id)))) ORDER BY c.status='done' DESC, " +
+      (v2 ? "c.reused_from_case IS NULL DESC, " : "") + "c.case_id LIMIT 1");
+  q.bind(1, key).bind(2, study_id).bind(3, need_profiles ? 1 : 0);
+  if (!q.step()) return std::nullopt;
+  Source src;
+  src.case_id = q.col_int(0);
+  src.status = q.col_text(1);
+  src.original_case = q.is_null(3) ? src.case_id : q.col_int(3);
+  src.original_study = q.is_null(4) ? q.col_text(2) : q.col_text(4);
+  return src;
+}
+
+bool Store::failed_elsewhere(const std::string& key, int64_t study_id) const {
+  auto q = db_.prepare(
+      "SELECT 1 FROM cases WHERE key=? AND study_id<>? AND status IN ('failed','invalid') "
+      "LIMIT 1");
+  q.bind(1, key).bind(2, study_id);
+  return q.step();
+}
+
+RunPreview Store::preview_run(const StudySpec& spec, const std::vector<CaseSpec>& cases) const {
+  RunPreview p;
+  const Registration reg = check_registration(spec, cases);
+  p.total = static_cast<int64_t>(cases.size());
+  for (const auto& c : cases) {
+    auto it = reg.by_key.find(c.key);
+    const std::string status = it == reg.by_key.end() ? "" : it->second.status;
+    if (status == "done") {
+      ++p.cached;
+      continue;
+    }
+    if (status == "invalid") {
+      ++p.failed_before;
+      continue;
+    }
+    // As begin_run: a pending case takes a done or invalid result of another study, a
+    // failed one only a done result.
+    const auto src = find_source(c.key, reg.study_id, spec.record_profiles);
+    if (src && src->status == "done")
+      ++p.cached;
+    else if (status == "failed" || src || failed_elsewhere(c.key, reg.study_id))
+      ++p.failed_before;
+    else
+      ++p.fresh;
+  }
+  return p;
+}
+
+RunPlan Store::begin_run(const StudySpec& spec, const std::vector<CaseSpec>& cases,
+                         const RunSpec& run) {
+  const std::string where = "study '" + spec.name + "'";
+  if (spec.name.empty()) throw InputError("study", "name is empty");
   const auto& prov = provenance();
   RunPlan plan;
   try {
     Transaction tx(db_);
-    bool created = false;
-    {
-      auto q = db_.prepare("SELECT study_id, model_version FROM studies WHERE name = ?");
-      q.bind(1, spec.name);
-      if (q.step()) {
-        plan.study_id = q.col_int(0);
-        const std::string mv = q.col_text(1);
-        if (mv != spec.model_version)
-          throw InputError(path_ + ": " + where,
-                           "was run with model version '" + mv + "' but this vdvp has '" +
-                               spec.model_version +
-                               "'; give the study a new name or use another database");
-      }
+    const Registration reg = check_registration(spec, cases);
+    plan.study_id = reg.study_id;
+    bool grown = false;
+    for (const auto& c : cases) {
+      auto it = reg.by_key.find(c.key);
+      if (it == reg.by_key.end() || it->second.index != c.index) grown = true;
     }
     if (plan.study_id == 0) {
       std::string view = "study_" + sanitize(spec.name);
@@ -336,67 +482,152 @@ RunPlan Store::begin_run(const StudySpec& spec, const std::vector<CaseSpec>& cas
           .bind(13, prov.host);
       ins.run();
       plan.study_id = sqlite3_last_insert_rowid(db_.get());
-      created = true;
+    } else if (grown) {
+      // The grown definition is now the study's; the stored cases stay as they are.
+      auto up = db_.prepare(
+          "UPDATE studies SET definition=?, source_path=?, factor_columns=?, n_cases=? "
+          "WHERE study_id=?");
+      up.bind(1, spec.definition)
+          .bind(2, spec.source_path)
+          .bind(3, nlohmann::json(spec.factor_columns).dump())
+          .bind(4, static_cast<int64_t>(cases.size()))
+          .bind(5, plan.study_id)
+          .run();
     }
 
-    // A run left 'running' by a live process on this host means a concurrent sweep.
+    // A run still 'running' is live while its lease holds: its heartbeat is fresh and (on
+    // this host) its pid exists. A pid alone can be reused by another process after a crash,
+    // so an old heartbeat makes the run stale even then. --force takes a live run over.
     {
-      auto q =
-          db_.prepare("SELECT run_id, pid, host FROM runs WHERE study_id=? AND status='running'");
+      auto q = db_.prepare(
+          "SELECT run_id, pid, host, heartbeat_at, "
+          "(julianday('now') - julianday(heartbeat_at)) * 86400.0 FROM runs "
+          "WHERE study_id=? AND status='running'");
       q.bind(1, plan.study_id);
       std::vector<int64_t> stale;
       while (q.step()) {
-        const int64_t pid = q.col_int(1);
-        if (q.col_text(2) == prov.host && pid != getpid() && process_alive(pid))
-          throw InputError(path_ + ": " + where, "is being swept by process " +
-                                                     std::to_string(pid) + " (run " +
-                                                     std::to_string(q.col_int(0)) + ")");
-        stale.push_back(q.col_int(0));
+        const int64_t id = q.col_int(0), pid = q.col_int(1);
+        const std::string host = q.col_text(2);
+        const bool has_beat = !q.is_null(3);
+        const double age = has_beat ? q.col_double(4) : 0.0;
+        bool live;
+        if (host == prov.host)
+          live = pid != getpid() && process_alive(pid) && (!has_beat || age <= run.lease_s);
+        else
+          live = has_beat && age <= run.lease_s;  // no pid to check on another host
+        if (live && !run.force) {
+          std::string msg = "is being swept by process " + std::to_string(pid) + " on " + host +
+                            " (run " + std::to_string(id);
+          if (has_beat) msg += ", last heartbeat " + format_number(std::round(age)) + " s ago";
+          msg += "); if that process is gone, wait until its heartbeat is " +
+                 format_number(run.lease_s) +
+                 " s old or take the study over with `vdvp sweep --force`";
+          throw InputError(path_ + ": " + where, msg);
+        }
+        stale.push_back(id);
       }
       auto up = db_.prepare(std::string("UPDATE runs SET status='aborted', finished_at=") + kNow +
                             " WHERE run_id=?");
       for (int64_t id : stale) up.bind(1, id).run();
     }
 
-    // Cases: every design point must match the stored one at the same index.
-    std::unordered_map<int64_t, std::pair<int64_t, std::string>> stored;  // idx -> id, key
+    // Stored cases take their index in the grown design (a new level can shift them); two
+    // passes so no two rows ever hold one index.
     {
-      auto q = db_.prepare("SELECT idx, case_id, key FROM cases WHERE study_id=?");
-      q.bind(1, plan.study_id);
-      while (q.step()) stored[q.col_int(0)] = {q.col_int(1), q.col_text(2)};
+      std::vector<std::pair<int64_t, int64_t>> moved;  // case_id, new index
+      int64_t top = static_cast<int64_t>(cases.size());
+      for (const auto& [k, sc] : reg.by_key) top = std::max(top, sc.index + 1);
+      for (const auto& c : cases) {
+        auto it = reg.by_key.find(c.key);
+        if (it != reg.by_key.end() && it->second.index != c.index)
+          moved.emplace_back(it->second.case_id, c.index);
+      }
+      auto up = db_.prepare("UPDATE cases SET idx=? WHERE case_id=?");
+      for (const auto& [id, idx] : moved) up.bind(1, top + idx).bind(2, id).run();
+      for (const auto& [id, idx] : moved) up.bind(1, idx).bind(2, id).run();
     }
-    if (!created && stored.size() != cases.size())
-      throw InputError(path_ + ": " + where,
-                       "has " + std::to_string(stored.size()) + " cases in the database but " +
-                           std::to_string(cases.size()) +
-                           " in this definition; a study's cases cannot change: give the "
-                           "changed study a new name or use another database");
+    // New factor columns: the stored cases' factor rows follow the definition.
+    const bool new_columns =
+        plan.study_id != 0 && !reg.by_key.empty() && reg.factor_columns != spec.factor_columns;
     auto ins_case = db_.prepare(
         "INSERT INTO cases(study_id, idx, key, params, status) VALUES(?,?,?,?,'pending')");
-    auto ins_factor = db_.prepare("INSERT INTO case_factors(case_id, name, value) VALUES(?,?,?)");
+    auto ins_factor =
+        db_.prepare("INSERT OR REPLACE INTO case_factors(case_id, name, value) VALUES(?,?,?)");
+    auto del_factors = db_.prepare("DELETE FROM case_factors WHERE case_id=?");
+    std::set<std::string> factor_names;
     for (const auto& c : cases) {
-      auto it = stored.find(c.index);
-      if (it != stored.end()) {
-        if (it->second.second != c.key)
-          throw InputError(path_ + ": " + where,
-                           "design point " + std::to_string(c.index) +
-                               " differs from the stored case (key " + it->second.second + " vs " +
-                               c.key +
-                               "); a study's cases cannot change: give the changed study a new "
-                               "name or use another database");
+      for (const auto& f : c.factors) factor_names.insert(f.first);
+      auto it = reg.by_key.find(c.key);
+      if (it != reg.by_key.end()) {
+        if (new_columns) {
+          del_factors.bind(1, it->second.case_id).run();
+          for (const auto& [name, value] : c.factors)
+            ins_factor.bind(1, it->second.case_id).bind(2, name).bind(3, value).run();
+        }
         continue;
       }
       ins_case.bind(1, plan.study_id).bind(2, c.index).bind(3, c.key).bind(4, c.params).run();
       const int64_t id = sqlite3_last_insert_rowid(db_.get());
+      ++plan.added;
       for (const auto& [name, value] : c.factors)
         ins_factor.bind(1, id).bind(2, name).bind(3, value).run();
     }
+    record_units(db_, {factor_names.begin(), factor_names.end()});
 
     // Cases left 'running' by a killed run are simply not done: evaluate them again.
     {
       auto up =
           db_.prepare("UPDATE cases SET status='pending' WHERE study_id=? AND status='running'");
       up.bind(1, plan.study_id).run();
+    }
+    // The result cache across studies: a case done (or refused as invalid input) under the
+    // same key in another study is copied, not computed again.
+    {
+      std::vector<std::tuple<int64_t, std::string, std::string>> open;  // id, key, status
+      {
+        auto q = db_.prepare(
+            "SELECT case_id, key, status FROM cases WHERE study_id=? AND status IN "
+            "('pending','failed') ORDER BY idx");
+        q.bind(1, plan.study_id);
+        while (q.step()) open.emplace_back(q.col_int(0), q.col_text(1), q.col_text(2));
+      }
+      if (!open.empty()) {
+        std::string cols;
+        {
+          const std::set<std::string> own = {
+              "case_id",  "study_id",         "idx",         "key",       "params", "run_id",
+              "attempts", "reused_from_case", "reused_from", "started_at"};
+          auto ti = db_.prepare("SELECT name FROM pragma_table_info('cases')");
+          while (ti.step())
+            if (!own.count(ti.col_text(0))) cols += (cols.empty() ? "" : ", ") + ti.col_text(0);
+        }
+        auto copy_case = db_.prepare(
+            "UPDATE cases SET (" + cols + ") = (SELECT " + cols +
+            " FROM cases WHERE case_id=?1), reused_from_case=?2, reused_from=?3, attempts=0, "
+            "run_id=NULL, started_at=NULL WHERE case_id=?4");
+        auto del_s = db_.prepare("DELETE FROM scalars WHERE case_id=?");
+        auto copy_s = db_.prepare(
+            "INSERT INTO scalars(case_id, name, value) SELECT ?1, name, value FROM scalars "
+            "WHERE case_id=?2");
+        auto del_p = db_.prepare("DELETE FROM profiles WHERE case_id=?");
+        auto copy_p = db_.prepare(
+            "INSERT INTO profiles(case_id, name, n_rows, n_cols, columns, data) SELECT ?1, name, "
+            "n_rows, n_cols, columns, data FROM profiles WHERE case_id=?2");
+        for (const auto& [id, key, status] : open) {
+          const auto src = find_source(key, plan.study_id, spec.record_profiles);
+          if (!src || (status == "failed" && src->status != "done")) continue;
+          copy_case.bind(1, src->case_id)
+              .bind(2, src->original_case)
+              .bind(3, src->original_study)
+              .bind(4, id)
+              .run();
+          del_s.bind(1, id).run();
+          copy_s.bind(1, id).bind(2, src->case_id).run();
+          del_p.bind(1, id).run();
+          if (spec.record_profiles) copy_p.bind(1, id).bind(2, src->case_id).run();
+          ++plan.reused;
+        }
+      }
     }
     {
       auto q = db_.prepare("SELECT case_id, idx, status FROM cases WHERE study_id=? ORDER BY idx");
@@ -408,6 +639,10 @@ RunPlan Store::begin_run(const StudySpec& spec, const std::vector<CaseSpec>& cas
           ++plan.already_done;
           continue;
         }
+        if (s == "invalid") {
+          ++plan.already_invalid;  // an input error: a retry gives the same error
+          continue;
+        }
         if (s == "failed") {
           ++plan.already_failed;
           if (!run.retry_failed) continue;
@@ -417,10 +652,10 @@ RunPlan Store::begin_run(const StudySpec& spec, const std::vector<CaseSpec>& cas
     }
     {
       auto ins =
-          db_.prepare(std::string("INSERT INTO runs(study_id, status, started_at, threads, ranks, "
-                                  "pid, host, vdvp_version, "
+          db_.prepare(std::string("INSERT INTO runs(study_id, status, started_at, heartbeat_at, "
+                                  "threads, ranks, pid, host, vdvp_version, "
                                   "git_sha, git_dirty, build_type, n_todo) VALUES(?, 'running', ") +
-                      kNow + ", ?,?,?,?,?,?,?,?,?)");
+                      kNow + ", " + kNow + ", ?,?,?,?,?,?,?,?,?)");
       ins.bind(1, plan.study_id)
           .bind(2, run.threads)
           .bind(3, run.ranks)
@@ -446,9 +681,37 @@ RunPlan Store::begin_run(const StudySpec& spec, const std::vector<CaseSpec>& cas
   return plan;
 }
 
+void Store::heartbeat(int64_t run_id) {
+  try {
+    Transaction tx(db_);
+    auto up = db_.prepare(std::string("UPDATE runs SET heartbeat_at=") + kNow + " WHERE run_id=?");
+    up.bind(1, run_id).run();
+    tx.commit();
+  } catch (const StoreError& e) {
+    rethrow_fault(e);
+  }
+}
+
+std::map<std::string, std::string> Store::units() const {
+  std::map<std::string, std::string> out;
+  if (version_ < 2) return out;
+  auto q = db_.prepare("SELECT name, unit FROM units ORDER BY name");
+  while (q.step()) out[q.col_text(0)] = q.col_text(1);
+  return out;
+}
+
 void Store::write_batch(int64_t run_id, const std::vector<int64_t>& started,
                         const std::vector<CaseResult>& results) {
   if (started.empty() && results.empty()) return;
+  try {
+    write_batch_tx(run_id, started, results);
+  } catch (const StoreError& e) {
+    rethrow_fault(e);  // the transaction rolled back: what was committed before stands
+  }
+}
+
+void Store::write_batch_tx(int64_t run_id, const std::vector<int64_t>& started,
+                           const std::vector<CaseResult>& results) {
   Transaction tx(db_);
   if (!started.empty()) {
     auto st = db_.prepare(std::string("UPDATE cases SET status='running', run_id=?, started_at=") +
@@ -466,8 +729,11 @@ void Store::write_batch(int64_t run_id, const std::vector<int64_t>& started,
     auto del_p = db_.prepare("DELETE FROM profiles WHERE case_id=?");
     auto ins_p = db_.prepare(
         "INSERT INTO profiles(case_id, name, n_rows, n_cols, columns, data) VALUES(?,?,?,?,?,?)");
+    std::set<std::string> names;
     for (const auto& r : results) {
-      up.bind(1, r.status).bind(2, r.exit_class);
+      // An input error is its own status: resume never retries it (a run failure it does).
+      const bool invalid = r.status == "failed" && r.exit_class == "bad_input";
+      up.bind(1, invalid ? std::string("invalid") : r.status).bind(2, r.exit_class);
       if (r.error.empty())
         up.bind_null(3);
       else
@@ -487,8 +753,10 @@ void Store::write_batch(int64_t run_id, const std::vector<int64_t>& started,
         throw StoreError("write_batch: no case with case_id " + std::to_string(r.case_id),
                          SQLITE_MISUSE);
       del_s.bind(1, r.case_id).run();
-      for (const auto& [name, value] : r.scalars)
+      for (const auto& [name, value] : r.scalars) {
         ins_s.bind(1, r.case_id).bind(2, name).bind(3, value).run();
+        names.insert(name);
+      }
       del_p.bind(1, r.case_id).run();
       for (const auto& p : r.profiles) {
         const std::string blob = encode_profile(p);
@@ -501,11 +769,23 @@ void Store::write_batch(int64_t run_id, const std::vector<int64_t>& started,
         ins_p.run();
       }
     }
+    record_units(db_, {names.begin(), names.end()});
   }
+  // Every batch renews the run's lease.
+  auto beat = db_.prepare(std::string("UPDATE runs SET heartbeat_at=") + kNow + " WHERE run_id=?");
+  beat.bind(1, run_id).run();
   tx.commit();
 }
 
 void Store::finish_run(int64_t run_id, bool interrupted, int64_t n_done, int64_t n_failed) {
+  try {
+    finish_run_tx(run_id, interrupted, n_done, n_failed);
+  } catch (const StoreError& e) {
+    rethrow_fault(e);
+  }
+}
+
+void Store::finish_run_tx(int64_t run_id, bool interrupted, int64_t n_done, int64_t n_failed) {
   Transaction tx(db_);
   auto up = db_.prepare(std::string("UPDATE runs SET status=?, finished_at=") + kNow +
                         ", n_done=?, n_failed=? WHERE run_id=?");
@@ -568,8 +848,9 @@ void Store::refresh_study_view(int64_t study_id) {
     if (std::find(factors.begin(), factors.end(), s) != factors.end()) continue;  // factor wins
     column("scalars", s);
   }
-  sql += ", c.wall_time_s, c.attempts, c.error FROM cases c WHERE c.study_id=" +
-         std::to_string(study_id);
+  sql += ", c.wall_time_s, c.attempts, c.error";
+  if (used.insert("reused_from").second) sql += ", c.reused_from";
+  sql += " FROM cases c WHERE c.study_id=" + std::to_string(study_id);
   db_.exec("DROP VIEW IF EXISTS " + quote_ident(view));
   db_.exec(sql);
 }
@@ -628,15 +909,17 @@ int64_t Store::study_id_or_throw(const std::string& name) const { return study(n
 std::vector<CaseRow> Store::list_cases(const std::string& study_name,
                                        const std::string& status) const {
   if (!status.empty() && !is_status(status))
-    throw InputError("--status", "'" + status + "' is not one of pending, running, done, failed");
+    throw InputError("--status",
+                     "'" + status + "' is not one of pending, running, done, failed, invalid");
   const StudyInfo info = study(study_name);
   const std::string filter = status.empty() ? "" : " AND c.status = ?2";
   std::vector<CaseRow> rows;
   std::unordered_map<int64_t, size_t> at;
   {
     auto q = db_.prepare(
-        "SELECT c.case_id, c.idx, c.key, c.status, c.exit_class, c.error, c.params, "
-        "c.wall_time_s, c.attempts, c.solver FROM cases c WHERE c.study_id = ?1" +
+        std::string("SELECT c.case_id, c.idx, c.key, c.status, c.exit_class, c.error, c.params, "
+                    "c.wall_time_s, c.attempts, c.solver, ") +
+        (version_ >= 2 ? "c.reused_from" : "NULL") + " FROM cases c WHERE c.study_id = ?1" +
         filter + " ORDER BY c.idx");
     q.bind(1, info.study_id);
     if (!status.empty()) q.bind(2, status);
@@ -652,6 +935,7 @@ std::vector<CaseRow> Store::list_cases(const std::string& study_name,
       r.wall_time_s = q.col_opt_double(7);
       r.attempts = q.col_int(8);
       if (!q.is_null(9)) r.solver = nlohmann::json::parse(q.col_text(9));
+      r.reused_from = q.col_text(10);
       at[r.case_id] = rows.size();
       rows.push_back(std::move(r));
     }

@@ -25,6 +25,7 @@ bool WriterOptions::IsValid(std::string* error) const {
   if (batch_size < 1) return fail("batch_size must be >= 1");
   if (max_delay_ms < 0) return fail("max_delay_ms must be >= 0");
   if (max_queued < batch_size) return fail("max_queued must be >= batch_size");
+  if (heartbeat_ms < 1) return fail("heartbeat_ms must be >= 1");
   return true;
 }
 
@@ -69,7 +70,23 @@ void Writer::loop() {
   using clock = std::chrono::steady_clock;
   std::unique_lock lk(mu_);
   for (;;) {
-    wake_.wait(lk, [&] { return closing_ || !results_.empty() || !started_.empty(); });
+    const bool work = wake_.wait_for(lk, std::chrono::milliseconds(options_.heartbeat_ms), [&] {
+      return closing_ || !results_.empty() || !started_.empty();
+    });
+    if (!work) {
+      // Nothing to write for a while (long cases): renew the lease on its own. A failed
+      // renewal is not fatal (a lock held by a reader, say); the next batch tries again.
+      lk.unlock();
+      bool ok = true;
+      try {
+        store_.heartbeat(run_id_);
+      } catch (...) {
+        ok = false;
+      }
+      lk.lock();
+      if (ok) ++stats_.heartbeats;
+      continue;
+    }
     if (results_.empty() && started_.empty() && closing_) break;
     // Collect for up to max_delay or until a batch is full, then write without the lock.
     const auto deadline = clock::now() + std::chrono::milliseconds(options_.max_delay_ms);

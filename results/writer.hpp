@@ -20,6 +20,9 @@ struct WriterOptions {
   int batch_size = 256;    // results per transaction at most
   int max_delay_ms = 250;  // a result waits at most this long before it is committed
   int max_queued = 4096;   // submit() blocks above this many queued results (memory bound)
+  // The run's lease (Store::heartbeat) is renewed with every batch and, while no result
+  // arrives (long cases), at least this often. Well below RunSpec::lease_s.
+  int heartbeat_ms = 5000;
   bool IsValid(std::string* error) const;
 };
 
@@ -27,8 +30,9 @@ struct WriterStats {
   int64_t transactions = 0;
   int64_t results = 0;
   int64_t started = 0;
-  double busy_s = 0;  // wall time spent inside write transactions
-  double cpu_s = 0;   // CPU time of the writer thread in them (robust on a loaded machine)
+  int64_t heartbeats = 0;  // lease renewals without a batch
+  double busy_s = 0;       // wall time spent inside write transactions
+  double cpu_s = 0;        // CPU time of the writer thread in them (robust on a loaded machine)
 };
 
 class Writer {

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "results/export.hpp"
 #include "common/error.hpp"
+#include "results/export.hpp"
 #include "tests/results/temp_dir.hpp"
 
 namespace vdvp::results {
@@ -41,7 +41,7 @@ TEST_F(Export, CsvHasOneRowPerCaseWithRoundTripNumbers) {
       ",done,ok,0,0.2,0.010000000000000002,\n"
       "1," +
       fake_key(1) +
-      ",failed,bad_input,1,,,\"bad \"\"point\"\", see log\nline 2\"\n"
+      ",invalid,bad_input,1,,,\"bad \"\"point\"\", see log\nline 2\"\n"  // an input error
       "2," +
       fake_key(2) + ",pending,,2,,,\n";
   EXPECT_EQ(out.str(), expected);

@@ -2,11 +2,14 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 
 #include "common/error.hpp"
+#include "results/export.hpp"
 #include "results/provenance.hpp"
 #include "results/schema.hpp"
 #include "results/store.hpp"
@@ -119,7 +122,7 @@ TEST(Store, ChangedStudyIsRefusedAndLeavesTheDatabaseAlone) {
   StudySpec other_model = make_spec();
   other_model.model_version = "test-model-2";
   EXPECT_THROW(s.begin_run(other_model, make_cases(4), {}), InputError);
-  EXPECT_THROW(s.begin_run(make_spec(), make_cases(5), {}), InputError);
+  EXPECT_THROW(s.begin_run(make_spec(), make_cases(3), {}), InputError);  // shrunk
   EXPECT_THROW(s.begin_run(make_spec(), make_cases(4, 1), {}), InputError);
   EXPECT_EQ(raw.scalar_int("SELECT count(*) FROM runs"), runs);
   EXPECT_EQ(raw.scalar_int("SELECT count(*) FROM cases"), 4);
@@ -450,6 +453,374 @@ TEST(Store, ConcurrentCreationOfOneNewDatabaseSucceedsInBothProcesses) {
     EXPECT_TRUE(Store(p, ro).study_names().empty());  // one valid vdvp schema
   }
   EXPECT_EQ(failures, 0);
+}
+
+// --- the result cache across studies; growing studies --------------------------------------
+
+CaseResult failed_result(int64_t case_id, const std::string& exit_class) {
+  CaseResult r;
+  r.case_id = case_id;
+  r.status = "failed";
+  r.exit_class = exit_class;
+  r.error = exit_class == "bad_input" ? "x: out of range" : "CVODE gave up";
+  return r;
+}
+
+int64_t count(const Store& s, const std::string& sql) { return s.db().scalar_int(sql); }
+
+TEST(Store, AGrownStudyKeepsItsCasesAndRunsOnlyTheNewOnes) {
+  TempDir dir;
+  Store s(dir.file("r.db"));
+  RunPlan p1 = run_some(s, 4, 4);
+  s.finish_run(p1.run_id, false, 4, 0);
+  // A new level in front shifts every stored case by one index: they keep rows and results.
+  std::vector<CaseSpec> grown = make_cases(6);                 // keys 0..5
+  std::rotate(grown.begin(), grown.begin() + 5, grown.end());  // key 5 first
+  for (size_t i = 0; i < grown.size(); ++i) grown[i].index = static_cast<int64_t>(i);
+  StudySpec spec = make_spec();
+  spec.definition = "{\"name\":\"demo\",\"grown\":true}";
+  RunPlan p2 = s.begin_run(spec, grown, {});
+  EXPECT_EQ(p2.total, 6);
+  EXPECT_EQ(p2.added, 2);
+  EXPECT_EQ(p2.already_done, 4);
+  ASSERT_EQ(p2.todo.size(), 2u);
+  EXPECT_EQ(p2.todo[0].index, 0);  // key 5
+  EXPECT_EQ(p2.todo[1].index, 5);  // key 4
+  EXPECT_EQ(count(s, "SELECT count(*) FROM cases"), 6);
+  const StudyInfo info = s.study("demo");
+  EXPECT_EQ(info.n_cases, 6);
+  EXPECT_EQ(info.definition, spec.definition);
+  const auto rows = s.list_cases("demo");
+  ASSERT_EQ(rows.size(), 6u);
+  for (size_t i = 1; i < 5; ++i) {  // keys 0..3 now at indices 1..4, results intact
+    EXPECT_EQ(rows[i].key, fake_key(static_cast<int64_t>(i - 1)));
+    EXPECT_EQ(rows[i].status, "done");
+    ASSERT_EQ(rows[i].scalars.size(), 2u);
+    EXPECT_EQ(rows[i].scalars[0].second, 2.0 * static_cast<double>(i - 1));  // y = 2x
+    EXPECT_EQ(rows[i].attempts, 1);
+  }
+  EXPECT_EQ(rows[0].status, "pending");
+}
+
+TEST(Store, AShrunkOrChangedStudyIsRefusedNamingTheCasesThatDiffer) {
+  TempDir dir;
+  Store s(dir.file("r.db"));
+  run_some(s, 4, 4);
+  const int64_t runs = count(s, "SELECT count(*) FROM runs");
+  try {
+    s.begin_run(make_spec(), make_cases(3), {});
+    FAIL() << "a shrunk study was accepted";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(dir.file("r.db")), std::string::npos) << m;
+    EXPECT_NE(m.find("1 of its 4 stored case(s) are not in this definition"), std::string::npos)
+        << m;
+    EXPECT_NE(m.find("design point 3 (x=3)"), std::string::npos) << m;
+    EXPECT_NE(m.find("new name"), std::string::npos) << m;
+  }
+  try {
+    s.begin_run(make_spec(), make_cases(4, 2), {});  // keys 2..5: 0 and 1 gone, 4 and 5 new
+    FAIL() << "a changed study was accepted";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("2 of its 4 stored case(s)"), std::string::npos) << m;
+    EXPECT_NE(m.find("design point 0 (x=0); design point 1 (x=1)"), std::string::npos) << m;
+    EXPECT_NE(m.find("2 of its points are new"), std::string::npos) << m;
+  }
+  EXPECT_EQ(count(s, "SELECT count(*) FROM runs"), runs);
+  EXPECT_EQ(count(s, "SELECT count(*) FROM cases"), 4);
+  EXPECT_EQ(s.study("demo").n_cases, 4);
+}
+
+TEST(Store, ACaseDoneInAnotherStudyIsCopiedNotComputedAgain) {
+  TempDir dir;
+  Store s(dir.file("r.db"));
+  RunPlan pa = run_some(s, 4, 4, make_spec("a"));  // keys 0..3 done
+  s.finish_run(pa.run_id, false, 4, 0);
+  RunPlan pb = s.begin_run(make_spec("b"), make_cases(4, 2), {});  // keys 2..5
+  EXPECT_EQ(pb.reused, 2);
+  EXPECT_EQ(pb.already_done, 2);
+  ASSERT_EQ(pb.todo.size(), 2u);
+  EXPECT_EQ(pb.todo[0].index, 2);  // key 4
+  EXPECT_EQ(pb.todo[1].index, 3);  // key 5
+  const auto rows = s.list_cases("b");
+  EXPECT_EQ(rows[0].status, "done");
+  EXPECT_EQ(rows[0].reused_from, "a");
+  EXPECT_EQ(rows[0].attempts, 0);
+  ASSERT_EQ(rows[0].scalars.size(), 2u);
+  EXPECT_EQ(rows[0].scalars[1].second, 4.0);  // z of key 2 = 2*2 as computed for study a
+  ASSERT_TRUE(rows[0].solver.is_object());
+  EXPECT_EQ(rows[0].solver.at("steps"), 10);
+  EXPECT_EQ(rows[2].reused_from, "");
+  // The copy links to the case it came from.
+  EXPECT_EQ(count(s,
+                  "SELECT count(*) FROM cases c JOIN cases o ON o.case_id=c.reused_from_case "
+                  "WHERE c.key=o.key AND o.study_id<>c.study_id"),
+            2);
+  // A third study reusing b's copy still names the study that computed it.
+  RunPlan pc = s.begin_run(make_spec("c"), make_cases(1, 3), {});
+  EXPECT_EQ(pc.reused, 1);
+  EXPECT_EQ(s.list_cases("c")[0].reused_from, "a");
+  // Shown under the new study in the exports.
+  std::ostringstream csv;
+  export_csv(s, "b", csv);
+  EXPECT_NE(csv.str().find(",reused_from,error\n"), std::string::npos) << csv.str();
+  EXPECT_NE(csv.str().find(",a,\n"), std::string::npos) << csv.str();
+  EXPECT_EQ(export_json(s, "b")[0]["reused_from"], "a");
+  EXPECT_TRUE(export_json(s, "b")[2]["reused_from"].is_null());
+}
+
+TEST(Store, AStudyRecordingProfilesReusesOnlyCasesThatHaveThem) {
+  TempDir dir;
+  Store s(dir.file("r.db"));
+  RunPlan pa = s.begin_run(make_spec("a"), make_cases(2), {});
+  CaseResult with = done_result(pa.todo[0].case_id, 0);
+  with.profiles.push_back({"dc1", {0, 10}, {"p_bar"}, {1, 2}});
+  s.write_batch(pa.run_id, {}, {with, done_result(pa.todo[1].case_id, 1)});
+  StudySpec spec = make_spec("b");
+  spec.record_profiles = true;
+  RunPlan pb = s.begin_run(spec, make_cases(2), {});
+  EXPECT_EQ(pb.reused, 1);
+  ASSERT_EQ(pb.todo.size(), 1u);
+  EXPECT_EQ(pb.todo[0].index, 1);  // no profiles in a: computed again
+  const auto rows = s.list_cases("b");
+  ASSERT_EQ(s.profiles(rows[0].case_id).size(), 1u);
+  EXPECT_EQ(s.profiles(rows[0].case_id)[0].values, with.profiles[0].values);
+}
+
+TEST(Store, InputErrorsAreInvalidAndNeverRetriedRunFailuresAre) {
+  TempDir dir;
+  Store s(dir.file("r.db"));
+  RunPlan p = s.begin_run(make_spec(), make_cases(3), {});
+  s.write_batch(p.run_id, {},
+                {failed_result(p.todo[0].case_id, "bad_input"),
+                 failed_result(p.todo[1].case_id, "solver_failure")});
+  const auto rows = s.list_cases("demo");
+  EXPECT_EQ(rows[0].status, "invalid");
+  EXPECT_EQ(rows[0].exit_class, "bad_input");
+  EXPECT_EQ(rows[1].status, "failed");
+  EXPECT_EQ(s.study("demo").status_counts.at("invalid"), 1);
+  EXPECT_EQ(s.list_cases("demo", "invalid").size(), 1u);
+  RunPlan again = s.begin_run(make_spec(), make_cases(3), {});
+  EXPECT_EQ(again.already_invalid, 1);
+  EXPECT_EQ(again.already_failed, 1);
+  ASSERT_EQ(again.todo.size(), 2u);  // the run failure and the pending case
+  EXPECT_EQ(again.todo[0].index, 1);
+  EXPECT_EQ(again.todo[1].index, 2);
+  // Another study meeting the same invalid case takes the error over instead of running it.
+  RunPlan other = s.begin_run(make_spec("other"), make_cases(1), {});
+  EXPECT_EQ(other.reused, 1);
+  EXPECT_TRUE(other.todo.empty());
+  EXPECT_EQ(s.list_cases("other")[0].status, "invalid");
+}
+
+TEST(Store, PreviewCountsNewCachedAndFailedBeforeAndWritesNothing) {
+  TempDir dir;
+  const std::string path = dir.file("r.db");
+  {
+    Store s(path);
+    RunPlan p = s.begin_run(make_spec("a"), make_cases(5), {});
+    s.write_batch(p.run_id, {},
+                  {done_result(p.todo[0].case_id, 0), done_result(p.todo[1].case_id, 1),
+                   failed_result(p.todo[2].case_id, "solver_failure"),
+                   failed_result(p.todo[3].case_id, "bad_input")});
+    s.finish_run(p.run_id, false, 2, 2);
+  }
+  Store ro(path, {.read_only = true});
+  const int64_t changes = count(ro, "PRAGMA data_version");
+  const RunPreview same = ro.preview_run(make_spec("a"), make_cases(5));
+  EXPECT_EQ(same.total, 5);
+  EXPECT_EQ(same.cached, 2);
+  EXPECT_EQ(same.failed_before, 2);
+  EXPECT_EQ(same.fresh, 1);
+  const RunPreview other = ro.preview_run(make_spec("b"), make_cases(7));  // keys 0..6
+  EXPECT_EQ(other.cached, 2);
+  EXPECT_EQ(other.failed_before, 2);
+  EXPECT_EQ(other.fresh, 3);
+  EXPECT_THROW(ro.preview_run(make_spec("a"), make_cases(4)), InputError);  // shrunk
+  EXPECT_EQ(count(ro, "PRAGMA data_version"), changes);
+  EXPECT_EQ(count(ro, "SELECT count(*) FROM studies"), 1);
+  EXPECT_EQ(count(ro, "SELECT count(*) FROM runs"), 1);
+  // And begin_run then does what the preview said.
+  Store rw(path);
+  const RunPlan b = rw.begin_run(make_spec("b"), make_cases(7), {});
+  EXPECT_EQ(b.reused, 3);        // 2 done + the invalid one taken over
+  EXPECT_EQ(b.todo.size(), 4u);  // 3 new + 1 failed before elsewhere (a run failure: retried)
+}
+
+// --- contention and faults -----------------------------------------------------------------
+
+TEST(Store, AStaleRunWhosePidWasReusedIsTakenOverAndForceTakesALiveOne) {
+  TempDir dir;
+  Store s(dir.file("r.db"));
+  RunPlan p = s.begin_run(make_spec(), make_cases(2), {});
+  // The run's pid now names a live process (our parent), but its heartbeat is an hour old.
+  auto up = s.db().prepare(
+      "UPDATE runs SET pid=?, heartbeat_at=strftime('%Y-%m-%dT%H:%M:%fZ','now','-1 hour') "
+      "WHERE run_id=?");
+  up.bind(1, static_cast<int64_t>(getppid())).bind(2, p.run_id).run();
+  RunPlan p2 = s.begin_run(make_spec(), make_cases(2), {});
+  EXPECT_EQ(count(s, "SELECT status='aborted' FROM runs WHERE run_id=" + std::to_string(p.run_id)),
+            1);
+  // A fresh heartbeat of a live pid is a concurrent sweep: refused, with the way out named.
+  auto fresh = s.db().prepare("UPDATE runs SET pid=? WHERE run_id=?");
+  fresh.bind(1, static_cast<int64_t>(getppid())).bind(2, p2.run_id).run();
+  try {
+    s.begin_run(make_spec(), make_cases(2), {});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("being swept by process"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("--force"), std::string::npos) << e.what();
+  }
+  RunSpec force;
+  force.force = true;
+  EXPECT_NO_THROW(s.begin_run(make_spec(), make_cases(2), force));
+  EXPECT_EQ(count(s, "SELECT status='aborted' FROM runs WHERE run_id=" + std::to_string(p2.run_id)),
+            1);
+}
+
+TEST(Store, HeartbeatRenewsTheLease) {
+  TempDir dir;
+  Store s(dir.file("r.db"));
+  RunPlan p = s.begin_run(make_spec(), make_cases(1), {});
+  s.db().exec("UPDATE runs SET heartbeat_at='2000-01-01T00:00:00.000Z'");
+  s.heartbeat(p.run_id);
+  EXPECT_EQ(count(s, "SELECT heartbeat_at > '2020' FROM runs"), 1);
+  s.db().exec("UPDATE runs SET heartbeat_at='2000-01-01T00:00:00.000Z'");
+  s.write_batch(p.run_id, {}, {done_result(p.todo[0].case_id, 0)});
+  EXPECT_EQ(count(s, "SELECT heartbeat_at > '2020' FROM runs"), 1);
+}
+
+TEST(Store, FaultMessagesNameTheFileSayNothingWasLostAndHowToResume) {
+  for (int code : {SQLITE_FULL, SQLITE_BUSY, SQLITE_LOCKED, SQLITE_IOERR_WRITE}) {
+    const std::string m = fault_message("/data/r.db", code, "sqlite: some detail", 5000);
+    EXPECT_EQ(m.rfind("/data/r.db: ", 0), 0u) << m;
+    EXPECT_NE(m.find("Nothing already stored was lost"), std::string::npos) << m;
+    EXPECT_NE(m.find("run the same command again"), std::string::npos) << m;
+    EXPECT_NE(m.find("some detail"), std::string::npos) << m;
+  }
+  EXPECT_NE(fault_message("r.db", SQLITE_FULL, "").find("disk is full"), std::string::npos);
+  EXPECT_NE(fault_message("r.db", SQLITE_BUSY, "", 250)
+                .find("locked by another process (waited "
+                      "250 ms)"),
+            std::string::npos);
+}
+
+// A real SQLITE_FULL: the page limit stands in for a full disk.
+TEST(Store, AFullDatabaseFailsWithTheFaultMessageAndKeepsWhatWasStored) {
+  TempDir dir;
+  const std::string path = dir.file("full.db");
+  {
+    Store s(path);
+    RunPlan p = s.begin_run(make_spec(), make_cases(40), {});
+    std::vector<CaseResult> first;
+    for (int i = 0; i < 10; ++i) first.push_back(done_result(p.todo[i].case_id, i));
+    s.write_batch(p.run_id, {}, first);
+    const int64_t pages = count(s, "PRAGMA page_count");
+    s.db().exec("PRAGMA max_page_count = " + std::to_string(pages + 2));
+    std::vector<CaseResult> big;
+    for (int i = 10; i < 40; ++i) {
+      CaseResult r = done_result(p.todo[i].case_id, i);
+      std::vector<double> phi(500), v(500);
+      for (int k = 0; k < 500; ++k) phi[k] = v[k] = k + i;
+      r.profiles.push_back({"dc1", phi, {"p_bar"}, v});
+      big.push_back(std::move(r));
+    }
+    try {
+      s.write_batch(p.run_id, {}, big);
+      FAIL() << "the batch fitted";
+    } catch (const StoreError& e) {
+      EXPECT_EQ(e.code() & 0xFF, SQLITE_FULL) << e.what();
+      const std::string m = e.what();
+      EXPECT_EQ(m.rfind(path + ": ", 0), 0u) << m;
+      EXPECT_NE(m.find("disk is full"), std::string::npos) << m;
+      EXPECT_NE(m.find("Nothing already stored was lost"), std::string::npos) << m;
+    }
+  }
+  Store again(path);
+  EXPECT_EQ(again.study("demo").status_counts.at("done"), 10);
+  EXPECT_EQ(again.study("demo").status_counts.at("pending"), 30);
+  const RunPlan resumed = again.begin_run(make_spec(), make_cases(40), {});
+  EXPECT_EQ(resumed.todo.size(), 30u);
+}
+
+// --- units and schema migration --------------------------------------------------------------
+
+TEST(Store, TheUnitsTableNamesTheUnitOfEveryFactorAndOutput) {
+  TempDir dir;
+  Store s(dir.file("r.db"));
+  StudySpec spec = make_spec();
+  std::vector<CaseSpec> cases = make_cases(1);
+  cases[0].factors = {{"speed_rpm", 1500}, {"x", 0}};
+  spec.factor_columns = {"speed_rpm", "x"};
+  RunPlan p = s.begin_run(spec, cases, {});
+  CaseResult r = done_result(p.todo[0].case_id, 0);
+  r.scalars = {{"q_a_mean_lpm", 30}, {"eta_v", 0.9}, {"m1_mean_nm", 1}, {"y", 0}};
+  s.write_batch(p.run_id, {}, {r});
+  const auto u = s.units();
+  EXPECT_EQ(u.at("speed_rpm"), "rpm");
+  EXPECT_EQ(u.at("q_a_mean_lpm"), "L/min");
+  EXPECT_EQ(u.at("eta_v"), "1");
+  EXPECT_EQ(u.at("m1_mean_nm"), "N*m");
+  EXPECT_EQ(u.at("x"), "");
+  EXPECT_EQ(u.size(), 6u);
+  std::ostringstream side;
+  export_units_csv(s, "demo", side);
+  EXPECT_EQ(side.str(),
+            "column,unit\nindex,\nkey,\nstatus,\nexit_class,\nspeed_rpm,rpm\nx,\neta_v,1\n"
+            "m1_mean_nm,N*m\nq_a_mean_lpm,L/min\ny,\nwall_time_s,s\nattempts,1\nerror,\n");
+}
+
+// A version-1 file (as every vdvp before this one wrote) stays readable as it is and
+// migrates in place on a read-write open, its data intact.
+TEST(Store, AVersionOneDatabaseIsReadableAndMigratesInPlace) {
+  TempDir dir;
+  const std::string path = dir.file("v1.db");
+  {
+    Db db(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+    db.exec("PRAGMA journal_mode = WAL");
+    migrate(db, 0, 1);
+    db.exec(
+        "INSERT INTO studies(name, definition, factor_columns, model_version, n_cases, "
+        "view_name, created_at, vdvp_version, git_sha, git_dirty, build_type, host) VALUES("
+        "'old', '{}', '[\"x\"]', 'test-model-1', 2, 'study_old', '2026-01-01', '0', 'abc', 0, "
+        "'Release', 'h');"
+        "INSERT INTO cases(study_id, idx, key, params, status, exit_class, attempts) VALUES"
+        "(1, 0, '" +
+        fake_key(0) +
+        "', '{}', 'done', 'ok', 1),"
+        "(1, 1, '" +
+        fake_key(1) +
+        "', '{}', 'failed', 'bad_input', 1);"
+        "INSERT INTO case_factors VALUES(1, 'x', 0), (2, 'x', 1);"
+        "INSERT INTO scalars VALUES(1, 'q_a_mean_lpm', 30.5);");
+  }
+  {
+    Store ro(path, {.read_only = true});
+    EXPECT_EQ(ro.schema_version(), 1);
+    const auto rows = ro.list_cases("old");
+    ASSERT_EQ(rows.size(), 2u);
+    EXPECT_EQ(rows[0].scalars[0].second, 30.5);
+    EXPECT_EQ(rows[0].reused_from, "");
+    EXPECT_TRUE(ro.units().empty());
+    EXPECT_EQ(ro.preview_run(make_spec("new"), make_cases(3)).cached, 1);
+  }
+  Db raw(path, SQLITE_OPEN_READONLY);
+  EXPECT_EQ(raw.scalar_int("PRAGMA user_version"), 1);  // the reader changed nothing
+  Store rw(path);
+  EXPECT_EQ(rw.schema_version(), kSchemaVersion);
+  EXPECT_EQ(raw.scalar_int("PRAGMA user_version"), kSchemaVersion);
+  EXPECT_EQ(rw.units().at("q_a_mean_lpm"), "L/min");
+  EXPECT_EQ(rw.list_cases("old")[0].scalars[0].second, 30.5);
+  EXPECT_EQ(rw.list_cases("old")[1].status, "invalid");  // its input error, now not retried
+  // The widened status CHECK takes 'invalid' and still refuses what is not a status.
+  rw.db().exec("UPDATE cases SET status='invalid' WHERE idx=1");
+  EXPECT_THROW(rw.db().exec("UPDATE cases SET status='bogus' WHERE idx=1"), StoreError);
+  EXPECT_EQ(rw.db().scalar_int("SELECT count(*) FROM pragma_quick_check WHERE quick_check='ok'"),
+            1);
+  const RunPlan p = rw.begin_run(make_spec("old"), make_cases(2), {});
+  EXPECT_TRUE(p.todo.empty());  // done + invalid
+  EXPECT_EQ(p.already_invalid, 1);
 }
 
 }  // namespace

@@ -3,8 +3,8 @@
 #include <chrono>
 #include <thread>
 
-#include "results/writer.hpp"
 #include "common/error.hpp"
+#include "results/writer.hpp"
 #include "tests/results/temp_dir.hpp"
 
 namespace vdvp::results {
@@ -103,6 +103,30 @@ TEST(Writer, OptionsAreValidated) {
   o.max_queued = 1;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("max_queued"), std::string::npos);
+}
+
+// Long cases deliver no result for a while: the writer renews the run's lease on its own.
+TEST(Writer, RenewsTheHeartbeatWhileNoResultArrives) {
+  TempDir dir;
+  Store s(dir.file("w.db"));
+  RunPlan p = s.begin_run(make_spec(), make_cases(1), {});
+  s.db().exec("UPDATE runs SET heartbeat_at='2000-01-01T00:00:00.000Z'");
+  Store reader(dir.file("w.db"), {.read_only = true});
+  WriterOptions opt;
+  opt.heartbeat_ms = 5;
+  Writer w(s, p.run_id, opt);
+  bool renewed = false;
+  for (int i = 0; i < 2000 && !renewed; ++i) {  // polls; no timing is asserted
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    renewed = reader.db().scalar_int("SELECT heartbeat_at > '2020' FROM runs") == 1;
+  }
+  w.close();
+  EXPECT_TRUE(renewed);
+  EXPECT_GE(w.stats().heartbeats, 1);
+  EXPECT_EQ(w.stats().transactions, 0);
+  WriterOptions bad;
+  bad.heartbeat_ms = 0;
+  EXPECT_THROW(Writer(s, p.run_id, bad), InputError);
 }
 
 }  // namespace
