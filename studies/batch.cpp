@@ -45,7 +45,7 @@ bool valid_exit_class(const std::string& c) {
 // A stored case back as the outcome the evaluator gave (what the database keeps of it).
 CaseOutcome outcome_of(const results::CaseRow& row, std::vector<Profile> profiles) {
   CaseOutcome o;
-  o.status = row.status;
+  o.status = row.status == "invalid" ? "failed" : row.status;  // stored apart, same outcome
   o.exit_class = row.exit_class;
   o.error = row.error;
   o.wall_time_s = row.wall_time_s.value_or(0.0);

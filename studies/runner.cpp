@@ -8,8 +8,10 @@
 #include <chrono>
 #include <csignal>
 #include <exception>
+#include <filesystem>
 #include <mutex>
 #include <sstream>
+#include <unordered_map>
 
 #include "common/error.hpp"
 #include "studies/canonical.hpp"
@@ -37,6 +39,7 @@ bool SweepOptions::IsValid(std::string* error) const {
   if (db_path.empty()) return fail("db_path is empty");
   if (threads < 0) return fail("threads must be >= 0 (0 = all cores)");
   if (busy_timeout_ms < 0) return fail("busy_timeout_ms must be >= 0");
+  if (!(lease_s > 0)) return fail("lease_s must be > 0");
   if (!progress.IsValid(error)) return false;
   if (!writer.IsValid(error)) return false;
   return true;
@@ -69,6 +72,16 @@ results::StudySpec study_spec(const Study& study, const std::string& model_versi
   s.model_version = model_version;
   s.record_profiles = study.record_profiles;
   return s;
+}
+
+results::RunSpec run_spec(const SweepOptions& opt, int threads, int ranks) {
+  results::RunSpec rs;
+  rs.threads = threads;
+  rs.ranks = ranks;
+  rs.retry_failed = opt.retry_failed;
+  rs.lease_s = opt.lease_s;
+  rs.force = opt.force;
+  return rs;
 }
 
 std::vector<BatchJob> study_jobs(const Study& study, const std::vector<results::CaseSpec>& specs) {
@@ -104,14 +117,14 @@ SweepSummary run_sweep(const Study& study, const Evaluator& evaluate, const Swee
   results::StoreOptions so;
   so.busy_timeout_ms = opt.busy_timeout_ms;
   results::Store store(opt.db_path, so);
-  results::RunSpec rs;
-  rs.threads = threads;
-  rs.retry_failed = opt.retry_failed;
-  const results::RunPlan plan = store.begin_run(study_spec(study, opt.model_version), specs, rs);
+  const results::RunPlan plan =
+      store.begin_run(study_spec(study, opt.model_version), specs, run_spec(opt, threads));
   double db_s = seconds_since(t0);
   double db_cpu = thread_cpu_s() - cpu0;
   sum.total = plan.total;
   sum.skipped = plan.total - static_cast<int64_t>(plan.todo.size());
+  sum.reused = plan.reused;
+  sum.added = plan.added;
 
   const std::vector<BatchJob> jobs = study_jobs(study, specs);
   StoreSinkOptions sso;
@@ -130,13 +143,49 @@ SweepSummary run_sweep(const Study& study, const Evaluator& evaluate, const Swee
   db_s += seconds_since(t1);
   db_cpu += thread_cpu_s() - cpu1;
   const auto counts = store.study(study.name).status_counts;
-  sum.failed_in_study = counts.at("failed");
+  sum.failed_in_study = counts.at("failed") + counts.at("invalid");
   sum.pending_in_study = counts.at("pending") + counts.at("running");
   sum.db_busy_s = db_s + ws.busy_s;
   sum.db_cpu_s = db_cpu + ws.cpu_s;
   sum.transactions = ws.transactions;
   sum.wall_s = seconds_since(t0);
   return sum;
+}
+
+results::RunPreview preview_sweep(const Study& study, const SweepOptions& opt) {
+  std::string why;
+  if (!opt.IsValid(&why)) throw InputError("SweepOptions", why);
+  if (study.points.empty()) throw InputError(study.source_path, "the design has no points");
+  const auto specs = case_specs(study, opt.model_version);
+  const results::StudySpec spec = study_spec(study, opt.model_version);
+  std::error_code ec;
+  if (!std::filesystem::exists(opt.db_path, ec) ||
+      std::filesystem::file_size(opt.db_path, ec) == 0) {
+    // No database yet: nothing is cached, but the design itself is still checked.
+    results::RunPreview p;
+    std::unordered_map<std::string, int64_t> seen;
+    for (const auto& c : specs)
+      if (!seen.emplace(c.key, c.index).second)
+        throw InputError("study '" + study.name + "'",
+                         "design points " + std::to_string(seen[c.key]) + " and " +
+                             std::to_string(c.index) + " resolve to the same case (key " + c.key +
+                             ")");
+    p.total = p.fresh = static_cast<int64_t>(specs.size());
+    return p;
+  }
+  results::StoreOptions so;
+  so.read_only = true;
+  so.busy_timeout_ms = opt.busy_timeout_ms;
+  const results::Store store(opt.db_path, so);
+  return store.preview_run(spec, specs);
+}
+
+std::string preview_line(const results::RunPreview& p, const std::string& study,
+                         const std::string& db_path) {
+  std::ostringstream o;
+  o << "study '" << study << "' (dry run, nothing written): " << p.total << " cases: " << p.fresh
+    << " new, " << p.cached << " cached, " << p.failed_before << " failed before -> " << db_path;
+  return o.str();
 }
 
 int sweep_exit_code(const SweepSummary& s) {
@@ -153,7 +202,9 @@ std::string summary_line(const SweepSummary& s, const std::string& study,
                          const std::string& db_path) {
   std::ostringstream o;
   o << "study '" << study << "': " << s.done << " done, " << s.failed << " failed, " << s.skipped
-    << " skipped of " << s.total << " in " << format_duration(s.wall_s) << " -> " << db_path;
+    << " skipped";
+  if (s.reused > 0) o << " (" << s.reused << " reused from other studies)";
+  o << " of " << s.total << " in " << format_duration(s.wall_s) << " -> " << db_path;
   if (s.interrupted)
     o << " (interrupted; " << s.pending_in_study << " cases left, run the same command to resume)";
   if (s.failed_in_study > 0)

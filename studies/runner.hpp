@@ -29,8 +29,10 @@ struct SweepOptions {
   int threads = 0;  // 0 = all cores
   bool quiet = false;
   std::string model_version;  // part of the case key
-  bool retry_failed = true;   // re-evaluate cases that failed in an earlier run
+  bool retry_failed = true;   // re-evaluate cases that failed in an earlier run (not invalid ones)
   bool handle_signals = true;
+  bool force = false;   // take the study over from a run that still looks live (--force)
+  double lease_s = 60;  // a 'running' run with an older heartbeat is stale (RunSpec::lease_s)
   int busy_timeout_ms = 5000;  // wait for another process's lock before giving up (exit 2)
   ProgressOptions progress;    // quiet overrides its mode
   results::WriterOptions writer;
@@ -40,12 +42,14 @@ struct SweepOptions {
 struct SweepSummary {
   int64_t total = 0;    // cases in the study
   int64_t skipped = 0;  // already done (and failed ones kept when !retry_failed)
+  int64_t reused = 0;   // of the skipped: copied now from another study's case (same key)
+  int64_t added = 0;    // cases new to the study in this run
   int64_t done = 0;     // evaluated ok in this run
   int64_t failed = 0;   // failed in this run
   double wall_s = 0;
   bool interrupted = false;
   int signal = 0;                // SIGINT or SIGTERM when interrupted by a signal
-  int64_t failed_in_study = 0;   // failed cases in the database after the run
+  int64_t failed_in_study = 0;   // failed or invalid cases in the database after the run
   int64_t pending_in_study = 0;  // not evaluated yet (interrupted, or failed kept)
   double db_busy_s = 0;          // wall time in write transactions (writer thread) + setup + finish
   double db_cpu_s = 0;           // CPU time of the same (what the database costs the machine)
@@ -53,6 +57,14 @@ struct SweepSummary {
 };
 
 SweepSummary run_sweep(const Study& study, const Evaluator& evaluate, const SweepOptions& options);
+
+// `vdvp sweep --dry-run`: how many of the study's cases are new, cached (done under the same
+// key in this or another study) or failed before, writing nothing (a missing database stays
+// missing, an older one unmigrated). The same InputError as run_sweep for a conflicting study.
+results::RunPreview preview_sweep(const Study& study, const SweepOptions& options);
+// One line for a dry run.
+std::string preview_line(const results::RunPreview& p, const std::string& study,
+                         const std::string& db_path);
 
 // 0 when every case of the study is done; 130/143 when stopped by SIGINT/SIGTERM (1 when
 // stopped otherwise); 3 when the sweep completed but some cases failed.
@@ -68,6 +80,8 @@ std::string summary_line(const SweepSummary& s, const std::string& study,
 // the canonical form refuses (NaN) or indices that are not 0..n-1.
 std::vector<results::CaseSpec> case_specs(const Study& study, const std::string& model_version);
 results::StudySpec study_spec(const Study& study, const std::string& model_version);
+// The run spec of a sweep (threads, retry, lease, force).
+results::RunSpec run_spec(const SweepOptions& options, int threads, int ranks = 1);
 // The study's points as batch jobs, keyed by the specs of case_specs (no specs: no keys).
 std::vector<BatchJob> study_jobs(const Study& study, const std::vector<results::CaseSpec>& specs);
 // The batch options of a sweep (threads resolved by the caller).

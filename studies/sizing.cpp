@@ -455,9 +455,10 @@ class CandidateEvaluator {
     for (const std::string& name : store_.study_names()) {
       if (name.rfind("sizing:", 0) != 0) continue;
       for (const results::CaseRow& row : store_.list_cases(name)) {
-        if (row.status != "done" && row.status != "failed") continue;
+        const bool invalid = row.status == "invalid";  // an input error, stored apart
+        if (row.status != "done" && row.status != "failed" && !invalid) continue;
         CaseOutcome o;
-        o.status = row.status;
+        o.status = invalid ? "failed" : row.status;
         o.exit_class = row.exit_class;
         o.error = row.error;
         for (const auto& [k, v] : row.scalars) o.scalars.emplace_back(k, v ? *v : kSizingNaN);

@@ -292,11 +292,8 @@ SweepSummary sweep_on_ranks(const MpiSession& mpi, const Study& study, const Eva
       results::StoreOptions so;
       so.busy_timeout_ms = opt.busy_timeout_ms;
       store.emplace(opt.db_path, so);
-      results::RunSpec rs;
-      rs.threads = opt.threads;
-      rs.ranks = mpi.size();
-      rs.retry_failed = opt.retry_failed;
-      plan = store->begin_run(study_spec(study, opt.model_version), specs, rs);
+      plan = store->begin_run(study_spec(study, opt.model_version), specs,
+                              run_spec(opt, opt.threads, mpi.size()));
     } catch (const InputError& e) {
       code = kInputError;
       msg = e.what();
@@ -329,6 +326,8 @@ SweepSummary sweep_on_ranks(const MpiSession& mpi, const Study& study, const Eva
   const results::WriterStats ws = sink.stats();
   sum.total = plan.total;
   sum.skipped = bs.skipped;
+  sum.reused = plan.reused;
+  sum.added = plan.added;
   sum.done = bs.done;
   sum.failed = bs.failed;
   sum.interrupted = bs.interrupted;
@@ -338,7 +337,7 @@ SweepSummary sweep_on_ranks(const MpiSession& mpi, const Study& study, const Eva
     store->finish_run(plan.run_id, sum.interrupted, sum.done, sum.failed);
     db_s += since(t1);
     const auto counts = store->study(study.name).status_counts;
-    sum.failed_in_study = counts.at("failed");
+    sum.failed_in_study = counts.at("failed") + counts.at("invalid");
     sum.pending_in_study = counts.at("pending") + counts.at("running");
   } catch (const std::exception& e) {
     code = kOtherError;

@@ -4,6 +4,8 @@
 
 #include <atomic>
 #include <csignal>
+#include <filesystem>
+#include <memory>
 #include <mutex>
 #include <set>
 
@@ -62,7 +64,7 @@ TEST(Runner, FailingCasesAreRecordedAndTheRestCompletes) {
       EXPECT_EQ(r.scalars.size(), 4u);
       continue;
     }
-    EXPECT_EQ(r.status, "failed");
+    EXPECT_EQ(r.status, k == 3 ? "invalid" : "failed");  // an input error is its own status
     EXPECT_TRUE(r.scalars.empty());
   }
   EXPECT_TRUE(store.study("synthetic").finished_at.has_value());
@@ -248,8 +250,8 @@ TEST(Runner, BadInputLeavesTheDatabaseUntouched) {
   results::Store store(dir.file("l.db"), {.read_only = true});
   EXPECT_EQ(store.study_names(), std::vector<std::string>{"other"});
 
-  // The same study name with other cases.
-  EXPECT_THROW(run_sweep(synthetic_study(3, "other"), synthetic_evaluator(),
+  // The same study name with other cases (one of its two dropped: a shrunk study).
+  EXPECT_THROW(run_sweep(synthetic_study(1, "other"), synthetic_evaluator(),
                          quiet_options(dir.file("l.db"))),
                InputError);
 }
@@ -264,6 +266,144 @@ TEST(Runner, DuplicatePointsInADesignAreBadInput) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("design points 1 and 3"), std::string::npos) << e.what();
   }
+}
+
+// --- the result cache across studies ------------------------------------------------------
+
+// The synthetic evaluator, counting the points it is called for.
+struct Counting {
+  std::shared_ptr<std::mutex> mu = std::make_shared<std::mutex>();
+  std::shared_ptr<std::set<int64_t>> seen = std::make_shared<std::set<int64_t>>();
+  std::shared_ptr<std::atomic<int>> calls = std::make_shared<std::atomic<int>>(0);
+  Evaluator eval() const {
+    const Evaluator base = synthetic_evaluator();
+    auto m = mu;
+    auto s = seen;
+    auto c = calls;
+    return [=](const DesignPoint& p) {
+      ++*c;
+      std::lock_guard lk(*m);
+      s->insert(
+          static_cast<int64_t>(p.resolved_case["operating_point"]["speed_rpm"].get<double>()));
+      return base(p);
+    };
+  }
+};
+
+// Points first..first+n-1 of synthetic_study as a study of their own.
+Study slice(int64_t first, int64_t n, const std::string& name) {
+  Study all = synthetic_study(first + n, name);
+  Study s = all;
+  s.points.assign(all.points.begin() + first, all.points.end());
+  for (size_t i = 0; i < s.points.size(); ++i) s.points[i].index = static_cast<int64_t>(i);
+  return s;
+}
+
+TEST(Runner, GrowingAStudyRunsOnlyTheNewCases) {
+  TempDir dir;
+  Counting c;
+  const SweepSummary first =
+      run_sweep(synthetic_study(10), c.eval(), quiet_options(dir.file("r.db")));
+  EXPECT_EQ(first.done, 10);
+  c.seen->clear();
+  *c.calls = 0;
+  const SweepSummary grown =
+      run_sweep(synthetic_study(15), c.eval(), quiet_options(dir.file("r.db")));
+  EXPECT_EQ(grown.total, 15);
+  EXPECT_EQ(grown.added, 5);
+  EXPECT_EQ(grown.done, 5);
+  EXPECT_EQ(grown.skipped, 10);
+  EXPECT_EQ(c.calls->load(), 5);
+  EXPECT_EQ(*c.seen, (std::set<int64_t>{700, 710, 720, 730, 740}));  // points 10..14
+  EXPECT_EQ(sweep_exit_code(grown), 0);
+  results::Store store(dir.file("r.db"), {.read_only = true});
+  EXPECT_EQ(store.study("synthetic").n_cases, 15);
+  EXPECT_TRUE(store.study("synthetic").finished_at.has_value());
+  EXPECT_EQ(store.db().scalar_int("SELECT count(*) FROM cases"), 15);
+}
+
+TEST(Runner, ASecondStudyWithOverlappingCasesComputesOnlyTheOthers) {
+  TempDir dir;
+  Counting c;
+  run_sweep(slice(0, 10, "first"), c.eval(), quiet_options(dir.file("r.db")));
+  *c.calls = 0;
+  c.seen->clear();
+  const SweepSummary second =
+      run_sweep(slice(6, 8, "second"), c.eval(), quiet_options(dir.file("r.db")));  // 6..13
+  EXPECT_EQ(second.reused, 4);
+  EXPECT_EQ(second.done, 4);
+  EXPECT_EQ(c.calls->load(), 4);
+  EXPECT_EQ(*c.seen, (std::set<int64_t>{700, 710, 720, 730}));
+  results::Store store(dir.file("r.db"), {.read_only = true});
+  const auto rows = store.list_cases("second");
+  ASSERT_EQ(rows.size(), 8u);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i].status, "done");
+    EXPECT_EQ(rows[i].reused_from, i < 4 ? "first" : "") << i;
+  }
+  // The copies carry the same outputs as the cases they came from.
+  const auto a = store.select_scalars("first", {"speed_rpm", "syn_sum"});
+  const auto b = store.select_scalars("second", {"speed_rpm", "syn_sum"});
+  for (size_t i = 0; i < 4; ++i) EXPECT_EQ(b[i].values, a[i + 6].values);
+}
+
+TEST(Runner, DryRunCountsNewCachedAndFailedBeforeAndWritesNothing) {
+  TempDir dir;
+  const std::string db = dir.file("r.db");
+  const results::RunPreview none = preview_sweep(synthetic_study(12), quiet_options(db));
+  EXPECT_EQ(none.fresh, 12);
+  EXPECT_EQ(none.cached + none.failed_before, 0);
+  EXPECT_FALSE(std::filesystem::exists(db));  // a dry run creates no database
+  SyntheticOptions failing;
+  failing.fail_every = 4;  // indices 3 and 7 fail
+  run_sweep(synthetic_study(10), synthetic_evaluator(failing), quiet_options(db));
+  const std::string before = results::testing::read_text(db);
+  const results::RunPreview p = preview_sweep(synthetic_study(12), quiet_options(db));
+  EXPECT_EQ(p.total, 12);
+  EXPECT_EQ(p.cached, 8);
+  EXPECT_EQ(p.failed_before, 2);
+  EXPECT_EQ(p.fresh, 2);
+  EXPECT_EQ(results::testing::read_text(db), before);
+  const results::RunPreview other = preview_sweep(slice(5, 7, "other"), quiet_options(db));
+  EXPECT_EQ(other.cached, 4);         // points 5, 6, 8, 9
+  EXPECT_EQ(other.failed_before, 1);  // point 7
+  EXPECT_EQ(other.fresh, 2);          // points 10, 11
+  EXPECT_THROW(preview_sweep(synthetic_study(9), quiet_options(db)), InputError);
+}
+
+TEST(Runner, AShrunkStudyIsRefusedNamingTheCasesThatDiffer) {
+  TempDir dir;
+  run_sweep(synthetic_study(10), synthetic_evaluator(), quiet_options(dir.file("r.db")));
+  try {
+    run_sweep(synthetic_study(8), synthetic_evaluator(), quiet_options(dir.file("r.db")));
+    FAIL() << "a shrunk study was accepted";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("2 of its 10 stored case(s)"), std::string::npos) << m;
+    EXPECT_NE(m.find("design point 8 (speed_rpm=680, p_out_bar=6)"), std::string::npos) << m;
+    EXPECT_NE(m.find("design point 9 (speed_rpm=690, p_out_bar=6.125)"), std::string::npos) << m;
+  }
+}
+
+TEST(Runner, InputErrorsAreNotRetriedOnResumeRunFailuresAre) {
+  TempDir dir;
+  const Evaluator base = synthetic_evaluator();
+  const Evaluator flaky = [&](const DesignPoint& p) -> CaseOutcome {
+    if (p.index % 5 == 0) throw InputError("case", "p_out_bar out of range");
+    if (p.index % 5 == 1) throw SolverError("CVODE gave up");
+    return base(p);
+  };
+  const SweepSummary first = run_sweep(synthetic_study(10), flaky, quiet_options(dir.file("r.db")));
+  EXPECT_EQ(first.failed, 4);
+  Counting c;
+  const SweepSummary resumed =
+      run_sweep(synthetic_study(10), c.eval(), quiet_options(dir.file("r.db")));
+  EXPECT_EQ(c.calls->load(), 2);  // the two run failures, not the two input errors
+  EXPECT_EQ(*c.seen, (std::set<int64_t>{610, 660}));
+  EXPECT_EQ(resumed.failed_in_study, 2);
+  EXPECT_EQ(sweep_exit_code(resumed), exit_code::solver_failure);
+  results::Store store(dir.file("r.db"), {.read_only = true});
+  EXPECT_EQ(store.list_cases("synthetic", "invalid").size(), 2u);
 }
 
 }  // namespace
