@@ -13,14 +13,15 @@ struct CasesArgs {
 };
 
 void list_studies(const results::Store& store) {
-  std::cout << "study                          cases  done  failed  pending  finished\n";
+  std::cout << "study                          cases  done  failed  invalid  pending  finished\n";
   for (const auto& name : store.study_names()) {
     const auto s = store.study(name);
     char line[256];
     std::snprintf(
-        line, sizeof line, "%-30s %5lld %5lld %7lld %8lld  %s\n", name.c_str(),
+        line, sizeof line, "%-30s %5lld %5lld %7lld %8lld %8lld  %s\n", name.c_str(),
         static_cast<long long>(s.n_cases), static_cast<long long>(s.status_counts.at("done")),
         static_cast<long long>(s.status_counts.at("failed")),
+        static_cast<long long>(s.status_counts.at("invalid")),
         static_cast<long long>(s.status_counts.at("pending") + s.status_counts.at("running")),
         s.finished_at ? s.finished_at->c_str() : "no");
     std::cout << line;
@@ -31,8 +32,9 @@ std::function<int()> setup(CLI::App& sub) {
   auto a = std::make_shared<CasesArgs>();
   sub.add_option("--db", a->db, "results database")->capture_default_str();
   sub.add_option("--study", a->study, "study name; without it the studies are listed");
-  sub.add_option("--status", a->status, "only cases with this status")
-      ->check(CLI::IsMember({"pending", "running", "done", "failed"}));
+  sub.add_option("--status", a->status,
+                 "only cases with this status (invalid: an input error, never retried)")
+      ->check(CLI::IsMember({"pending", "running", "done", "failed", "invalid"}));
   sub.add_option("--format", a->format, "table, csv or json (array of case objects)")
       ->check(CLI::IsMember({"table", "csv", "json"}))
       ->capture_default_str();
@@ -54,9 +56,9 @@ std::function<int()> setup(CLI::App& sub) {
       const auto s = store.study(a->study);
       std::cout << "study '" << s.name << "': " << s.n_cases << " cases, "
                 << s.status_counts.at("done") << " done, " << s.status_counts.at("failed")
-                << " failed, " << s.status_counts.at("pending") + s.status_counts.at("running")
-                << " not done; " << (s.finished_at ? "finished " + *s.finished_at : "unfinished")
-                << "\n";
+                << " failed, " << s.status_counts.at("invalid") << " invalid, "
+                << s.status_counts.at("pending") + s.status_counts.at("running") << " not done; "
+                << (s.finished_at ? "finished " + *s.finished_at : "unfinished") << "\n";
       results::print_table(store.list_cases(a->study, a->status), std::cout);
     }
     return 0;

@@ -4,12 +4,20 @@
 #include <iostream>
 
 #include "cli/commands.hpp"
+#include "common/error.hpp"
 #include "results/export.hpp"
 #include "results/store.hpp"
-#include "common/error.hpp"
 
 namespace vdvp::cli {
 namespace {
+
+// FILE.csv -> FILE.units.csv; another name gets ".units.csv" appended.
+std::string units_path(const std::string& out) {
+  const std::string ext = ".csv";
+  if (out.size() > ext.size() && out.compare(out.size() - ext.size(), ext.size(), ext) == 0)
+    return out.substr(0, out.size() - ext.size()) + ".units.csv";
+  return out + ".units.csv";
+}
 
 struct ExportArgs {
   std::string db = "vdvp.db", study, out, status;
@@ -20,9 +28,11 @@ std::function<int()> setup(CLI::App& sub) {
   auto a = std::make_shared<ExportArgs>();
   sub.add_option("--db", a->db, "results database")->capture_default_str();
   sub.add_option("--study", a->study, "study name")->required();
-  sub.add_option("--out", a->out, "CSV file to write, - for stdout")->required();
+  sub.add_option("--out", a->out,
+                 "CSV file to write (its units beside it in OUT.units.csv), - for stdout")
+      ->required();
   sub.add_option("--status", a->status, "only cases with this status")
-      ->check(CLI::IsMember({"pending", "running", "done", "failed"}));
+      ->check(CLI::IsMember({"pending", "running", "done", "failed", "invalid"}));
   sub.add_flag("--no-timing", a->no_timing,
                "leave out wall_time_s and attempts (then two runs of one study export the same "
                "bytes)");
@@ -38,19 +48,28 @@ std::function<int()> setup(CLI::App& sub) {
       return 0;
     }
     store.study(a->study);  // fail before creating the output file
-    // Write beside the target, then rename: a reader never sees half a file.
-    const std::string tmp = a->out + ".tmp";
-    {
-      std::ofstream f(tmp, std::ios::binary);
-      if (!f) throw InputError(a->out, "cannot write the output file");
-      results::export_csv(store, a->study, f, eo);
-      f.flush();
-      if (!f) throw InputError(a->out, "write failed");
-    }
-    if (std::rename(tmp.c_str(), a->out.c_str()) != 0) {
-      std::remove(tmp.c_str());
-      throw InputError(a->out, "cannot replace the output file");
-    }
+    // Write beside the target, then rename: a reader never sees half a file. The units go
+    // to a sidecar (column,unit) so the CSV keeps one header line for pandas.read_csv.
+    auto write = [&](const std::string& target, auto&& body) {
+      const std::string tmp = target + ".tmp";
+      {
+        std::ofstream f(tmp, std::ios::binary);
+        if (!f) throw InputError(target, "cannot write the output file");
+        body(f);
+        f.flush();
+        if (!f) {
+          std::remove(tmp.c_str());
+          throw InputError(target, "write failed");
+        }
+      }
+      if (std::rename(tmp.c_str(), target.c_str()) != 0) {
+        std::remove(tmp.c_str());
+        throw InputError(target, "cannot replace the output file");
+      }
+    };
+    write(a->out, [&](std::ostream& f) { results::export_csv(store, a->study, f, eo); });
+    write(units_path(a->out),
+          [&](std::ostream& f) { results::export_units_csv(store, a->study, f, eo); });
     return 0;
   };
 }

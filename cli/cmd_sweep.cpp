@@ -19,6 +19,7 @@ struct SweepArgs {
   studies::SweepOptions opt;
   bool keep_failed = false;
   bool json = false;
+  bool dry_run = false;
   std::string progress = "auto";
 };
 
@@ -43,7 +44,15 @@ std::function<int()> setup(CLI::App& sub) {
                  "auto (live bar on a terminal, a line every 5 s otherwise), live or plain")
       ->check(CLI::IsMember({"auto", "live", "plain"}))
       ->capture_default_str();
-  sub.add_flag("--json", a->json, "print the run summary as one JSON object on stdout");
+  sub.add_flag("--force", a->opt.force,
+               "take the study over from a run that still looks live (its process is gone but "
+               "its pid was reused, or its heartbeat is not yet stale)");
+  sub.add_flag("--dry-run", a->dry_run,
+               "print how many cases are new, cached (done under the same key, in this or "
+               "another study) or failed before, and write nothing");
+  sub.add_flag("--json", a->json,
+               "print the run summary as one JSON object on stdout (with --dry-run: "
+               "{\"new\", \"cached\", \"failed_before\"})");
   return [a]() {
     const studies::Study study = studies::load_study(a->study_file);
     studies::SweepOptions opt = a->opt;
@@ -64,6 +73,19 @@ std::function<int()> setup(CLI::App& sub) {
       opt.model_version = studies::model_version();
     }
     const bool mpi = studies::launched_by_mpi();
+    if (a->dry_run) {
+      const results::RunPreview p = studies::preview_sweep(study, opt);
+      if (mpi && !is_mpi_rank_zero()) return exit_code::ok;
+      if (a->json)
+        std::cout << nlohmann::json{{"new", p.fresh},
+                                    {"cached", p.cached},
+                                    {"failed_before", p.failed_before}}
+                         .dump()
+                  << "\n";
+      else
+        std::cout << studies::preview_line(p, study.name, opt.db_path) << "\n";
+      return exit_code::ok;
+    }
     studies::SweepSummary s;
     if (mpi) {
 #ifdef VDVP_HAVE_MPI
@@ -90,6 +112,7 @@ std::function<int()> setup(CLI::App& sub) {
                           {"db", opt.db_path},
                           {"total", s.total},
                           {"skipped", s.skipped},
+                          {"reused", s.reused},
                           {"done", s.done},
                           {"failed", s.failed},
                           {"interrupted", s.interrupted},
