@@ -82,7 +82,10 @@ TEST(StudyDataset, AbsentStudyOrNoUsableCaseIsInputError) {
   fill(store);
   std::vector<std::string> warnings;
   EXPECT_THROW(study_dataset(store, "nope", &warnings), InputError);
-  store.begin_run(spec("empty"), cases(2), {});  // registered, nothing run
+  // Registered, nothing run: keys no other study has done (the result cache would copy them).
+  auto fresh = cases(2);
+  for (auto& c : fresh) c.key[0] = 'c';
+  store.begin_run(spec("empty"), fresh, {});
   const auto msg = error_of([&] { study_dataset(store, "empty", &warnings); });
   EXPECT_NE(msg.find("study 'empty': no done cases with speed_rpm, p_out_bar, beta_deg"),
             std::string::npos)
