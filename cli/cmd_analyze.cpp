@@ -17,6 +17,7 @@
 
 namespace vdvp::cli {
 std::function<int()> add_analyze_flow_gain(CLI::App& analyze);  // cli/cmd_analyze_flow_gain.cpp
+std::function<int()> add_analyze_pi_tune(CLI::App& analyze);    // cli/cmd_analyze_pi_tune.cpp
 namespace {
 
 using nlohmann::json;
@@ -246,7 +247,10 @@ std::function<int()> setup(CLI::App& sub) {
               "incremental gains d(K p)/dp instead of the text's secant gains");
   b->add_flag("--pump-off", a->pump_off, "use the pump-off V3 gains (K3A x 0.58, K3B x 0.40)");
   const std::function<int()> flow_gain = add_analyze_flow_gain(sub);
-  return [a, pg, b, flow_gain]() {
+  const std::function<int()> pi_tune = add_analyze_pi_tune(sub);
+  CLI::App* tune = sub.get_subcommand("pi-tune");
+  return [a, pg, b, flow_gain, pi_tune, tune]() {
+    if (tune->parsed()) return pi_tune();
     if (!b->parsed()) return flow_gain();
     a->p_gain_given = pg->count() > 0;
     return run_baseline(*a);
@@ -255,7 +259,8 @@ std::function<int()> setup(CLI::App& sub) {
 
 const Registrar reg{
     {"analyze", setup,
-     "linear analyses (baseline valve block: Sec. 7.4; valve flow gain: Sec. 8.1)"}};
+     "linear analyses (baseline valve block: Sec. 7.4; valve flow gain: Sec. 8.1; PI tuning: "
+     "Sec. 8.2.3)"}};
 
 }  // namespace
 }  // namespace vdvp::cli

@@ -132,7 +132,7 @@ ValveSet load_valve(const std::string& path) {
 PiParams parse_pi_controller(const nlohmann::json& j, const std::string& where) {
   const JsonReader r(j, where);
   r.only({"type", "kp", "ki_per_s", "anti_windup", "u_limit", "tracking_time_s", "integral_initial",
-          "note", "source"});
+          "note", "source", "tuning"});
   if (const std::string t = string_of(r, "type", ""); t != "pi")
     throw InputError(r.path("type"), "expected \"pi\", got \"" + t + "\"");
   PiParams p;

@@ -1,5 +1,6 @@
 // vdvp analyze baseline through the built binary: the Sec. 7.4 figures in the --json object,
-// --p-gain, the --bode CSV, the text report, and bad input (exit 2).
+// --p-gain, the --bode CSV, the text report, and bad input (exit 2). vdvp analyze pi-tune: its
+// --json keys, --write reproducing the shipped system, and bad input.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -133,6 +134,73 @@ TEST(CliAnalyze, TangentAndPumpOff) {
   const nlohmann::json p = analyze_json({"--pump-off"});
   EXPECT_NEAR(p["g_cmd"]["gain_margin"].get<double>(), 10.749 / 0.4, 0.01);
   EXPECT_NEAR(p["g_a"]["max_gain"]["p_gain"].get<double>(), 2.0 * 0.58, 1e-6);
+}
+
+// pi-tune at two points of the shipped cycle (the Fig. 73 step's 6 and 10 bar): the --json keys,
+// the margins at every point, the text's gains failing them, and --write giving a system file
+// that carries the gains and the command (and that vdvp reads back).
+TEST(CliAnalyze, PiTuneJsonAndWrite) {
+  TempDir dir;
+  const std::string sys = dir.file("pi.json");
+  nlohmann::json j0 = read_json(source_path("studies/control/pi-20hz-text.json"));
+  j0["pump"]["file"] = source_path("studies/pumps/reference.json");
+  j0["surrogates"] = source_path("studies/control/reference-surrogates.json");
+  j0["valve"] = source_path("studies/control/valves/design-20hz.json");
+  write_json(sys, j0);
+  const std::string cycle = source_path("studies/cycles/transmission.csv");
+  const std::string out = dir.file("tuned.json");
+  const RunResult r = run_vdvp({"analyze", "pi-tune", sys, "--cycle", cycle, "--at-time", "16.9",
+                                "--at-time", "18.5", "--json", "--write", out},
+                               120);
+  ASSERT_EQ(r.exit_code, 0) << describe(r);
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  for (const char* k : {"kp", "ki_per_s", "feasible", "target_ms", "target_met", "rise_time_ms",
+                        "worst_gain_margin_db", "worst_phase_margin_deg", "points", "skipped",
+                        "system_gains", "model", "binding"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_TRUE(j.at("feasible").get<bool>());
+  EXPECT_EQ(j.at("model"), "linearised");
+  EXPECT_DOUBLE_EQ(j.at("target_ms").get<double>(), 20.0);
+  ASSERT_EQ(j.at("points").size(), 4u);  // two points, both metering edges at the null
+  for (const auto& p : j.at("points")) {
+    EXPECT_GE(p.at("gain_margin_db").get<double>(), 6.0 - 1e-6);
+    EXPECT_GE(p.at("phase_margin_deg").get<double>(), 45.0 - 1e-6);
+    EXPECT_TRUE(p.at("meets").get<bool>());
+    EXPECT_GT(p.at("rise_time_ms").get<double>(), 0.0);
+  }
+  EXPECT_DOUBLE_EQ(j.at("system_gains").at("kp").get<double>(), 5.0);
+  EXPECT_FALSE(j.at("system_gains").at("meets").get<bool>());
+  EXPECT_LT(j.at("system_gains").at("worst_gain_margin_db").get<double>(), 0.0);
+  const nlohmann::json w = read_json(out);
+  EXPECT_DOUBLE_EQ(w.at("controller").at("kp").get<double>(), j.at("kp").get<double>());
+  EXPECT_DOUBLE_EQ(w.at("controller").at("ki_per_s").get<double>(), j.at("ki_per_s").get<double>());
+  const std::string cmd = w.at("controller").at("tuning").at("command");
+  EXPECT_NE(cmd.find("vdvp analyze pi-tune"), std::string::npos) << cmd;
+  EXPECT_NE(cmd.find("--at-time 16.9"), std::string::npos) << cmd;
+  // The written system runs its own tuning again: same gains, now meeting the margins.
+  const RunResult r2 = run_vdvp({"analyze", "pi-tune", out, "--cycle", cycle, "--at-time", "16.9",
+                                 "--at-time", "18.5", "--json"},
+                                120);
+  ASSERT_EQ(r2.exit_code, 0) << describe(r2);
+  const nlohmann::json j2 = nlohmann::json::parse(r2.out);
+  EXPECT_DOUBLE_EQ(j2.at("kp").get<double>(), j.at("kp").get<double>());
+  EXPECT_TRUE(j2.at("system_gains").at("meets").get<bool>());
+}
+
+TEST(CliAnalyze, PiTuneBadInput) {
+  const std::string cycle = source_path("studies/cycles/transmission.csv");
+  // Not a PI system.
+  RunResult r = run_vdvp(
+      {"analyze", "pi-tune", source_path("studies/control/fblz-20hz.json"), "--cycle", cycle});
+  EXPECT_EQ(r.exit_code, 2) << describe(r);
+  EXPECT_NE(r.err.find("fblz-20hz.json"), std::string::npos) << r.err;
+  r = run_vdvp({"analyze", "pi-tune", source_path("studies/control/pi-20hz.json"), "--cycle", cycle,
+                "--at-time", "1000"});
+  EXPECT_EQ(r.exit_code, 2) << describe(r);
+  EXPECT_NE(r.err.find("--at-time"), std::string::npos) << r.err;
+  r = run_vdvp({"analyze", "pi-tune", source_path("studies/control/pi-20hz.json"), "--cycle", cycle,
+                "--target-ms", "-1"});
+  EXPECT_EQ(r.exit_code, 2) << describe(r);
 }
 
 }  // namespace

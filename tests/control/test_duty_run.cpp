@@ -43,7 +43,9 @@ double mean_over(const DutyTrace& tr, const std::string& name, double a, double 
 }
 
 TEST(DutyRun, ShippedSpeedSweepCycleIsTheExperiment) {
-  const DutySystem s = load_duty_system(kDir + "control/pi-moog.json");
+  // The experiment's law as printed (pi-moog.json carries the gains retuned by the text's
+  // procedure for the calibrated chamber, control/pi_tuning.hpp).
+  const DutySystem s = load_duty_system(kDir + "control/pi-moog-text.json");
   EXPECT_EQ(s.controller, ControllerKind::kPi);
   EXPECT_EQ(s.valve_name, "moog-d633");
   EXPECT_DOUBLE_EQ(s.pi.kp, 5.0);  // 8.20
@@ -64,10 +66,12 @@ TEST(DutyRun, ShippedSpeedSweepCycleIsTheExperiment) {
 }
 
 // Sec. 8.3.2 (L1824): p_A within 1 bar of the reference at low speed and about 1.5 bar at high
-// speed through the speed ramps, with the PI of 8.20. Bands of the cycle: 1 bar up to 2000 rpm,
-// 1.5 bar above (control-notes Sec. 3), on p_A low-passed at 20 Hz as every metric is.
-TEST(DutyRun, PiOnTheMoogValveHoldsTheReferenceThroughSpeedRamps) {
-  const DutySystem s = load_duty_system(kDir + "control/pi-moog.json");
+// speed through the speed ramps, with the PI of 8.20 and with the gains the text's procedure
+// gives for the calibrated chamber. Bands of the cycle: 1 bar up to 2000 rpm, 1.5 bar above
+// (control-notes Sec. 3), on p_A low-passed at 20 Hz as every metric is.
+class MoogSpeedRamps : public ::testing::TestWithParam<const char*> {};
+TEST_P(MoogSpeedRamps, PiOnTheMoogValveHoldsTheReferenceThroughSpeedRamps) {
+  const DutySystem s = load_duty_system(kDir + "control/" + GetParam());
   const DutyCycle c = read_cycle(s, "speed-sweep.csv");
   DutyRunOptions o;
   o.t_from = 1.0;
@@ -75,10 +79,10 @@ TEST(DutyRun, PiOnTheMoogValveHoldsTheReferenceThroughSpeedRamps) {
   const DutyRunResult r = run_duty(s, c, o);
   const CycleMetrics& m = r.metrics;
   std::printf(
-      "pi-moog 1-12 s: max error %.3f bar, rms %.3f bar, outside band %.4f s, "
+      "%s 1-12 s: max error %.3f bar, rms %.3f bar, outside band %.4f s, "
       "spool within 20 %% %.3f, %.1fx real time\n",
-      m.max_error_Pa / 1e5, m.rms_error_Pa / 1e5, m.time_outside_band_s, m.spool_within.at(0),
-      r.real_time_factor);
+      GetParam(), m.max_error_Pa / 1e5, m.rms_error_Pa / 1e5, m.time_outside_band_s,
+      m.spool_within.at(0), r.real_time_factor);
   EXPECT_EQ(m.time_outside_band_s, 0.0);
   ASSERT_EQ(m.events.size(), 2u);  // the two ramps
   for (const EventMetrics& e : m.events) {
@@ -93,6 +97,8 @@ TEST(DutyRun, PiOnTheMoogValveHoldsTheReferenceThroughSpeedRamps) {
     EXPECT_NEAR(mean_over(r.trace, "p_a_bar", t, t + 0.05), 6.0, 1.5) << t;
   EXPECT_EQ(r.outside_box_s, 0.0);
 }
+INSTANTIATE_TEST_SUITE_P(DutyRun, MoogSpeedRamps,
+                         ::testing::Values("pi-moog-text.json", "pi-moog.json"));
 
 // The simplified plant (8.13-8.16) against the full model (Ch. 3, 6) with the same system (its
 // plant options, the pivot among them, hold for both plants) on a window of a cycle; prints the
@@ -155,13 +161,13 @@ TEST(DutyRun, SimplifiedPlantTracksTheFullModelThroughAReferenceStep) {
 }
 
 // After a reference step of the PI on the Moog valve (16.9-17.6 s of the speed sweep: 12 -> 6 bar
-// at 17 s). The 50 ms criterion does NOT hold here, and cannot: the loop does not settle. After
-// the steps of 16 s and 17 s both plants limit-cycle with the spool between its stops (p_A about
-// +-1.2 bar at 6 bar on the simplified plant, sustained-oscillation peak 1.3 bar over 0.5 s), so
-// a 50 ms mean samples the phase of a 50-70 ms cycle. From 17.2 s the 50 ms means differ by up
-// to 5.8 % (beta) and 7.8 % (p_A) with the solid pivot on both plants, 3.2 % and 4.3 % with the
-// full plant's grooved pivot (its leakage damps the cycle). What holds, and is checked: the means
-// over the 0.5 s after the step (measured +1.2 % beta, +0.9 % p_A).
+// at 17 s). With the text's gains (pi-moog-text.json) the 50 ms criterion did not hold here and
+// could not: both plants limit-cycled after the steps of 16 s and 17 s (p_A about +-1.2 bar,
+// the spool between its stops), so a 50 ms mean sampled the phase of a 50-70 ms cycle (up to
+// 5.8 % in beta and 7.8 % in p_A apart). With the gains of the text's tuning procedure for this
+// chamber (pi-moog.json, control/pi_tuning.hpp) the loop settles, and every 50 ms mean from
+// 200 ms after the step is within 3 % (measured at most 0.6 % in beta, 0.5 % in p_A), as are the
+// means over the 0.5 s after the step (+0.3 % beta, -0.1 % p_A).
 TEST(DutyRun, SimplifiedPlantTracksTheFullModelAfterAReferenceStep) {
   const DutySystem s = load_duty_system(kDir + "control/pi-moog.json");
   const DutyCycle c = read_cycle(s, "speed-sweep.csv");
@@ -178,12 +184,26 @@ TEST(DutyRun, SimplifiedPlantTracksTheFullModelAfterAReferenceStep) {
                 100 * (ms / mf - 1));
     EXPECT_NEAR(ms / mf, 1.0, 0.03) << k;
   }
-  for (double t = 16.9; t < 17.549; t += 0.05)
-    std::printf("  [%.2f, %.2f) s: beta %.3f / %.3f deg, p_A %.3f / %.3f bar\n", t, t + 0.05,
-                mean_over(simple.trace, "beta_deg", t, t + 0.05),
-                mean_over(full.trace, "beta_deg", t, t + 0.05),
-                mean_over(simple.trace, "p_a_bar", t, t + 0.05),
-                mean_over(full.trace, "p_a_bar", t, t + 0.05));
+  for (double t = 16.9; t < 17.549; t += 0.05) {
+    const double bs = mean_over(simple.trace, "beta_deg", t, t + 0.05),
+                 bf = mean_over(full.trace, "beta_deg", t, t + 0.05),
+                 ps = mean_over(simple.trace, "p_a_bar", t, t + 0.05),
+                 pf = mean_over(full.trace, "p_a_bar", t, t + 0.05);
+    std::printf("  [%.2f, %.2f) s: beta %.3f / %.3f deg, p_A %.3f / %.3f bar\n", t, t + 0.05, bs,
+                bf, ps, pf);
+    if (t < 17.2 - 1e-9) continue;  // after transients: 200 ms after the step
+    EXPECT_NEAR(bs / bf, 1.0, 0.03) << t;
+    EXPECT_NEAR(ps / pf, 1.0, 0.03) << t;
+  }
+}
+
+// Through the Fig. 73-like reference step of the shipped cycle (6 -> 10 bar at 17 s, 2000 rpm)
+// with the PI on the 20 Hz design valve (the tuned gains of pi-20hz.json, solid pivot on both
+// plants): every 50 ms mean from 17.4 s (after its ~220 ms rise) to 18 s within 3 %.
+TEST(DutyRun, SimplifiedPlantTracksTheFullModelThroughAPiReferenceStep) {
+  const Comparison c = compare_plants("pi-20hz.json", "transmission.csv", 16.8, 18.0, 17.4);
+  EXPECT_LT(c.max_beta, 0.03);
+  EXPECT_LT(c.max_p, 0.03);
 }
 
 // A controller that goes unstable (issue 9 item 10): the PI of 8.20 with K_p = 500 instead of 5 on
@@ -203,7 +223,8 @@ TEST(DutyRun, AnUnstablePiFailsOnItsSustainedOscillation) {
   s.pi.kp = 500;
   o.fail_on_oscillation = false;
   const DutyRunResult bad = run_duty(s, c, o);
-  std::printf("oscillation peak over 0.5 s: kp 5 %.4f bar, kp 500 %.3f bar (limit %.2f bar)\n",
+  std::printf("oscillation peak over 0.5 s: kp %.3g %.4f bar, kp 500 %.3f bar (limit %.2f bar)\n",
+              load_duty_system(kDir + "control/pi-moog.json").pi.kp,
               ok.metrics.oscillation_peak_rms_Pa / 1e5, bad.metrics.oscillation_peak_rms_Pa / 1e5,
               s.oscillation_limit_Pa / 1e5);
   EXPECT_LT(ok.metrics.oscillation_peak_rms_Pa, 0.1 * s.oscillation_limit_Pa);
