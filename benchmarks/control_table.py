@@ -4,8 +4,11 @@
 
 Runs `vdvp duty SYSTEM --cycle CYCLE --plant P --json` for each and prints a Markdown table; the
 ratios are the median reference-step response time over the baseline's on the same plant. The
-runs pass --allow-oscillation so that a loop that limit-cycles is tabulated with its oscillation
-figure (peak 0.5 s RMS of p_A band-passed 10-100 Hz) instead of failing.
+PI systems carry the gains of the text's tuning procedure (`vdvp analyze pi-tune`) and pass
+`vdvp duty`'s sustained-oscillation check; the FBLZ runs (9.29's feedback is the text's, see
+studies/control/README.md) pass --allow-oscillation so that a loop that limit-cycles is
+tabulated with its oscillation figure (peak 0.5 s RMS of p_A band-passed 10-100 Hz) instead of
+failing.
 Usage: benchmarks/control_table.py PATH/TO/vdvp [--cycle CSV] [--plants simplified,full]
 """
 import argparse
@@ -16,11 +19,15 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SYSTEMS = ["baseline", "pi-20hz", "pi-60hz", "fblz-20hz", "fblz-60hz"]
+# The systems that still limit-cycle on the shipped cycle (the README says why).
+ALLOW_OSCILLATION = {"fblz-20hz", "fblz-60hz"}
 
 
 def run(vdvp, system, cycle, plant):
     cmd = [vdvp, "-q", "duty", os.path.join(ROOT, "studies", "control", system + ".json"),
-           "--cycle", cycle, "--plant", plant, "--json", "--allow-oscillation"]
+           "--cycle", cycle, "--plant", plant, "--json"]
+    if system in ALLOW_OSCILLATION:
+        cmd.append("--allow-oscillation")
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
         return {"error": p.stderr.strip().splitlines()[-1] if p.stderr.strip() else "exit %d" % p.returncode}

@@ -35,7 +35,7 @@ def variant(base, plant):
 
 def one(system, plant):
     cmd = ["taskset", "-c", core, vdvp, "-q", "duty", system, "--cycle", cycle, "--plant", plant,
-           "--json", "--allow-oscillation"]
+           "--json"]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     out, err = p.communicate()
     if p.returncode != 0:

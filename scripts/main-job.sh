@@ -14,11 +14,12 @@ mkdir -p out
   --out out/coeffs.json --parity-csv out/parity.csv
 # The control systems of Ch. 7-9: the Sec. 7.4 analysis of today's valve block, then the PI
 # system on the simplified plant over the shipped duty cycle (metrics per event and per cycle).
-# The text's PI gains (8.20) limit-cycle on the calibrated plant after large steps (see
-# studies/control/README.md): --allow-oscillation reports the oscillation instead of exit 3.
+# The PI system carries the gains of the text's tuning procedure for the calibrated chamber
+# (vdvp analyze pi-tune; 8.20's own gains limit-cycle there, studies/control/README.md), so it
+# passes vdvp duty's sustained-oscillation check.
 ./build/cli/vdvp analyze baseline
 ./build/cli/vdvp duty studies/control/pi-20hz.json --cycle studies/cycles/transmission.csv \
-  --allow-oscillation --timeseries out/duty-pi-20hz.csv
+  --timeseries out/duty-pi-20hz.csv
 # Valve sizing (issue 10) on the surrogates this job just fitted: the shipped reference study with
 # its system's surrogates replaced by out/coeffs.json; nominal and robust answers beside the
 # dissertation's, the trade-off curves into out/sizing/, every case into vdvp.db (a re-run reads them).

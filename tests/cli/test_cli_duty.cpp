@@ -64,7 +64,7 @@ TEST_F(CliDuty, JsonKeysOnAShortWindow) {
   const RunResult r =
       run_vdvp({"duty", source_path("studies/control/pi-moog.json"), "--cycle",
                 source_path("studies/cycles/speed-sweep.csv"), "--from", "15.9", "--to", "17.0",
-                "--json", "--allow-oscillation"},  // the loop limit-cycles after the step (below)
+                "--json"},  // the retuned gains settle after the step (8.20's limit-cycled)
                60);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);
