@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -19,6 +20,7 @@
 #include "control/metrics.hpp"
 #include "control/nlp_bound.hpp"
 #include "control/pi_loop.hpp"
+#include "control/pi_tuning.hpp"
 #include "control/scenario.hpp"
 #include "results/store.hpp"
 #include "solvers/nlopt_min.hpp"
@@ -294,10 +296,11 @@ class CandidateEvaluator {
 
   // The candidates' worst constraints over `scenarios` (null: the nominal run) on the run
   // windows; `full_plant`: on the full model, over the run windows or (`whole_cycle`) the cycle.
-  std::vector<CandidateEvaluation> evaluate(const std::vector<ValveCandidate>& cands,
+  std::vector<CandidateEvaluation> evaluate(const std::vector<ValveCandidate>& given,
                                             const std::vector<json>& scenarios,
                                             const std::string& stage, bool full_plant = false,
                                             bool whole_cycle = false) {
+    const std::vector<ValveCandidate> cands = with_tuned_gains(given);
     const bool full = full_plant && whole_cycle;
     std::vector<BatchJob> jobs;
     struct Slot {
@@ -382,6 +385,61 @@ class CandidateEvaluator {
   }
 
   void set_requirement(double lpm) { requirement_lpm_ = lpm; }
+
+  // The candidates with the PI gains of the text's procedure for each valve ("pi_tuning"):
+  // deterministic in the valve, so the cases' keys (which hold the gains) repeat on a re-run.
+  std::vector<ValveCandidate> with_tuned_gains(std::vector<ValveCandidate> cands) {
+    if (!study_.pi_tuning) return cands;
+    for (ValveCandidate& c : cands) {
+      char kb[96];
+      std::snprintf(kb, sizeof kb, "%.17g %.17g %.17g", c.rated_flow_lpm_at_5bar, c.bandwidth_hz,
+                    c.slew_limit_strokes_per_s);
+      const std::string k = kb;
+      auto it = tuned_.find(k);
+      if (it == tuned_.end()) {
+        ValveCandidate v = c;
+        v.kp = v.ki_per_s = kSizingNaN;
+        const control::DutySystem s = candidate_system(v);
+        control::PiTuningOptions o;
+        o.target_rise_s = 1e-3 * study_.pi_tuning->target_ms;
+        o.gain_margin_db_min = study_.constraints.gain_margin_db_min.value_or(6.0);
+        o.phase_margin_deg_min = study_.constraints.phase_margin_deg_min.value_or(45.0);
+        std::pair<double, double> g{kSizingNaN, kSizingNaN};
+        try {
+          const control::PiTuning t =
+              control::tune_system_pi(s, tuning_points(), control::TuningModel::kLinearised, o);
+          g = {t.kp, t.ki};
+        } catch (const InputError&) {
+          // No steady point to tune at: the system's own gains (the margins report it).
+        }
+        it = tuned_.emplace(k, g).first;
+      }
+      c.kp = it->second.first;
+      c.ki_per_s = it->second.second;
+    }
+    return cands;
+  }
+
+  // The operating points the gains are tuned at: before and after each constrained reference
+  // step, the latter as margin_constraints takes it (speed and load at the step, the new
+  // reference).
+  std::vector<control::TuningPoint> tuning_points() const {
+    std::vector<control::TuningPoint> pts;
+    const SizingConstraints& k = study_.constraints;
+    for (std::size_t e = 0; e < cycle_.events.size(); ++e) {
+      const control::CycleEvent& ev = cycle_.events[e];
+      if (ev.kind != control::EventKind::kPRefStep) continue;
+      if (!k.events.empty() &&
+          std::find(k.events.begin(), k.events.end(), static_cast<int>(e)) == k.events.end())
+        continue;
+      pts.push_back(
+          control::cycle_tuning_point(cycle_, std::max(cycle_.t_begin(), ev.t_start_s - 1e-6)));
+      control::TuningPoint after = control::cycle_tuning_point(cycle_, ev.t_start_s);
+      after.p_ref_bar = units::pa_to_bar(cycle_.value(control::Column::kPRef, ev.t_end_s - 1e-6));
+      pts.push_back(after);
+    }
+    return pts;
+  }
 
   // The system's valve and controller with a candidate's values.
   control::DutySystem candidate_system(const ValveCandidate& c) const {
@@ -515,6 +573,7 @@ class CandidateEvaluator {
   control::DutyCycle cycle_;
   std::string prefix_;
   std::map<std::string, CaseOutcome> cache_;
+  std::map<std::string, std::pair<double, double>> tuned_;  // valve -> (kp, ki), "pi_tuning"
   std::set<std::string> used_;
   int64_t simulated_ = 0;
   double requirement_lpm_ = 0;

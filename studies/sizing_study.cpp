@@ -76,7 +76,8 @@ std::vector<CatalogueValve> read_valve_catalogue(const std::string& path) {
 SizingStudy parse_sizing_study(const json& j, const std::string& path) {
   const JsonReader r(j, path);
   r.only({"name", "description", "note", "system", "cycle", "plant", "windows", "decision",
-          "objective", "constraints", "scenarios", "optimiser", "curves", "verify_full_model"});
+          "pi_tuning", "objective", "constraints", "scenarios", "optimiser", "curves",
+          "verify_full_model"});
   SizingStudy s;
   s.path = path;
   s.definition = j;
@@ -120,6 +121,17 @@ SizingStudy parse_sizing_study(const json& j, const std::string& path) {
     s.slew_limit = bounds(d, "slew_limit_strokes_per_s", 1e-3, 1e6);
   if (d.has("kp")) s.kp = bounds(d, "kp", 0, 1e6);
   if (d.has("ki_per_s")) s.ki_per_s = bounds(d, "ki_per_s", 0, 1e6);
+  if (r.has("pi_tuning")) {
+    const JsonReader t = r.object("pi_tuning");
+    t.only({"target_ms", "note"});
+    SizingPiTuning pt;
+    pt.target_ms = t.number_in("target_ms", 0, 1e4, pt.target_ms);
+    if (s.kp || s.ki_per_s)
+      throw InputError(r.path("pi_tuning"),
+                       "the PI gains are either tuned per candidate or decision variables "
+                       "(decision.kp / decision.ki_per_s), not both");
+    s.pi_tuning = pt;
+  }
 
   if (r.has("objective")) {
     const JsonReader o = r.object("objective");

@@ -11,6 +11,7 @@
 //                 "bandwidth_hz": {"min": 5, "max": 120},  // small-signal spool f (8.6)
 //                 "slew_limit_strokes_per_s": {"min": 60, "max": 760},  // optional
 //                 "kp": {...}, "ki_per_s": {...}},         // optional PI gains
+//    "pi_tuning": {"target_ms": 20},                      // or: PI retuned per candidate
 //    "objective": {"type": "lexicographic"} | {"type": "cost", "q0_lpm": 25, "f0_hz": 20,
 //                 "a": 1, "b": 1} | {"type": "catalogue", "file": "catalogue.csv"},
 //    "constraints": {...}, "scenarios": {...}, "optimiser": {...}, "curves": {...},
@@ -69,6 +70,14 @@ struct SizingCurves {
   int bandwidth_points = 5;  // response time against bandwidth at the chosen flow gain
 };
 
+// "pi_tuning": retune the PI per candidate valve by the text's procedure (control/pi_tuning.hpp)
+// at the constrained reference steps' operating points, with the constraints' margins (6 dB /
+// 45 deg when unset): the gains depend on the valve, so each candidate runs with its own.
+// Excludes "decision.kp" / "decision.ki_per_s".
+struct SizingPiTuning {
+  double target_ms = 20;
+};
+
 struct SizingStudy {
   std::string path, name, description;
   nlohmann::json base_duty;  // {"system", "cycle", "plant"} as the duty evaluator takes it
@@ -78,6 +87,7 @@ struct SizingStudy {
   std::vector<Window> windows;  // empty: the whole cycle
   SizingBounds rated_flow_lpm, bandwidth_hz;
   std::optional<SizingBounds> slew_limit, kp, ki_per_s;
+  std::optional<SizingPiTuning> pi_tuning;
   SizingObjective objective = SizingObjective::kLexicographic;
   double cost_q0_lpm = 25, cost_f0_hz = 20, cost_a = 1, cost_b = 1;
   std::string catalogue_path;

@@ -4,9 +4,15 @@
 // and 2 threads agree, and an infeasible box names its binding constraint and event.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "common/json.hpp"
+#include "common/units.hpp"
+#include "control/eh_valve.hpp"
+#include "control/io/duty_cycle_io.hpp"
+#include "control/io/system_io.hpp"
+#include "control/pi_tuning.hpp"
 #include "results/store.hpp"
 #include "studies/sizing.hpp"
 #include "studies/sizing_study.hpp"
@@ -123,6 +129,50 @@ TEST_F(Sizing, InterruptAndContinueGivesTheUninterruptedAnswerWithOneOrTwoThread
   for (const std::string& n : store.study_names())
     if (n.rfind("sizing:t:", 0) == 0) cases += store.study(n).n_cases;
   EXPECT_EQ(cases, full.evaluations);
+}
+
+// "pi_tuning": every candidate valve runs with the gains the text's procedure gives for it
+// (control/pi_tuning.hpp at the step's two points), so the loop-margin constraint holds at the
+// answer; the gains differ from valve to valve and are those tune_system_pi gives directly.
+TEST_F(Sizing, PiRetunedPerCandidateMeetsTheLoopMargins) {
+  json j = study();
+  j["decision"].erase("kp");
+  j["decision"].erase("ki_per_s");
+  j["pi_tuning"] = {{"target_ms", 20}};
+  j["constraints"]["gain_margin_db_min"] = 6;
+  j["constraints"]["phase_margin_deg_min"] = 45;
+  const SizingStudy s = load(j);
+  ASSERT_TRUE(s.pi_tuning);
+  const SizingResult r = run_sizing(s, options("tuned.db", 2));
+  ASSERT_TRUE(r.nominal.feasible) << constraint_json(r.nominal.evaluation.binding);
+  const ValveCandidate& v = r.nominal.valve;
+  ASSERT_TRUE(std::isfinite(v.kp) && std::isfinite(v.ki_per_s));
+  int margins = 0;
+  for (const ConstraintValue& c : r.nominal.evaluation.constraints)
+    if (c.name == "gain_margin" || c.name == "phase_margin") {
+      ++margins;
+      EXPECT_LE(c.normalised, 1e-9) << c.name << " " << c.value;
+    }
+  EXPECT_EQ(margins, 2);
+  // The gains are the procedure's for that valve.
+  control::DutySystem sys = control::load_duty_system(src("studies/control/pi-20hz.json"));
+  control::CycleReadOptions ro;
+  ro.range = control::range_from_surrogates(*sys.surrogates, sys.surrogate_source);
+  const control::DutyCycle c = control::read_duty_cycle(dir_.file("step.csv"), ro);
+  sys.valve.area = control::metering_area(units::lpm_to_m3_per_s(v.rated_flow_lpm_at_5bar),
+                                          units::bar_to_pa(5.0), 850.0);
+  sys.valve.spool_f_hz = v.bandwidth_hz;
+  if (!std::isnan(v.slew_limit_strokes_per_s)) sys.valve.slew_rate = v.slew_limit_strokes_per_s;
+  control::TuningPoint before = control::cycle_tuning_point(c, 0.2 - 1e-6),
+                       after = control::cycle_tuning_point(c, 0.2);
+  after.p_ref_bar = 10;
+  const control::PiTuning t =
+      control::tune_system_pi(sys, {before, after}, control::TuningModel::kLinearised, {});
+  EXPECT_NEAR(v.kp, t.kp, 1e-9 * t.kp);
+  EXPECT_NEAR(v.ki_per_s, t.ki, 1e-9 * t.ki);
+  // A smaller valve than the system's 25 L/min: a larger proportional gain than pi-20hz's.
+  EXPECT_LT(v.rated_flow_lpm_at_5bar, 25.0);
+  EXPECT_GT(v.kp, sys.pi.kp);
 }
 
 TEST_F(Sizing, InfeasibleBoxNamesTheBindingConstraintAndEvent) {

@@ -46,6 +46,23 @@ TEST(SizingStudy, ShippedReferenceParses) {
   EXPECT_LT(s.rated_flow_lpm.lo, s.rated_flow_lpm.hi);
   EXPECT_FALSE(s.windows.empty());
   EXPECT_FALSE(s.constraints.events.empty());
+  // The PI retuned per candidate, the loop margins constrained.
+  ASSERT_TRUE(s.pi_tuning);
+  EXPECT_DOUBLE_EQ(s.pi_tuning->target_ms, 20.0);
+  EXPECT_FALSE(s.kp);
+  EXPECT_EQ(s.constraints.gain_margin_db_min.value_or(0), 6.0);
+  EXPECT_EQ(s.constraints.phase_margin_deg_min.value_or(0), 45.0);
+}
+
+TEST(SizingStudy, PiTuningExcludesGainDecisions) {
+  json j = minimal();
+  j["pi_tuning"] = {{"target_ms", 20}};
+  j["decision"]["kp"] = {{"min", 1}, {"max", 2}};
+  const std::string m = message_of(j);
+  EXPECT_NE(m.find("pi_tuning"), std::string::npos) << m;
+  j["decision"].erase("kp");
+  j["pi_tuning"]["target_ms"] = -1;
+  EXPECT_NE(message_of(j).find("target_ms"), std::string::npos);
 }
 
 TEST(SizingStudy, Defaults) {
