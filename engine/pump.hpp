@@ -1,8 +1,11 @@
 #pragma once
 // The definition of one pump: geometry, ports, oil, port/line volumes and the adjustment system.
 // Plain data in SI; engine/io/pump_io.hpp is the one place that reads the engineering-unit JSON.
+#include <array>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "engine/adjustment.hpp"
 #include "engine/area_table.hpp"
@@ -29,6 +32,13 @@ struct PortsAndLines {
   double p_tank = kAtmosphere;
 };
 
+// The operating range the pump is stated for (a datasheet's or the text's), in the units of the
+// case keys (speed_rpm, p_out_bar, displacement_fraction, temperature_C, air_fraction). It does
+// not change a result; outside it a result carries an operating_range warning.
+struct OperatingRange {
+  std::vector<std::pair<std::string, std::array<double, 2>>> limits;  // key -> [lo, hi]
+};
+
 struct Pump {
   std::string name;
   PumpGeometry geometry;
@@ -39,6 +49,7 @@ struct Pump {
   FlowOptions flow;
   PortsAndLines lines;
   AdjustmentSystem adjustment;
+  OperatingRange operating_range;  // optional "operating_range" of the pump file
   // The definition it was read from as canonical text: pumps with equal fingerprints share
   // lookup tables.
   std::string fingerprint;

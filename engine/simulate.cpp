@@ -244,6 +244,20 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
     res.last_revolution.push_back(rev[j]);
   }
 
+  {
+    const double at_floor = c.pump->flow.p_floor + c.pump->flow.floor_band;
+    std::vector<int> n_floor(static_cast<size_t>(model.n_dc()), 0);
+    res.p_peak = rev.front().p_hp;
+    for (const Observables& o : rev) {
+      res.p_peak = std::max(res.p_peak, o.p_hp);
+      for (size_t i = 0; i < o.p_dc.size(); ++i) {
+        res.p_peak = std::max(res.p_peak, o.p_dc[i]);
+        if (o.p_dc[i] <= at_floor) ++n_floor[i];
+      }
+    }
+    const int worst = *std::max_element(n_floor.begin(), n_floor.end());
+    res.dc_floor_share = static_cast<double>(worst) / n_out;
+  }
   res.q_a = stats_of(rev, &Observables::q_a, period);
   res.m_1 = stats_of(rev, &Observables::m_1, period);
   res.q_a.mean = means[kQuadQa];
@@ -286,6 +300,13 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
 
 std::vector<std::pair<std::string, double>> SimulationResult::scalars(const Case& c) const {
   const double deg = 180 / kPi;
+  // Echoes of what the model holds fixed are the case's own values, not revolution means that
+  // carry the integrator's rounding (5.600000000000105 deg for 5.6).
+  const bool locked = c.stator.kind == StatorMode::Kind::kLocked;
+  const double beta_mean = locked ? c.op.beta : this->beta_mean;
+  const double p_a_mean = c.outlet.kind == OutletModel::Kind::kFixedPressure
+                              ? c.op.p_out + kAtmosphere
+                              : this->p_a_mean;
   return {
       {"displacement_cc_per_rev", displacement * 1e6},
       {"speed_rpm", c.op.speed_rpm},
@@ -302,6 +323,8 @@ std::vector<std::pair<std::string, double>> SimulationResult::scalars(const Case
       {"q_kinematic_lpm", q_kin_mean / units::kM3sPerLpm},
       {"q_in_mean_lpm", q_in_mean / units::kM3sPerLpm},
       {"q_floor_lpm", q_floor_mean / units::kM3sPerLpm},
+      {"dc_floor_share", dc_floor_share},
+      {"p_peak_bar", (p_peak - kAtmosphere) / units::kPaPerBar},
       {"m1_mean_nm", m_1.mean},
       {"m1_amplitude_nm", m_1.amplitude},
       {"m1_frequency_hz", m_1.frequency_hz},

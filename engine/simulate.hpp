@@ -23,6 +23,11 @@ struct SimulationResult {
   double p_hp_mean = 0, p_lp_mean = 0, p_a_mean = 0;
   double q_in_mean = 0, q_delivery_mean = 0, q_suction_mean = 0, q_floor_mean = 0, q_kin_mean = 0;
   double p_d_mean = 0;  // gauge; locked stator: the p_D that holds it (8.2)
+  // Validity monitors over the last revolution's samples: the largest share of the revolution
+  // any one DC spends at the Sec. 5.3 floor (p <= p_floor + floor_band, where the make-up source
+  // acts), and the highest delivery-side pressure (any DC or the delivery port) [Pa abs].
+  double dc_floor_share = 0;
+  double p_peak = 0;
   double beta_mean = 0, beta_final = 0;
   double displacement = 0;   // geometric displacement at the mean beta [m^3/rev]
   double q_theoretical = 0;  // n V_p [m^3/s]

@@ -104,12 +104,29 @@ double positive(const JsonReader& r, const char* key) {
   return x;
 }
 
+// {"speed_rpm": [lo, hi], "p_out_bar": [lo, hi], ...}: any subset of the operating-point keys.
+OperatingRange parse_operating_range(const JsonReader& r) {
+  static const char* const kKeys[] = {"speed_rpm", "p_out_bar", "displacement_fraction",
+                                      "temperature_C", "air_fraction"};
+  r.only(
+      {"speed_rpm", "p_out_bar", "displacement_fraction", "temperature_C", "air_fraction", "note"});
+  OperatingRange o;
+  for (const char* k : kKeys) {
+    if (!r.has(k)) continue;
+    const std::vector<double> v = r.numbers(k);
+    if (v.size() != 2 || !(v[0] <= v[1]))
+      throw InputError(r.path(k), "expected [lo, hi] with lo <= hi");
+    o.limits.push_back({k, {v[0], v[1]}});
+  }
+  return o;
+}
+
 }  // namespace
 
 Pump parse_pump(const nlohmann::json& j, const std::string& where, const std::string& base_dir) {
   JsonReader r(j, where);
   r.only({"name", "note", "notes", "geometry", "ports", "area_file", "oil", "flow", "lines",
-          "adjustment"});
+          "adjustment", "operating_range"});
   Pump p;
   p.fingerprint = j.dump();
   p.name = r.string("name", "unnamed");
@@ -145,6 +162,8 @@ Pump parse_pump(const nlohmann::json& j, const std::string& where, const std::st
   p.lines.A_filter = mm2_to_m2(l.number_in("A_filter_mm2", 1e-3, 1e6));
   p.lines.p_tank = bar_to_pa(l.number_in("p_tank_bar_abs", 0.1, 100, pa_to_bar(kAtmosphere)));
   parse_adjustment(r.object("adjustment"), p.adjustment, base_dir);
+  if (r.has("operating_range"))
+    p.operating_range = parse_operating_range(r.object("operating_range"));
   // (6.9), (6.11): both chamber volumes must stay positive over the whole stroke.
   const AdjustmentSystem& a = p.adjustment;
   for (double b : {p.geometry.beta_min, p.geometry.beta_max}) {
