@@ -3,6 +3,8 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -57,6 +59,11 @@ class Splitter {
           continue;
         }
         skip_eol();
+        // A row of empty fields only (",,,"): spreadsheets write these for blank rows of a
+        // range. Blank, like an empty line.
+        bool empty = true;
+        for (const auto& f : row.fields) empty = empty && f.empty();
+        if (empty) break;
         return true;
       }
     }
@@ -146,6 +153,14 @@ CsvTable parse_csv_text(const std::string& text, const std::string& where,
   CsvRow row;
   if (!split.next(row))
     throw InputError(where, "no header line (the file is empty or holds only comments)");
+  // Excel's separator hint "sep=," as the first line: skip it; any other separator is refused.
+  if (row.fields.size() == 2 && row.fields[0] == "sep=" && row.fields[1].empty()) {
+    if (!split.next(row)) throw InputError(where, "no header line after \"sep=,\"");
+  } else if (row.fields.size() == 1 && row.fields[0].rfind("sep=", 0) == 0) {
+    throw InputError(where + ":" + std::to_string(row.line),
+                     "the file declares the separator \"" + row.fields[0].substr(4) +
+                         "\"; vdvp reads comma-separated CSV (save it as CSV with commas)");
+  }
   t.header_line = row.line;
   t.header = std::move(row.fields);
   const std::string header_where = where + ":" + std::to_string(t.header_line);
@@ -194,6 +209,23 @@ double csv_number(const CsvTable& table, const CsvRow& row, size_t col) {
     throw InputError(table.where(row),
                      table.column_label(col) + ": \"" + f + "\" is not a finite number");
   return *v;
+}
+
+std::string format_factor(double x) {
+  if (!std::isfinite(x)) return "";
+  char buf[64];
+  double shown = x;
+  for (int digits = 1; digits <= 12; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, x);
+    const double back = std::strtod(buf, nullptr);
+    if (std::abs(back - x) <= 1e-12 * std::abs(x)) {
+      shown = back;  // printed below in its shortest form: 1500, not 1.5e+03
+      break;
+    }
+  }
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, shown);
+  (void)ec;
+  return std::string(buf, end);
 }
 
 }  // namespace vdvp

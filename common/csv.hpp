@@ -35,7 +35,9 @@ struct CsvOptions {
 // Splits CSV text. The first line that is neither blank nor a comment ('#' as its first
 // non-blank character) is the header; every later such line starts one row. Handles a UTF-8 BOM,
 // CRLF or LF line ends, quoted fields ("a,b", doubled quotes "" for one quote, line ends inside
-// quotes) and trims blanks around fields (not inside quotes). Throws InputError, where =
+// quotes) and trims blanks around fields (not inside quotes), as spreadsheets write them: a row
+// of empty fields only (",,,") is blank, and Excel's "sep=," first line is skipped (another
+// declared separator is refused). Throws InputError, where =
 // "<where>:<line>", for an unclosed quote, text after a closing quote, a quote inside an unquoted
 // field, an empty or duplicate header name, or (see CsvOptions) a ragged row; and InputError
 // naming `where` when there is no header. A header without rows is returned as such.
@@ -51,5 +53,11 @@ std::optional<double> parse_number(std::string_view field);
 // Field `col` of `row` as a finite number; else InputError
 // "<file>:<line>: column <n> \"<name>\": \"<text>\" is not a finite number".
 double csv_number(const CsvTable& table, const CsvRow& row, size_t col);
+
+// A factor or operating-point value as the user wrote it: the shortest text at up to 12
+// significant digits when that is within 1e-12 (relative) of x, so the rounding of computed
+// levels and echoes does not show (0.6000000000000205 -> "0.6"); otherwise the shortest text
+// that round-trips. "" for a non-finite x.
+std::string format_factor(double x);
 
 }  // namespace vdvp

@@ -42,16 +42,59 @@ std::pair<size_t, size_t> line_col(const std::string& text, size_t byte) {
   return {line, end - line_start + 1};
 }
 
-// nlohmann's what() is "[json.exception.parse_error.101] parse error at line L, column C: why";
-// keep only "why": the position is reported in our own words.
+// nlohmann's what() is "[json.exception.parse_error.101] parse error at line L, column C:
+// syntax error while parsing <context> - <what was found>; expected <token>". Say the same in
+// the project's words: what was expected, what was found (the position is given by the caller).
+std::string token_words(std::string t, bool as_key) {
+  if (t == "string literal") return as_key ? "a key in double quotes" : "a string in double quotes";
+  if (t == "'[', '{', or a literal")
+    return "a value (object, array, string, number, true, false or null)";
+  if (t == "end of input") return "the end of input";
+  if (t == "number literal") return "a number";
+  if (t == "true literal" || t == "false literal" || t == "null literal")
+    return t.substr(0, t.find(' '));
+  if (t == "':'") return "':' after the key";
+  if (t == "','") return "','";
+  return t;
+}
+
 std::string parse_reason(const std::string& what) {
-  const size_t column = what.find("column ");
-  if (column != std::string::npos) {
-    const size_t colon = what.find(": ", column);
-    if (colon != std::string::npos) return what.substr(colon + 2);
+  std::string r = what;
+  const size_t column = r.find("column ");
+  if (column != std::string::npos && r.find(": ", column) != std::string::npos)
+    r = r.substr(r.find(": ", column) + 2);
+  else if (const size_t bracket = r.find("] "); bracket != std::string::npos)
+    r = r.substr(bracket + 2);
+  const std::string head = "syntax error while parsing ";
+  if (r.rfind(head, 0) != 0) return r;  // not a syntax error (e.g. a bad UTF-8 byte): keep it
+  const size_t dash = r.find(" - ", head.size());
+  if (dash == std::string::npos) return r;
+  const std::string context = r.substr(head.size(), dash - head.size());
+  std::string detail = r.substr(dash + 3), expected;
+  if (const size_t e = detail.rfind("; expected "); e != std::string::npos) {
+    expected = detail.substr(e + 11);
+    detail = detail.substr(0, e);
   }
-  const size_t bracket = what.find("] ");
-  return bracket != std::string::npos ? what.substr(bracket + 2) : what;
+  const bool key = context == "object key";
+  std::string found;
+  if (detail.rfind("unexpected ", 0) == 0) {
+    found = token_words(detail.substr(11), false);
+  } else {
+    // A lexer error: "invalid literal; last read: '{b'" and the like.
+    std::string last;
+    if (const size_t l = detail.find("; last read: "); l != std::string::npos) {
+      last = detail.substr(l + 13);
+      detail = detail.substr(0, l);
+    }
+    found = last.empty() ? detail : last + " (" + detail + ")";
+  }
+  const std::string in = context == "value"              ? "a value"
+                         : key                           ? "an object key"
+                         : context == "object separator" ? "an object"
+                                                         : context;
+  std::string out = "syntax error in " + in + ": ";
+  if (!expected.empty()) out += "expected " + token_words(expected, key) + ", ";
+  return out + "found " + found;
 }
 
 // One open object or array while parsing, for duplicate-key detection and its message.

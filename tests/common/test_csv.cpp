@@ -62,6 +62,43 @@ TEST(Csv, QuotedFieldsWithCommasDoubledQuotesAndLineEnds) {
   EXPECT_EQ(t.rows[3].line, 6);
 }
 
+TEST(Csv, WhatSpreadsheetsWrite) {
+  // Excel "CSV UTF-8": BOM, every text field quoted (the header too), CRLF, a field with a comma
+  // and doubled quotes, and rows of empty fields for the blank rows of the range.
+  const CsvTable t = parse(
+      "\xEF\xBB\xBF\"speed_rpm\",\"p_out_bar\",\"note\"\r\n"
+      "600,5,\"low, \"\"idle\"\"\"\r\n"
+      ",,\r\n"
+      "\"5500\",18,\r\n"
+      ",,\r\n");
+  EXPECT_EQ(t.header, (Fields{"speed_rpm", "p_out_bar", "note"}));
+  EXPECT_EQ(t.find("speed_rpm"), 0);  // no invisible BOM in the first name
+  ASSERT_EQ(t.rows.size(), 2u);
+  EXPECT_EQ(t.rows[0].fields, (Fields{"600", "5", "low, \"idle\""}));
+  EXPECT_EQ(t.rows[1].line, 4);
+  EXPECT_EQ(csv_number(t, t.rows[1], 0), 5500.0);  // a quoted number is a number
+  // Excel's separator hint line is skipped; another separator is refused, naming it.
+  const CsvTable h = parse("sep=,\r\na,b\r\n1,2\r\n");
+  EXPECT_EQ(h.header, (Fields{"a", "b"}));
+  EXPECT_EQ(h.header_line, 2);
+  const std::string semi = error_of([] { parse("sep=;\na;b\n1;2\n"); });
+  EXPECT_NE(semi.find("t.csv:1: "), std::string::npos) << semi;
+  EXPECT_NE(semi.find("\";\""), std::string::npos) << semi;
+}
+
+TEST(Csv, FactorsPrintedAtTheirGivenPrecision) {
+  EXPECT_EQ(format_factor(0.6000000000000205), "0.6");
+  EXPECT_EQ(format_factor(0.6000000000000001), "0.6");
+  EXPECT_EQ(format_factor(5.600000000000105), "5.6");
+  EXPECT_EQ(format_factor(1500), "1500");
+  EXPECT_EQ(format_factor(1.5e-7), "1.5e-07");
+  EXPECT_EQ(format_factor(-0.25), "-0.25");
+  EXPECT_EQ(format_factor(0), "0");
+  EXPECT_EQ(format_factor(2.0 / 3.0), "0.666666666667");  // a value with more digits: 12 of them
+  EXPECT_EQ(format_factor(1234.5678901234), "1234.5678901234");
+  EXPECT_EQ(format_factor(std::nan("")), "");
+}
+
 TEST(Csv, CommentsBlankLinesAndWhitespace) {
   const CsvTable t = parse("# about\n\n   \n  # indented comment\n a , b\t\n# mid\n 1 ,\t2 \n\n");
   EXPECT_EQ(t.header_line, 5);

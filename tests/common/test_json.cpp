@@ -80,6 +80,26 @@ TEST_F(JsonFile, MessageIsOursAndStatesLineAndColumnInWords) {
   EXPECT_EQ(msg.find("parse error at"), std::string::npos) << msg;
 }
 
+TEST_F(JsonFile, ParseErrorSaysWhatWasExpectedInOurWords) {
+  // The brief's example: an unquoted key. No library text ("while parsing", "last read",
+  // "string literal"), but what was expected where.
+  const auto p = write("key.json", "{b: 1}");
+  const std::string msg = error_of([&] { read_json_file(p, "file"); });
+  EXPECT_EQ(msg.rfind(p + ":1:2: malformed JSON at line 1, column 2: ", 0), 0u) << msg;
+  EXPECT_NE(msg.find("expected a key in double quotes"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("found"), std::string::npos) << msg;
+  for (const char* lib : {"while parsing", "last read", "string literal", "json.exception"})
+    EXPECT_EQ(msg.find(lib), std::string::npos) << lib << " in: " << msg;
+  // A missing value and a missing ':' say so.
+  const std::string v = error_of([&] { read_json_file(write("v.json", "{\"a\": }"), "file"); });
+  EXPECT_NE(v.find("expected a value"), std::string::npos) << v;
+  const std::string c = error_of([&] { read_json_file(write("c.json", "{\"a\" 1}"), "file"); });
+  EXPECT_NE(c.find("expected ':' after the key"), std::string::npos) << c;
+  // Text after the document.
+  const std::string e = error_of([&] { read_json_file(write("e.json", "{} x"), "file"); });
+  EXPECT_NE(e.find("expected the end of input"), std::string::npos) << e;
+}
+
 TEST_F(JsonFile, CannotOpenNamesWhatAndWhy) {
   const std::string p = (dir_ / "nope.json").string();
   EXPECT_EQ(error_of([&] { read_json_file(p, "pump file"); }),
