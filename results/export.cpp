@@ -6,6 +6,8 @@
 #include <set>
 #include <sstream>
 
+#include "common/csv.hpp"
+
 namespace vdvp::results {
 namespace {
 
@@ -28,6 +30,14 @@ std::string one_line(std::string s) {
 }
 
 std::string opt_number(const std::optional<double>& v) { return v ? format_number(*v) : ""; }
+// Factors and the outputs that echo the operating point: at the precision the user gave them.
+std::string opt_factor(const std::optional<double>& v) { return v ? format_factor(*v) : ""; }
+bool echoes_input(const std::string& name) {
+  for (const char* k : {"speed_rpm", "p_out_bar", "beta_deg", "displacement_fraction",
+                        "temperature_C", "air_fraction"})
+    if (name == k) return true;
+  return false;
+}
 
 nlohmann::json opt_json(const std::optional<double>& v) {
   if (!v || !std::isfinite(*v)) return nullptr;
@@ -64,14 +74,15 @@ void export_csv(const Store& store, const std::string& study, std::ostream& out,
     for (const auto& f : info.factor_columns) {
       std::string v;
       for (const auto& [n, x] : r.factors)
-        if (n == f) v = opt_number(x);
+        if (n == f) v = opt_factor(x);
       out << ',' << v;
     }
     // r.scalars is sorted by name, as is `outputs`: merge.
     auto it = r.scalars.begin();
     for (const auto& s : outputs) {
       while (it != r.scalars.end() && it->first < s) ++it;
-      out << ',' << ((it != r.scalars.end() && it->first == s) ? opt_number(it->second) : "");
+      const bool has = it != r.scalars.end() && it->first == s;
+      out << ',' << (!has ? "" : echoes_input(s) ? opt_factor(it->second) : opt_number(it->second));
     }
     if (options.timing) out << ',' << opt_number(r.wall_time_s) << ',' << r.attempts;
     out << ',' << csv_field(r.error) << '\n';
@@ -95,6 +106,7 @@ nlohmann::json export_json(const Store& store, const std::string& study,
     o["factors"] = std::move(f);
     o["scalars"] = std::move(s);
     o["solver"] = r.solver;
+    o["warnings"] = r.warnings;  // [{"code","message"}], null when not evaluated
     if (options.timing) {
       o["wall_time_s"] = opt_json(r.wall_time_s);
       o["attempts"] = r.attempts;
@@ -115,7 +127,14 @@ void print_table(const std::vector<CaseRow>& rows, std::ostream& out) {
     out << std::left << std::setw(7) << r.index << std::setw(9) << r.status << std::setw(16)
         << (r.exit_class.empty() ? "-" : r.exit_class) << std::right << std::setw(10)
         << (wall.str().empty() ? "-" : wall.str()) << "  " << std::left << std::setw(14)
-        << r.key.substr(0, 12) << one_line(r.error) << '\n';
+        << r.key.substr(0, 12) << one_line(r.error);
+    if (r.warnings.is_array() && !r.warnings.empty()) {
+      std::string codes;
+      for (const auto& w : r.warnings)
+        codes += (codes.empty() ? "" : ", ") + w.value("code", std::string("?"));
+      out << (r.error.empty() ? "" : "; ") << "warnings: " << codes;
+    }
+    out << '\n';
   }
 }
 

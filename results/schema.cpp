@@ -136,10 +136,16 @@ CREATE VIEW case_inputs AS
   FROM case_factors f JOIN cases c USING(case_id) JOIN studies s USING(study_id);
 )sql";
 
+// Version 2: the validity warnings of a result (issue 11), a JSON array of {"code", "message"};
+// NULL until the case is evaluated (and for cases stored before version 2).
+const char* kSchemaV2 = R"sql(
+ALTER TABLE cases ADD COLUMN warnings TEXT CHECK(warnings IS NULL OR json_valid(warnings));
+)sql";
+
 }  // namespace
 
 const std::vector<Migration>& migrations() {
-  static const std::vector<Migration> steps = {{1, kSchemaV1}};
+  static const std::vector<Migration> steps = {{1, kSchemaV1}, {2, kSchemaV2}};
   return steps;
 }
 

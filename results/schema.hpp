@@ -10,7 +10,7 @@
 namespace vdvp::results {
 
 inline constexpr int32_t kApplicationId = 0x76647670;  // "vdvp" in ASCII
-inline constexpr int kSchemaVersion = 1;
+inline constexpr int kSchemaVersion = 2;
 
 struct Migration {
   int to_version;   // user_version after this step

@@ -459,7 +459,7 @@ void Store::write_batch(int64_t run_id, const std::vector<int64_t>& started,
     auto up = db_.prepare(std::string("UPDATE cases SET status=?, exit_class=?, error=?, "
                                       "wall_time_s=?, steps=?, rhs_evals=?, "
                                       "jac_evals=?, solver_failures=?, solver=?, "
-                                      "attempts=attempts+1, run_id=?, finished_at=") +
+                                      "attempts=attempts+1, run_id=?, warnings=?, finished_at=") +
                           kNow + " WHERE case_id=?");
     auto del_s = db_.prepare("DELETE FROM scalars WHERE case_id=?");
     auto ins_s = db_.prepare("INSERT INTO scalars(case_id, name, value) VALUES(?,?,?)");
@@ -481,7 +481,12 @@ void Store::write_batch(int64_t run_id, const std::vector<int64_t>& started,
         up.bind_null(9);
       else
         up.bind(9, r.solver.dump());
-      up.bind(10, run_id).bind(11, r.case_id);
+      up.bind(10, run_id);
+      if (r.warnings.is_null())
+        up.bind_null(11);
+      else
+        up.bind(11, r.warnings.dump());
+      up.bind(12, r.case_id);
       up.run();
       if (sqlite3_changes(db_.get()) != 1)
         throw StoreError("write_batch: no case with case_id " + std::to_string(r.case_id),
@@ -627,16 +632,21 @@ int64_t Store::study_id_or_throw(const std::string& name) const { return study(n
 
 std::vector<CaseRow> Store::list_cases(const std::string& study_name,
                                        const std::string& status) const {
-  if (!status.empty() && !is_status(status))
-    throw InputError("--status", "'" + status + "' is not one of pending, running, done, failed");
+  const bool warning = status == "warning";
+  if (!status.empty() && !warning && !is_status(status))
+    throw InputError("--status",
+                     "'" + status + "' is not one of pending, running, done, failed, warning");
   const StudyInfo info = study(study_name);
-  const std::string filter = status.empty() ? "" : " AND c.status = ?2";
+  const std::string filter =
+      status.empty() ? ""
+      : warning      ? " AND coalesce(json_array_length(c.warnings), 0) > 0 AND ?2 = 'warning'"
+                     : " AND c.status = ?2";
   std::vector<CaseRow> rows;
   std::unordered_map<int64_t, size_t> at;
   {
     auto q = db_.prepare(
         "SELECT c.case_id, c.idx, c.key, c.status, c.exit_class, c.error, c.params, "
-        "c.wall_time_s, c.attempts, c.solver FROM cases c WHERE c.study_id = ?1" +
+        "c.wall_time_s, c.attempts, c.solver, c.warnings FROM cases c WHERE c.study_id = ?1" +
         filter + " ORDER BY c.idx");
     q.bind(1, info.study_id);
     if (!status.empty()) q.bind(2, status);
@@ -652,6 +662,7 @@ std::vector<CaseRow> Store::list_cases(const std::string& study_name,
       r.wall_time_s = q.col_opt_double(7);
       r.attempts = q.col_int(8);
       if (!q.is_null(9)) r.solver = nlohmann::json::parse(q.col_text(9));
+      if (!q.is_null(10)) r.warnings = nlohmann::json::parse(q.col_text(10));
       at[r.case_id] = rows.size();
       rows.push_back(std::move(r));
     }

@@ -75,6 +75,7 @@ struct CaseResult {
   nlohmann::json solver;  // {"steps","rhs_evals","jac_evals","failures"} or null
   std::vector<std::pair<std::string, double>> scalars;
   std::vector<Profile> profiles;
+  nlohmann::json warnings;  // array of {"code","message"}; null = none known (stored NULL)
 };
 
 struct StudyInfo {
@@ -96,7 +97,8 @@ struct CaseRow {
   std::string key, status, exit_class, error, params;
   std::optional<double> wall_time_s;
   int64_t attempts = 0;
-  nlohmann::json solver;                                               // null when not evaluated
+  nlohmann::json solver;    // null when not evaluated
+  nlohmann::json warnings;  // array of {"code","message"}; null when not evaluated
   std::vector<std::pair<std::string, std::optional<double>>> factors;  // design order
   std::vector<std::pair<std::string, std::optional<double>>> scalars;  // by name
 };
@@ -135,7 +137,8 @@ class Store {
   std::vector<std::string> study_names() const;
   std::optional<StudyInfo> find_study(const std::string& name) const;
   StudyInfo study(const std::string& name) const;  // throws InputError if absent
-  // status "" = all; else one of pending/running/done/failed. In design order.
+  // status "" = all; else one of pending/running/done/failed, or "warning": the cases whose
+  // result carries validity warnings (any status). In design order.
   std::vector<CaseRow> list_cases(const std::string& study, const std::string& status = "") const;
   // Done cases of `study` having every one of `names` (factor columns or scalar outputs;
   // a factor wins over a scalar of the same name), in design order.

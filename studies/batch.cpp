@@ -53,6 +53,7 @@ CaseOutcome outcome_of(const results::CaseRow& row, std::vector<Profile> profile
   for (const auto& [name, v] : row.scalars)
     o.scalars.emplace_back(name, v.value_or(std::nan("")));  // stored NULL = non-finite
   o.profiles = std::move(profiles);
+  o.warnings = row.warnings;
   return o;
 }
 
@@ -127,6 +128,7 @@ results::CaseResult to_result(int64_t case_id, CaseOutcome&& o, bool keep_profil
   r.solver = std::move(o.solver);
   r.scalars = std::move(o.scalars);
   if (keep_profiles) r.profiles = std::move(o.profiles);
+  r.warnings = std::move(o.warnings);
   return r;
 }
 

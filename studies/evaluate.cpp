@@ -91,6 +91,7 @@ Evaluator engine_evaluator(bool record_profiles) {
       out.error = "no periodic steady state after " + std::to_string(r.revolutions) +
                   " revolutions (relative change " + std::to_string(r.last_change) + ")";
     }
+    out.warnings = warnings_json(validity_warnings(c, r));  // stored with the case
     if (record_profiles) out.profiles.push_back(revolution_profile(c, r));
     return out;
   };

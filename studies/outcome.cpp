@@ -23,6 +23,7 @@ std::vector<uint8_t> encode_outcome(const CaseOutcome& o) {
     profiles.push_back(
         {{"name", p.name}, {"phi_deg", p.phi_deg}, {"columns", p.columns}, {"values", p.values}});
   j["profiles"] = std::move(profiles);
+  j["warnings"] = o.warnings;
   return nlohmann::json::to_cbor(j);
 }
 
@@ -47,6 +48,7 @@ CaseOutcome decode_outcome(const std::vector<uint8_t>& bytes) {
     q.values = p.at("values").get<std::vector<double>>();
     o.profiles.push_back(std::move(q));
   }
+  if (j.contains("warnings")) o.warnings = j.at("warnings");
   return o;
 }
 

@@ -25,6 +25,9 @@ struct CaseOutcome {
   nlohmann::json solver;          // {"steps","rhs_evals","jac_evals","failures"}
   std::vector<std::pair<std::string, double>> scalars;  // contract keys, e.g. q_a_mean_lpm
   std::vector<Profile> profiles;                        // stored only if the study records profiles
+  // Validity warnings of the result, [{"code","message"}] (studies/sim_output.hpp); null when
+  // the evaluator gives none (a failure, or an evaluator without warnings).
+  nlohmann::json warnings;
 };
 
 // Must be thread-safe and deterministic for a given point.

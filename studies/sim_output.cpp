@@ -1,5 +1,6 @@
 #include "studies/sim_output.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -24,6 +25,80 @@ void write_csv(const std::string& path, const std::vector<std::string>& cols,
   if (!out) throw std::runtime_error("writing " + path + " failed");
 }
 
+namespace {
+
+// Shortest text that round-trips, for figures in messages.
+std::string num(double v, int digits = 3) {
+  std::ostringstream s;
+  s << std::setprecision(digits) << v;
+  return s.str();
+}
+
+double scalar(const std::vector<std::pair<std::string, double>>& s, const std::string& key) {
+  for (const auto& [k, v] : s)
+    if (k == key) return v;
+  return std::nan("");
+}
+
+}  // namespace
+
+std::vector<ValidityWarning> validity_warnings(const engine::Case& c,
+                                               const engine::SimulationResult& r) {
+  std::vector<ValidityWarning> w;
+  const auto s = r.scalars(c);
+  const double lpm = units::kM3sPerLpm;
+  const double q_a = std::abs(r.q_a.mean), q_floor = r.q_floor_mean;
+  // Sec. 5.3: the floor source creates fluid; above a trace it is no longer a numerical guard
+  // but a starved suction the model cannot represent.
+  if (q_floor > kFloorMakeupShare * q_a && q_floor > 1e-6 * lpm)
+    w.push_back({"floor_makeup", "the 0.3 bar pressure floor created " + num(q_floor / lpm) +
+                                     " L/min of fluid against Q_A " + num(r.q_a.mean / lpm) +
+                                     " L/min (" + num(100 * q_floor / std::max(q_a, 1e-30)) +
+                                     " %; limit " + num(100 * kFloorMakeupShare) +
+                                     " %): the suction starves, Q_A and eta_V are not physical"});
+  const bool wants_steady =
+      c.stator.kind == engine::StatorMode::Kind::kLocked || !(c.run.duration_s > 0);
+  if (wants_steady && !r.steady)
+    w.push_back({"not_steady", "no periodic steady state after " + std::to_string(r.revolutions) +
+                                   " revolutions (relative change " + num(r.last_change) +
+                                   ", tolerance " + num(c.run.steady_tol) +
+                                   "): the means are those of the last revolutions, not settled"});
+  if (r.dc_floor_share > kCavitationShare)
+    w.push_back(
+        {"cavitation", "a displacement chamber sits at the " +
+                           num((c.pump->flow.p_floor - engine::kAtmosphere) / units::kPaPerBar) +
+                           " bar gauge pressure floor over " + num(100 * r.dc_floor_share) +
+                           " % of the revolution (limit " + num(100 * kCavitationShare) + " %)"});
+  const double p_out_g = r.p_a_mean - engine::kAtmosphere;
+  const double peak_g = r.p_peak - engine::kAtmosphere;
+  const double factor = peak_g / std::max(p_out_g, units::kPaPerBar);
+  if (factor > kPeakPressureFactor)
+    w.push_back({"peak_pressure", "delivery-side peak " + num(peak_g / units::kPaPerBar) +
+                                      " bar gauge is " + num(factor) + "x the outlet pressure " +
+                                      num(p_out_g / units::kPaPerBar) + " bar (limit " +
+                                      num(kPeakPressureFactor) + "x, at least 1 bar)"});
+  std::string bad;
+  for (const auto& [k, v] : s)
+    if (k.rfind("eta_", 0) == 0 && !(v > 0 && v <= 1))
+      bad += (bad.empty() ? "" : ", ") + k + " = " + num(v, 4);
+  if (!bad.empty()) w.push_back({"efficiency_range", bad + " outside (0, 1]"});
+  for (const auto& [k, lim] : c.pump->operating_range.limits) {
+    const double v = scalar(s, k);
+    const double tol = 1e-9 * std::max({1.0, std::abs(lim[0]), std::abs(lim[1])});
+    if (v < lim[0] - tol || v > lim[1] + tol)
+      w.push_back({"operating_range", k + " = " + num(v, 6) + " is outside the pump's stated " +
+                                          "range [" + num(lim[0], 6) + ", " + num(lim[1], 6) +
+                                          "] (pump operating_range)"});
+  }
+  return w;
+}
+
+nlohmann::json warnings_json(const std::vector<ValidityWarning>& w) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& x : w) a.push_back({{"code", x.code}, {"message", x.message}});
+  return a;
+}
+
 nlohmann::json summary_json(const engine::Case& c, const engine::SimulationResult& r) {
   nlohmann::json j = nlohmann::json::object();
   for (const auto& [k, v] : r.scalars(c)) j[k] = v;
@@ -37,6 +112,7 @@ nlohmann::json summary_json(const engine::Case& c, const engine::SimulationResul
   j["steady_change"] = r.last_change;
   j["model_version"] = engine::kModelVersion;
   j["m1_sign_convention"] = "positive increases beta (Eq. 6.1)";
+  j["warnings"] = warnings_json(validity_warnings(c, r));
   return j;
 }
 
@@ -68,10 +144,15 @@ std::string summary_text(const engine::Case& c, const engine::SimulationResult& 
     << get("torque_energy_mean_nm") << " N m\n";
   s << "  eta_V eta_M eta_T " << get("eta_v") << " " << get("eta_m") << " " << get("eta_t") << "\n";
   s << "  p_D to hold beta  " << get("p_d_mean_bar") << " bar\n";
-  s << "  floor make-up     " << get("q_floor_lpm") << " L/min\n";
+  s << "  floor make-up     " << get("q_floor_lpm") << " L/min; DC at the floor "
+    << 100 * get("dc_floor_share") << " % of the revolution; peak " << get("p_peak_bar")
+    << " bar\n";
   s << "  revolutions " << r.revolutions << (r.steady ? " (steady)" : " (NOT steady)") << ", steps "
     << r.solver.steps << ", rhs " << r.solver.rhs_evals << ", jac " << r.solver.jac_evals
     << ", wall " << std::setprecision(3) << r.wall_time_s << " s\n";
+  const auto warnings = validity_warnings(c, r);
+  if (warnings.empty()) s << "  warnings          none\n";
+  for (const auto& w : warnings) s << "  WARNING " << w.code << ": " << w.message << "\n";
   return s.str();
 }
 

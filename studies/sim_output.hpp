@@ -10,7 +10,27 @@
 
 namespace vdvp::studies {
 
-// Contract keys of `vdvp simulate --json` (DESIGN.md) plus the solver statistics.
+// A validity warning of one result (issue 11): a stable `code` and a message with the figures.
+struct ValidityWarning {
+  std::string code;     // floor_makeup, not_steady, cavitation, peak_pressure, efficiency_range,
+                        // operating_range
+  std::string message;  // what was found, with the figure and the limit
+};
+
+// The limits (README "Warnings"): floor make-up above 0.5 % of Q_A; a DC at the pressure floor
+// over more than 5 % of the revolution; a delivery-side peak above 5x the outlet pressure (at
+// least 1 bar gauge); an efficiency outside (0, 1]; a point outside the pump's operating_range;
+// a case meant to reach periodic steady state (locked stator, or no duration) that did not.
+inline constexpr double kFloorMakeupShare = 0.005;
+inline constexpr double kCavitationShare = 0.05;
+inline constexpr double kPeakPressureFactor = 5.0;
+std::vector<ValidityWarning> validity_warnings(const engine::Case& c,
+                                               const engine::SimulationResult& r);
+// [{"code": ..., "message": ...}, ...] (an empty array when there are none).
+nlohmann::json warnings_json(const std::vector<ValidityWarning>& w);
+
+// Contract keys of `vdvp simulate --json` (DESIGN.md) plus the solver statistics and
+// "warnings" (warnings_json of validity_warnings).
 // A CSV of rows under the header `cols` (10 significant digits); InputError when it cannot be
 // opened.
 void write_csv(const std::string& path, const std::vector<std::string>& cols,

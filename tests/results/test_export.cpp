@@ -47,6 +47,29 @@ TEST_F(Export, CsvHasOneRowPerCaseWithRoundTripNumbers) {
   EXPECT_EQ(out.str(), expected);
 }
 
+TEST(ExportPrecision, FactorsAndOperatingPointEchoesAtTheirGivenPrecision) {
+  TempDir dir;
+  Store store(dir.file("p.db"));
+  StudySpec spec = make_spec("levels");
+  spec.factor_columns = {"displacement_fraction"};
+  std::vector<CaseSpec> cases = make_cases(1);
+  cases[0].factors = {{"displacement_fraction", 0.6000000000000205}};
+  RunPlan p = store.begin_run(spec, cases, {});
+  CaseResult r = done_result(p.todo[0].case_id, 0);
+  // An output echoing the operating point carries the integrator's rounding; a real output
+  // keeps every digit.
+  r.scalars = {{"beta_deg", 5.600000000000105}, {"q_a_mean_lpm", 35.28161948211431}};
+  store.write_batch(p.run_id, {}, {r});
+  std::ostringstream out;
+  ExportOptions opt;
+  opt.timing = false;
+  export_csv(store, "levels", out, opt);
+  EXPECT_EQ(out.str(),
+            "index,key,status,exit_class,displacement_fraction,beta_deg,q_a_mean_lpm,error\n"
+            "0," +
+                fake_key(0) + ",done,ok,0.6,5.6,35.28161948211431,\n");
+}
+
 TEST_F(Export, CsvWithTimingAndStatusFilter) {
   std::ostringstream out;
   ExportOptions opt;

@@ -220,6 +220,53 @@ TEST(Store, ListCasesFiltersByStatus) {
   EXPECT_THROW(s.list_cases("demo", "finished"), InputError);
 }
 
+TEST(Store, WarningsAreStoredAsJsonAndListedByStatusWarning) {
+  TempDir dir;
+  Store s(dir.file("r.db"));
+  RunPlan p = s.begin_run(make_spec(), make_cases(3), {});
+  CaseResult a = done_result(p.todo[0].case_id, 0), b = done_result(p.todo[1].case_id, 1);
+  a.warnings = nlohmann::json::array();
+  b.warnings = {{{"code", "floor_makeup"}, {"message", "45 L/min of fluid"}}};
+  s.write_batch(p.run_id, {}, {a, b});
+  const auto rows = s.list_cases("demo");
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].warnings, nlohmann::json::array());
+  EXPECT_EQ(rows[1].warnings, b.warnings);
+  EXPECT_TRUE(rows[2].warnings.is_null());  // not evaluated
+  const auto warned = s.list_cases("demo", "warning");
+  ASSERT_EQ(warned.size(), 1u);
+  EXPECT_EQ(warned[0].index, 1);
+  ASSERT_EQ(warned[0].scalars.size(), 2u);  // the case's values come with it
+  EXPECT_EQ(s.db().scalar_int("SELECT count(*) FROM cases WHERE json_valid(warnings)"), 2);
+}
+
+TEST(Store, VersionOneDatabaseGainsTheWarningsColumn) {
+  TempDir dir;
+  const std::string path = dir.file("v1.db");
+  {
+    // A database as vdvp wrote it before schema version 2, with one done case.
+    Db db(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+    migrate(db, 0, 1);
+  }
+  {
+    Store s(path);  // opening for writing migrates
+    EXPECT_EQ(s.db().scalar_int("PRAGMA user_version"), kSchemaVersion);
+    RunPlan p = s.begin_run(make_spec(), make_cases(1), {});
+    CaseResult r = done_result(p.todo[0].case_id, 0);
+    r.warnings = {{{"code", "not_steady"}, {"message", "m"}}};
+    s.write_batch(p.run_id, {}, {r});
+    EXPECT_EQ(s.list_cases("demo", "warning").size(), 1u);
+  }
+  // A read-only open of a version-1 file says how to migrate it.
+  {
+    Db db(dir.file("old.db"), SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+    migrate(db, 0, 1);
+  }
+  StoreOptions ro;
+  ro.read_only = true;
+  EXPECT_THROW(Store(dir.file("old.db"), ro), InputError);
+}
+
 TEST(Store, ProfilesRoundTripThroughTheDatabase) {
   TempDir dir;
   Store s(dir.file("r.db"));
