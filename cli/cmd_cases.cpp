@@ -31,8 +31,10 @@ std::function<int()> setup(CLI::App& sub) {
   auto a = std::make_shared<CasesArgs>();
   sub.add_option("--db", a->db, "results database")->capture_default_str();
   sub.add_option("--study", a->study, "study name; without it the studies are listed");
-  sub.add_option("--status", a->status, "only cases with this status")
-      ->check(CLI::IsMember({"pending", "running", "done", "failed"}));
+  sub.add_option("--status", a->status,
+                 "only cases with this status; warning: the cases whose result carries validity "
+                 "warnings (README \"Warnings\")")
+      ->check(CLI::IsMember({"pending", "running", "done", "failed", "warning"}));
   sub.add_option("--format", a->format, "table, csv or json (array of case objects)")
       ->check(CLI::IsMember({"table", "csv", "json"}))
       ->capture_default_str();

@@ -3,7 +3,9 @@
 #include <iostream>
 
 #include "cli/commands.hpp"
+#include "cli/input.hpp"
 #include "common/error.hpp"
+#include "results/store.hpp"
 #include "studies/duty_evaluator.hpp"
 #include "studies/evaluate.hpp"
 #include "studies/mpi_runner.hpp"
@@ -19,6 +21,8 @@ struct SweepArgs {
   studies::SweepOptions opt;
   bool keep_failed = false;
   bool json = false;
+  bool strict = false;
+  std::vector<std::string> sets;
   std::string progress = "auto";
 };
 
@@ -30,8 +34,13 @@ bool is_mpi_rank_zero() {
 
 std::function<int()> setup(CLI::App& sub) {
   auto a = std::make_shared<SweepArgs>();
-  sub.add_option("STUDY", a->study_file, "study JSON (schema in studies/doe/README.md)")
+  sub.add_option("STUDY", a->study_file,
+                 "study JSON (schema in studies/doe/README.md); - reads stdin")
       ->required();
+  add_set_option(sub, a->sets);
+  sub.add_flag("--strict", a->strict,
+               "exit 4 when any case of the study carries validity warnings (they are stored "
+               "first; list them with vdvp cases --status warning)");
   sub.add_option("--db", a->opt.db_path, "results database (SQLite; created if absent)")
       ->capture_default_str();
   sub.add_option("--threads", a->opt.threads, "worker threads per process, 0 = all cores")
@@ -45,7 +54,10 @@ std::function<int()> setup(CLI::App& sub) {
       ->capture_default_str();
   sub.add_flag("--json", a->json, "print the run summary as one JSON object on stdout");
   return [a]() {
-    const studies::Study study = studies::load_study(a->study_file);
+    InputDocument doc = read_input(a->study_file, "study file");
+    apply_overrides(doc, a->sets);
+    studies::Study study;
+    validate_with_overrides(doc, [&] { study = studies::parse_study(doc.json, doc.ref_file); });
     studies::SweepOptions opt = a->opt;
     opt.quiet = verbosity().quiet;  // the global -q/--quiet: no progress, no summary line
     opt.retry_failed = !a->keep_failed;
@@ -99,7 +111,20 @@ std::function<int()> setup(CLI::App& sub) {
                           {"db_busy_s", s.db_busy_s}};
       std::cout << j.dump(2) << "\n";
     }
-    return studies::sweep_exit_code(s);
+    const int rc = studies::sweep_exit_code(s);
+    if (a->strict && rc == exit_code::ok && speaker) {
+      results::StoreOptions so;
+      so.read_only = true;
+      const auto warned = results::Store(opt.db_path, so).list_cases(study.name, "warning");
+      if (!warned.empty()) {
+        std::cerr << "vdvp: --strict: " << warned.size() << " case"
+                  << (warned.size() == 1 ? "" : "s") << " of study '" << study.name
+                  << "' carry validity warnings (vdvp cases --db " << opt.db_path << " --study "
+                  << study.name << " --status warning)\n";
+        return exit_code::warnings;
+      }
+    }
+    return rc;
   };
 }
 

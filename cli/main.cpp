@@ -99,7 +99,9 @@ int main(int argc, char** argv) {
   CLI::App app{
       "vdvp - simulate, sweep and fit pressure-compensated variable displacement vane pumps.\n"
       "SI inside; inputs and outputs carry their unit in the key (speed_rpm, p_out_bar, ...).\n"
-      "Exit codes: 0 ok, 2 bad input, 3 solver or run failure, 1 anything else.",
+      "Exit codes: 0 ok, 2 bad input, 3 solver or run failure, 4 validity warnings under "
+      "--strict,\n"
+      "1 anything else.",
       "vdvp"};
   app.require_subcommand(1);
   // Runs during parsing, before the subcommand requirement is checked.

@@ -28,6 +28,7 @@ inline constexpr int ok = 0;
 inline constexpr int other = 1;
 inline constexpr int bad_input = 2;
 inline constexpr int solver_failure = 3;
+inline constexpr int warnings = 4;  // a result with validity warnings under --strict
 }  // namespace exit_code
 
 }  // namespace vdvp

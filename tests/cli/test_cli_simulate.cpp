@@ -1,8 +1,11 @@
 // vdvp simulate through the built binary: the DESIGN.md interface contract of --json, the
 // --profile and --timeseries CSV files, and the help text.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <set>
 #include <string>
 
 #include "tests/cli/cli_runner.hpp"
@@ -177,6 +180,123 @@ TEST(CliSimulate, UnknownOptionOrMissingCaseIsBadInput) {
   const RunResult u = run_vdvp({"simulate", source_path("studies/cases/table2.json"), "--jsn"});
   EXPECT_EQ(u.exit_code, 2) << describe(u);
   EXPECT_NE(u.err.find("--jsn"), std::string::npos) << describe(u);
+}
+
+// `vdvp ARGS < input`: the command reading its input from stdin ("-").
+RunResult run_with_stdin(const std::vector<std::string>& args, const std::string& input) {
+  const TempDir io;
+  std::string cmd = "'" + vdvp_binary() + "'";
+  for (const auto& a : args) cmd += " '" + a + "'";
+  cmd += " < '" + input + "' > '" + io.file("out") + "' 2> '" + io.file("err") + "'";
+  const int st = std::system(cmd.c_str());
+  RunResult r;
+  r.exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  r.out = read_text(io.file("out"));
+  r.err = read_text(io.file("err"));
+  return r;
+}
+
+// The Table 2 case with an absolute pump path, capped at `revs` revolutions when > 0.
+nlohmann::json table2_case(int revs = 0) {
+  nlohmann::json c = read_json(source_path("studies/cases/table2.json"));
+  c["pump"] = source_path("studies/pumps/reference.json");
+  if (revs > 0)
+    c["model"]["run"] = {
+        {"min_revolutions", 1}, {"max_revolutions", revs}, {"average_revolutions", 1}};
+  return c;
+}
+
+TEST(CliSimulate, WarningsInJsonAndTextAndStrictExitsFour) {
+  TempDir dir;
+  nlohmann::json c = table2_case(2);
+  c["pump"] = read_json(source_path("studies/pumps/reference.json"));
+  c["pump"]["lines"]["A_filter_mm2"] = 15;  // a starved suction: the floor creates fluid
+  c["operating_point"]["speed_rpm"] = 3000;
+  const std::string file = dir.file("starved.json");
+  write_json(file, c);
+
+  const RunResult plain = run_vdvp({"simulate", file, "--json"});
+  ASSERT_EQ(plain.exit_code, 0) << describe(plain);  // warnings alone do not fail a run
+  const nlohmann::json j = nlohmann::json::parse(plain.out);
+  std::set<std::string> codes;
+  for (const auto& w : j.at("warnings")) {
+    codes.insert(w.at("code").get<std::string>());
+    EXPECT_FALSE(w.at("message").get<std::string>().empty());
+  }
+  EXPECT_TRUE(codes.count("floor_makeup")) << plain.out;
+  EXPECT_TRUE(codes.count("not_steady")) << plain.out;
+  EXPECT_GT(j.at("q_floor_lpm").get<double>(), 10.0);
+
+  const RunResult text = run_vdvp({"simulate", file});
+  ASSERT_EQ(text.exit_code, 0) << describe(text);
+  EXPECT_NE(text.out.find("WARNING floor_makeup"), std::string::npos) << text.out;
+
+  const RunResult strict = run_vdvp({"simulate", file, "--strict"});
+  EXPECT_EQ(strict.exit_code, 4) << describe(strict);
+  EXPECT_NE(strict.out.find("WARNING floor_makeup"), std::string::npos);  // printed first
+  EXPECT_NE(strict.err.find("--strict"), std::string::npos) << describe(strict);
+
+  // With --json the reason is one JSON object on stderr, as errors are.
+  const RunResult sj = run_vdvp({"simulate", file, "--strict", "--json"});
+  EXPECT_EQ(sj.exit_code, 4) << describe(sj);
+  const nlohmann::json e = nlohmann::json::parse(sj.err);
+  EXPECT_EQ(e.at("error").at("exit_code"), 4);
+  EXPECT_EQ(e.at("error").at("kind"), "warnings");
+  EXPECT_FALSE(e.at("error").at("warnings").empty());
+  EXPECT_TRUE(nlohmann::json::parse(sj.out).contains("warnings"));
+
+  // A clean result passes --strict.
+  const RunResult ok = run_vdvp({"simulate", source_path("studies/cases/table2.json"), "--strict"});
+  EXPECT_EQ(ok.exit_code, 0) << describe(ok);
+}
+
+TEST(CliSimulate, SetOverridesValuesBeforeValidation) {
+  // Through the pump file reference (inlined), a key the file lacks (model.run, a JSON value)
+  // and an operating-point value.
+  const RunResult r = run_vdvp(
+      {"simulate", source_path("studies/cases/table2.json"), "--json", "--set",
+       "operating_point.speed_rpm=3000", "--set", "pump.lines.A_filter_mm2=15", "--set",
+       R"(model.run={"min_revolutions": 1, "max_revolutions": 2, "average_revolutions": 1})"});
+  ASSERT_EQ(r.exit_code, 0) << describe(r);
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("speed_rpm").get<double>(), 3000.0);
+  EXPECT_EQ(j.at("revolutions").get<int>(), 2);
+  EXPECT_GT(j.at("q_floor_lpm").get<double>(), 10.0);  // the 15 mm^2 filter was applied
+}
+
+TEST(CliSimulate, SetOnAnUnknownPathIsBadInputNamingIt) {
+  const std::string t2 = source_path("studies/cases/table2.json");
+  const RunResult typo = run_vdvp({"simulate", t2, "--set", "operating_point.sped_rpm=3000"});
+  EXPECT_EQ(typo.exit_code, 2) << describe(typo);
+  EXPECT_NE(typo.err.find("--set operating_point.sped_rpm"), std::string::npos) << describe(typo);
+  const RunResult through = run_vdvp({"simulate", t2, "--set", "operating_point.speed_rpm.x=1"});
+  EXPECT_EQ(through.exit_code, 2) << describe(through);
+  EXPECT_NE(through.err.find("--set operating_point.speed_rpm.x"), std::string::npos)
+      << describe(through);
+  const RunResult no_eq = run_vdvp({"simulate", t2, "--set", "operating_point.speed_rpm"});
+  EXPECT_EQ(no_eq.exit_code, 2) << describe(no_eq);
+  EXPECT_NE(no_eq.err.find("dotted.path=value"), std::string::npos) << describe(no_eq);
+  // A value of the wrong kind is the schema's message, naming the key.
+  const RunResult str = run_vdvp({"simulate", t2, "--set", "operating_point.speed_rpm=fast"});
+  EXPECT_EQ(str.exit_code, 2) << describe(str);
+  EXPECT_NE(str.err.find("speed_rpm"), std::string::npos) << describe(str);
+}
+
+TEST(CliSimulate, CaseFromStdin) {
+  TempDir dir;
+  const std::string file = dir.file("case.json");
+  write_json(file, table2_case(2));
+  const RunResult r =
+      run_with_stdin({"simulate", "-", "--json", "--set", "operating_point.p_out_bar=8"}, file);
+  ASSERT_EQ(r.exit_code, 0) << describe(r);
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("speed_rpm").get<double>(), 1500.0);
+  EXPECT_EQ(j.at("p_out_bar").get<double>(), 8.0);
+  // A malformed document on stdin is named as such.
+  write_text(file, "{\"pump\": ");
+  const RunResult bad = run_with_stdin({"simulate", "-"}, file);
+  EXPECT_EQ(bad.exit_code, 2) << describe(bad);
+  EXPECT_NE(bad.err.find("<stdin>:1:"), std::string::npos) << describe(bad);
 }
 
 }  // namespace
