@@ -118,8 +118,9 @@ std::function<int()> setup(CLI::App& sub) {
       const auto warned = results::Store(opt.db_path, so).list_cases(study.name, "warning");
       if (!warned.empty()) {
         std::cerr << "vdvp: --strict: " << warned.size() << " case"
-                  << (warned.size() == 1 ? "" : "s") << " of study '" << study.name
-                  << "' carry validity warnings (vdvp cases --db " << opt.db_path << " --study "
+                  << (warned.size() == 1 ? "" : "s") << " of study '" << study.name << "' "
+                  << (warned.size() == 1 ? "carries" : "carry")
+                  << " validity warnings (vdvp cases --db " << opt.db_path << " --study "
                   << study.name << " --status warning)\n";
         return exit_code::warnings;
       }
