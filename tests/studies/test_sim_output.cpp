@@ -34,14 +34,14 @@ nlohmann::json make_case(double rpm, double p_bar, double fraction, int revs = 2
   return c;
 }
 
-struct Run {
+struct SimRun {
   engine::Case c;
   engine::SimulationResult r;
   std::vector<ValidityWarning> w;
 };
 
-Run run(const nlohmann::json& j) {
-  Run x;
+SimRun run(const nlohmann::json& j) {
+  SimRun x;
   x.c = engine::parse_case(j, "test case", "");
   x.r = engine::simulate(x.c);
   x.w = validity_warnings(x.c, x.r);
@@ -56,7 +56,7 @@ const ValidityWarning* find(const std::vector<ValidityWarning>& w, const std::st
 
 TEST(ValidityWarnings, NoneAtTheTable2Point) {
   nlohmann::json j = make_case(1500, 5.2, 1.0, 0);  // a full run to steady state
-  const Run x = run(j);
+  const SimRun x = run(j);
   ASSERT_TRUE(x.r.steady);
   EXPECT_TRUE(x.w.empty()) << x.w.front().code << ": " << x.w.front().message;
   EXPECT_EQ(summary_json(x.c, x.r).at("warnings"), nlohmann::json::array());
@@ -67,7 +67,7 @@ TEST(ValidityWarnings, StarvedSuctionIsFloorMakeupAndCavitation) {
   // A 15 mm^2 suction filter cannot feed 75 L/min: the 0.3 bar floor creates most of the flow.
   nlohmann::json j = make_case(3000, 10, 1.0);
   j["pump"]["lines"]["A_filter_mm2"] = 15;
-  const Run x = run(j);
+  const SimRun x = run(j);
   EXPECT_GT(x.r.q_floor_mean, 0.3 * x.r.q_a.mean);  // the engine integrates the make-up
   const ValidityWarning* f = find(x.w, "floor_makeup");
   ASSERT_NE(f, nullptr);
@@ -88,7 +88,7 @@ TEST(ValidityWarnings, StarvedSuctionIsFloorMakeupAndCavitation) {
 }
 
 TEST(ValidityWarnings, RunThatNeverSettledIsNotSteady) {
-  const Run x = run(make_case(1500, 5.2, 1.0, 1));  // one revolution: no steady-state test
+  const SimRun x = run(make_case(1500, 5.2, 1.0, 1));  // one revolution: no steady-state test
   ASSERT_FALSE(x.r.steady);
   const ValidityWarning* w = find(x.w, "not_steady");
   ASSERT_NE(w, nullptr);
@@ -98,7 +98,7 @@ TEST(ValidityWarnings, RunThatNeverSettledIsNotSteady) {
 TEST(ValidityWarnings, DeliveryPeakFarAboveTheOutlet) {
   // At 5500 rpm into an open outlet (0 bar) the chambers still compress to ~20 bar before the
   // delivery groove opens: the peak is many times the (1 bar floor of the) outlet pressure.
-  const Run x = run(make_case(5500, 0.0, 1.0));
+  const SimRun x = run(make_case(5500, 0.0, 1.0));
   const ValidityWarning* w = find(x.w, "peak_pressure");
   ASSERT_NE(w, nullptr);
   EXPECT_GT(x.r.p_peak - engine::kAtmosphere, kPeakPressureFactor * 1e5);
@@ -107,7 +107,7 @@ TEST(ValidityWarnings, DeliveryPeakFarAboveTheOutlet) {
 
 TEST(ValidityWarnings, EfficiencyOutsideZeroOne) {
   // Zero displacement: no theoretical flow, so eta_V is 0 by definition (5.2).
-  const Run x = run(make_case(1500, 5.2, 0.0));
+  const SimRun x = run(make_case(1500, 5.2, 0.0));
   const ValidityWarning* w = find(x.w, "efficiency_range");
   ASSERT_NE(w, nullptr);
   EXPECT_NE(w->message.find("eta_v = 0"), std::string::npos) << w->message;
@@ -117,7 +117,7 @@ TEST(ValidityWarnings, EfficiencyOutsideZeroOne) {
 TEST(ValidityWarnings, OperatingPointOutsideThePumpsStatedRange) {
   nlohmann::json j = make_case(1500, 5.2, 1.0);
   j["pump"]["operating_range"] = {{"speed_rpm", {600, 1000}}, {"p_out_bar", {0, 20}}};
-  const Run x = run(j);
+  const SimRun x = run(j);
   const ValidityWarning* w = find(x.w, "operating_range");
   ASSERT_NE(w, nullptr);
   EXPECT_NE(w->message.find("speed_rpm = 1500"), std::string::npos) << w->message;
