@@ -33,8 +33,9 @@ std::function<int()> setup(CLI::App& sub) {
   sub.add_option("--db", a->db, "results database")->capture_default_str();
   sub.add_option("--study", a->study, "study name; without it the studies are listed");
   sub.add_option("--status", a->status,
-                 "only cases with this status (invalid: an input error, never retried)")
-      ->check(CLI::IsMember({"pending", "running", "done", "failed", "invalid"}));
+                 "only cases with this status (invalid: an input error, never retried; warning: "
+                 "the cases whose result carries validity warnings, README \"Warnings\")")
+      ->check(CLI::IsMember({"pending", "running", "done", "failed", "invalid", "warning"}));
   sub.add_option("--format", a->format, "table, csv or json (array of case objects)")
       ->check(CLI::IsMember({"table", "csv", "json"}))
       ->capture_default_str();

@@ -204,6 +204,12 @@ void to_v2(Db& db) {
   fill_units(db);
 }
 
+// Version 3: the validity warnings of a result (issue 11), a JSON array of {"code", "message"};
+// NULL until the case is evaluated (and for cases stored before version 3).
+const char* kSchemaV3 = R"sql(
+ALTER TABLE cases ADD COLUMN warnings TEXT CHECK(warnings IS NULL OR json_valid(warnings));
+)sql";
+
 }  // namespace
 
 void record_units(Db& db, const std::vector<std::string>& names) {
@@ -212,7 +218,7 @@ void record_units(Db& db, const std::vector<std::string>& names) {
 }
 
 const std::vector<Migration>& migrations() {
-  static const std::vector<Migration> steps = {{1, kSchemaV1}, {2, kSchemaV2, to_v2}};
+  static const std::vector<Migration> steps = {{1, kSchemaV1}, {2, kSchemaV2, to_v2}, {3, kSchemaV3}};
   return steps;
 }
 

@@ -11,7 +11,7 @@
 namespace vdvp::results {
 
 inline constexpr int32_t kApplicationId = 0x76647670;  // "vdvp" in ASCII
-inline constexpr int kSchemaVersion = 2;               // the one place the version is bumped
+inline constexpr int kSchemaVersion = 3;               // the one place the version is bumped
 
 struct Migration {
   int to_version;   // user_version after this step
