@@ -12,6 +12,7 @@
 #include "cli/commands.hpp"
 #include "common/error.hpp"
 #include "engine/io/pump_io.hpp"
+#include "engine/io/surrogate_io.hpp"
 #include "engine/pump.hpp"
 #include "fits/leakage.hpp"
 #include "fits/output_file.hpp"
@@ -40,30 +41,39 @@ std::string g(double v, int prec = 5) {
 // --- surrogate ------------------------------------------------------------------------------
 
 struct SurrogateArgs {
-  std::string db, train, validate, out, parity;
+  std::string db, train, validate, out, parity, spec;
   bool json = false, no_store = false;
 };
 
 int run_surrogate(const SurrogateArgs& a) {
+  // The spec first: a bad spec is refused before the database is opened.
+  const std::vector<fits::PolynomialSpec> specs =
+      a.spec.empty() ? fits::builtin_surrogate_specs() : engine::load_surrogate_specs(a.spec);
+  const bool custom = !fits::are_builtin_specs(specs);
+  const std::vector<std::string> columns = fits::surrogate_columns(specs);
   std::vector<std::string> notes;
   results::StoreOptions so;
   so.must_exist = true;  // a mistyped --db is exit 2, not a new empty database
   results::Store store(a.db, so);
-  const fits::Dataset train = fits::study_dataset(store, a.train, &notes);
+  const fits::Dataset train = fits::study_dataset(store, a.train, columns, &notes);
   std::unique_ptr<fits::Dataset> val;
   if (!a.validate.empty())
-    val = std::make_unique<fits::Dataset>(fits::study_dataset(store, a.validate, &notes));
+    val = std::make_unique<fits::Dataset>(fits::study_dataset(store, a.validate, columns, &notes));
   else
-    notes.push_back("no --validate study: the exactly determined M1M fit cannot be judged");
+    notes.push_back(custom ? "no --validate study: the fits are judged on their training "
+                             "points only"
+                           : "no --validate study: the exactly determined M1M fit cannot be "
+                             "judged");
   for (const auto& n : notes) std::cerr << "vdvp fit: warning: " << n << "\n";
 
+  // Every model is fitted and checked before anything is written or stored: one that would lie
+  // (constant or collinear variable, ill-conditioned design, validation R^2 < 0) is exit 2.
   std::vector<fits::SurrogateFit> fits;
-  for (const auto& spec : fits::builtin_surrogate_specs())
-    fits.push_back(fits::fit_surrogate(spec, train, val.get()));
+  for (const auto& spec : specs) fits.push_back(fits::fit_surrogate(spec, train, val.get()));
 
   fits::SurrogateProvenance prov{store.path(), a.train, a.validate, train.case_ids,
                                  val ? val->case_ids : std::vector<int64_t>{}};
-  const nlohmann::json file = fits::surrogate_file_json(fits, prov);
+  const nlohmann::json file = fits::surrogate_file_json(fits, prov, custom);
   // Ordering (a kill at any point): 1. the complete file is written and fsynced under a
   // temporary name (killed here: old file, no row, at most a stray .tmp); 2. the fits row and
   // its case links are committed in one transaction (killed before COMMIT: SQLite rolls it
@@ -287,12 +297,19 @@ std::function<int()> setup(CLI::App& sub) {
   sub.require_subcommand(1);
   auto sa = std::make_shared<SurrogateArgs>();
   CLI::App* s = sub.add_subcommand(
-      "surrogate", "fit M1M (8.17), M1A (8.18) and Q_A* (8.19) to a study's done cases");
+      "surrogate",
+      "fit M1M (8.17), M1A (8.18) and Q_A* (8.19), or the polynomials of --spec, to a study's "
+      "done cases");
   s->add_option("--db", sa->db, "results database")->required();
   s->add_option("--train", sa->train, "training study (e.g. the 64-run DOE)")->required();
   s->add_option("--validate", sa->validate, "validation study (e.g. its 32 random points)");
   s->add_option("--out", sa->out, "coefficient file to write (format in fits/README.md)")
       ->required();
+  s->add_option("--spec", sa->spec,
+                "polynomial spec file: one object or a list of {\"response\": R, "
+                "\"variables\": {NAME: MAX_DEGREE, ...}, \"total_order\": N, \"weights\": "
+                "\"relative\"} over the study's factors or outputs (default: the 8.17-8.19 specs "
+                "of studies/doe/surrogate-spec.json)");
   s->add_option("--parity-csv", sa->parity, "write observed/predicted/residual per case");
   s->add_flag("--json", sa->json,
               "print {model: {train: {n, r2, rmse, mean_rel_error, max_rel_error, ...}, "

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "common/error.hpp"
+#include "common/json.hpp"
 #include "common/units.hpp"
 
 namespace vdvp::engine {
@@ -344,41 +345,167 @@ std::string PolynomialModel::term_label(int t) const {
   return s;
 }
 
-// --- the plant's specs (8.17-8.19) -------------------------------------------------------------
+// --- spec files ------------------------------------------------------------------------------
+
+std::string unit_of_column(const std::string& name) {
+  // The boundary's unit-in-the-key convention (DESIGN.md "Units"), longest suffix first.
+  static const std::pair<const char*, const char*> kSuffix[] = {{"_cc_per_rev", "cc"},
+                                                                {"_N_per_mm", "N/mm"},
+                                                                {"_m3_per_s", "m^3/s"},
+                                                                {"_rad_per_s", "rad/s"},
+                                                                {"_fraction", "-"},
+                                                                {"_rpm", "rpm"},
+                                                                {"_bar", "bar"},
+                                                                {"_deg", "deg"},
+                                                                {"_rad", "rad"},
+                                                                {"_lpm", "L/min"},
+                                                                {"_nm", "N m"},
+                                                                {"_pa", "Pa"},
+                                                                {"_hz", "Hz"},
+                                                                {"_cP", "cP"},
+                                                                {"_mm", "mm"},
+                                                                {"_C", "degC"},
+                                                                {"_s", "s"}};
+  for (const auto& [suffix, unit] : kSuffix) {
+    const std::string sfx = suffix;
+    if (name.size() > sfx.size() && name.compare(name.size() - sfx.size(), sfx.size(), sfx) == 0)
+      return unit;
+  }
+  if (name.rfind("eta_", 0) == 0) return "-";  // efficiencies
+  return "";
+}
+
+namespace {
+
+PolynomialSpec spec_from_json(const nlohmann::json& j, const nlohmann::ordered_json& oj,
+                              const std::string& where) {
+  if (!j.is_object())
+    throw InputError(where, "expected a spec object {\"response\": ..., \"variables\": {...}}");
+  const JsonReader r(j, where);
+  r.only({"name", "description", "equation", "symbol", "response", "response_unit", "variables",
+          "units", "nesting", "total_order", "weights"});
+  PolynomialSpec s;
+  s.response = r.string("response");
+  s.name = r.string("name", s.response);
+  s.response_unit = r.has("response_unit") ? r.string("response_unit") : unit_of_column(s.response);
+  s.equation = r.string("equation", "");
+  s.symbol = r.string("symbol", s.symbol);
+  if (!r.has("variables")) r.object("variables");  // throws "missing required key"
+  const auto& vj = oj.at("variables");             // in the order written: the argument order
+  if (!vj.is_object() || vj.empty())
+    throw InputError(r.path("variables"),
+                     "expected a non-empty object {name: maximum degree}, e.g. "
+                     "{\"speed_rpm\": 3, \"p_out_bar\": 2}");
+  for (const auto& [name, deg] : vj.items()) {
+    const std::string at = r.path("variables") + "." + name;
+    if (!deg.is_number_integer() || deg.get<long long>() < 0 ||
+        deg.get<long long>() > PolynomialSpec::kMaxOrder)
+      throw InputError(at, "expected the variable's maximum degree, an integer 0.." +
+                               std::to_string(PolynomialSpec::kMaxOrder) + ", got " + deg.dump());
+    s.variables.push_back(PolyVariable{name, unit_of_column(name), deg.get<int>()});
+  }
+  if (r.has("units")) {
+    const JsonReader u = r.object("units");
+    for (const auto& [name, unit] : j.at("units").items()) {
+      auto it = std::find_if(s.variables.begin(), s.variables.end(),
+                             [&](const PolyVariable& v) { return v.name == name; });
+      if (it == s.variables.end())
+        throw InputError(u.path(name.c_str()), "not one of the spec's variables");
+      it->unit = u.string(name.c_str());
+    }
+  }
+  if (r.has("nesting")) {
+    const auto& nj = j.at("nesting");
+    if (!nj.is_array()) throw InputError(r.path("nesting"), "expected an array of variable names");
+    for (size_t i = 0; i < nj.size(); ++i) {
+      if (!nj[i].is_string())
+        throw InputError(r.path("nesting") + "[" + std::to_string(i) + "]", "expected a string");
+      s.nesting.push_back(nj[i].get<std::string>());
+    }
+  }
+  if (r.has("total_order") && !j.at("total_order").is_null()) {
+    const auto& tj = j.at("total_order");
+    TotalOrderRule rule;
+    if (tj.is_number_integer()) {  // over every variable
+      for (const auto& v : s.variables) rule.variables.push_back(v.name);
+      rule.max_total = static_cast<int>(std::clamp<long long>(tj.get<long long>(), -1, 1000));
+    } else if (tj.is_object()) {
+      const JsonReader t = r.object("total_order");
+      t.only({"variables", "max_total"});
+      const auto& tv = tj.contains("variables") ? tj.at("variables") : nlohmann::json();
+      if (!tv.is_array()) throw InputError(t.path("variables"), "expected an array of names");
+      for (const auto& n : tv) {
+        if (!n.is_string()) throw InputError(t.path("variables"), "expected an array of names");
+        rule.variables.push_back(n.get<std::string>());
+      }
+      rule.max_total = t.integer("max_total", 0, 1000, -1);
+    } else {
+      throw InputError(r.path("total_order"),
+                       "expected an integer (over every variable) or {\"variables\": [...], "
+                       "\"max_total\": N}");
+    }
+    if (rule.max_total < 0)
+      throw InputError(r.path("total_order"), "expected a total order 0..1000");
+    s.total_order = rule;
+  }
+  const std::string weights = r.string("weights", "none");
+  if (weights != "none" && weights != "relative")
+    throw InputError(r.path("weights"),
+                     "expected \"none\" or \"relative\", got \"" + weights + "\"");
+  s.relative_weights = weights == "relative";
+  if (const auto e = s.IsValid(); !e.empty()) throw InputError(where, e);
+  return s;
+}
+
+// The shipped studies/doe/surrogate-spec.json, embedded at build time (engine/CMakeLists.txt):
+// the file is the one copy of the 8.17-8.19 specs.
+constexpr const char* kPlantSpecText =
+#include "engine/plant_surrogate_spec.inc"
+    ;
+
+}  // namespace
+
+std::vector<PolynomialSpec> surrogate_specs_from_text(const std::string& text,
+                                                      const std::string& where) {
+  const nlohmann::json j = parse_json_text(text, where);  // strict: duplicates, line:col
+  const auto oj = nlohmann::ordered_json::parse(text);    // the same text, keys in file order
+  std::vector<PolynomialSpec> out;
+  if (j.is_object()) {
+    out.push_back(spec_from_json(j, oj, where));
+  } else if (j.is_array() && !j.empty()) {
+    for (size_t i = 0; i < j.size(); ++i)
+      out.push_back(spec_from_json(j[i], oj[i], where + "[" + std::to_string(i) + "]"));
+  } else {
+    throw InputError(where, "expected a spec object or a non-empty list of them");
+  }
+  std::set<std::string> names;
+  for (size_t i = 0; i < out.size(); ++i)
+    if (!names.insert(out[i].name).second)
+      throw InputError(where + "[" + std::to_string(i) + "]",
+                       "a second spec named '" + out[i].name +
+                           "' (the name defaults to the response; give each a distinct \"name\")");
+  return out;
+}
+
+bool same_spec(const PolynomialSpec& a, const PolynomialSpec& b) {
+  if (a.name != b.name || a.response != b.response || a.response_unit != b.response_unit ||
+      a.equation != b.equation || a.symbol != b.symbol ||
+      a.relative_weights != b.relative_weights || a.variables.size() != b.variables.size() ||
+      nesting_index(a) != nesting_index(b))
+    return false;
+  for (size_t v = 0; v < a.variables.size(); ++v)
+    if (a.variables[v].name != b.variables[v].name || a.variables[v].unit != b.variables[v].unit ||
+        a.variables[v].max_order != b.variables[v].max_order)
+      return false;
+  if (a.total_order.has_value() != b.total_order.has_value()) return false;
+  return !a.total_order || (a.total_order->variables == b.total_order->variables &&
+                            a.total_order->max_total == b.total_order->max_total);
+}
 
 std::vector<PolynomialSpec> plant_surrogate_specs() {
-  const auto speed = [](int k) { return PolyVariable{"speed_rpm", "rpm", k}; };
-  const auto pressure = [](int k) { return PolyVariable{"p_out_bar", "bar", k}; };
-  const auto beta = [](int k) { return PolyVariable{"beta_deg", "deg", k}; };
-  PolynomialSpec m1m;
-  m1m.name = "m1_mean";
-  m1m.response = "m1_mean_nm";
-  m1m.response_unit = "N m";
-  m1m.equation = "8.17";
-  m1m.symbol = "c";
-  m1m.variables = {speed(3), pressure(3), beta(3)};
-  m1m.nesting = {"speed_rpm", "p_out_bar", "beta_deg"};  // c_ijk: i in n, j in p, k in beta
-
-  PolynomialSpec m1a = m1m;
-  m1a.name = "m1_amplitude";
-  m1a.response = "m1_amplitude_nm";
-  m1a.equation = "8.18";
-  m1a.symbol = "a";
-  m1a.variables = {speed(2), pressure(2), beta(2)};
-
-  PolynomialSpec qa;
-  qa.name = "q_a";
-  qa.response = "q_a_mean_lpm";
-  qa.response_unit = "L/min";
-  qa.equation = "8.19";
-  qa.symbol = "d";
-  qa.variables = {speed(2), pressure(3), beta(2)};
-  qa.nesting = {"speed_rpm", "beta_deg", "p_out_bar"};  // d_ijk: i in n, j in beta, k in p
-  qa.total_order = TotalOrderRule{{"speed_rpm", "beta_deg"}, 2};  // i + j < 3
-  // Q_A spans ~2 to ~140 L/min over the DOE and is judged by its mean relative error: fit
-  // relative residuals, else the low-flow corner (600 rpm, 20 % displacement) ends up 20 % off.
-  qa.relative_weights = true;
-  return {m1m, m1a, qa};
+  static const std::vector<PolynomialSpec> specs =
+      surrogate_specs_from_text(kPlantSpecText, "built-in studies/doe/surrogate-spec.json");
+  return specs;
 }
 
 // --- SurrogateModel ---------------------------------------------------------------------------

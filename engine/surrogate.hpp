@@ -111,10 +111,28 @@ class PolynomialModel {
   bool has_si_ = false;
 };
 
-// The simplified plant's polynomials (Sec. 8.2.2), the one source of their specs: m1_mean
-// (8.17, n^3 p^3 beta^3), m1_amplitude (8.18, orders 2, 2, 2) and q_a (8.19, n^2 p^3 beta^2
-// with i + j < 3 over n and beta). `vdvp fit surrogate` fits them (fits/surrogate.hpp) and the
-// plant refuses a coefficient file of other orders (control/simplified_plant.hpp).
+// The spec format of `vdvp fit surrogate --spec` (fits/README.md): one object or a list, each
+//   {"response": "q_a_mean_lpm", "variables": {"speed_rpm": 3, "p_out_bar": 2},
+//    "total_order": 4, "weights": "relative"}
+// with optional "name" (default: the response), "equation", "symbol", "description",
+// "response_unit" and "units" (default: from the name's suffix, unit_of_column), "nesting", and
+// "total_order" as an integer (over every variable) or {"variables": [...], "max_total": N}.
+// The variables' argument order is their order in the text. Throws InputError naming `where`,
+// the spec's index and the key for malformed JSON, unknown keys, a degree that is not an
+// integer 0..12, a spec PolynomialSpec::IsValid refuses, or two specs of one name.
+std::vector<PolynomialSpec> surrogate_specs_from_text(const std::string& json_text,
+                                                      const std::string& where);
+// The unit a boundary column name carries in its suffix (speed_rpm: rpm, p_out_bar: bar,
+// q_a_mean_lpm: L/min, m1_mean_nm: N m, temperature_C: degC, air_fraction: -); "" if none.
+std::string unit_of_column(const std::string& name);
+// Same model definition (names, units, orders, nesting, total-order rule, weighting).
+bool same_spec(const PolynomialSpec& a, const PolynomialSpec& b);
+
+// The simplified plant's polynomials (Sec. 8.2.2): m1_mean (8.17, n^3 p^3 beta^3), m1_amplitude
+// (8.18, orders 2, 2, 2) and q_a (8.19, n^2 p^3 beta^2 with i + j < 3 over n and beta). Their one
+// source is the shipped spec file studies/doe/surrogate-spec.json, embedded into the library at
+// build time. `vdvp fit surrogate` fits them by default (fits/surrogate.hpp) and the plant
+// refuses a coefficient file of other orders (control/simplified_plant.hpp).
 std::vector<PolynomialSpec> plant_surrogate_specs();
 
 // The polynomials of one coefficient file, by name (m1_mean, m1_amplitude, q_a).

@@ -367,7 +367,7 @@ nlohmann::json to_json(const LeakageFit& f) {
 void write_parity_csv(const LeakageFit& f, const Dataset& d, const std::string& path) {
   std::ofstream out(path);
   if (!out) throw InputError(path, "cannot write parity CSV");
-  out << "# vdvp fit leakage: observed and fitted leakage flows (Eq. 6.14, 6.17)\n";
+  // The header is the first line (no comment): pandas.read_csv reads it with its defaults.
   out << "path,mu_cP,dp_bar,q_lpm,q_model_lpm,residual_lpm\n";
   out << std::setprecision(10);
   const auto& path_col = d.text("path");

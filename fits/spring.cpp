@@ -294,7 +294,7 @@ void write_points_parity_csv(const SpringComparison& c, const std::vector<double
                              const std::vector<double>& k, const std::string& path) {
   std::ofstream out(path);
   if (!out) throw InputError(path, "cannot write parity CSV");
-  out << "# vdvp fit spring: observed and fitted spring rates (Eq. 6.7 and constant)\n";
+  // The header is the first line (no comment): pandas.read_csv reads it with its defaults.
   out << "beta_deg,k_N_per_mm,k_progressive_N_per_mm,k_linear_N_per_mm,"
          "residual_progressive_N_per_mm,residual_linear_N_per_mm\n";
   out << std::setprecision(10);

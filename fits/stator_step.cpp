@@ -400,7 +400,7 @@ void write_steps_parity_csv(const std::vector<StepRecord>& records, const Stator
                             const std::string& path) {
   std::ofstream out(path);
   if (!out) throw InputError(path, "cannot write parity CSV");
-  out << "# vdvp fit spring --steps: measured and simulated stator angle (Eq. 6.1)\n";
+  // The header is the first line (no comment): pandas.read_csv reads it with its defaults.
   out << "record,t_s,p_D_bar,beta_deg,beta_progressive_deg,beta_linear_deg\n";
   out << std::setprecision(10);
   auto sim = [&](const SpringFit& f, const StepRecord& r) {

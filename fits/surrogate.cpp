@@ -1,5 +1,6 @@
 #include "fits/surrogate.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -31,6 +32,11 @@ std::string csv_safe(std::string s) {
   return s;
 }
 
+// "Eq. 8.17" for the built-in models; "custom spec" for a spec without an equation.
+std::string label(const PolynomialSpec& s) {
+  return s.equation.empty() ? "custom spec" : "Eq. " + s.equation;
+}
+
 }  // namespace
 
 // The specs live with the plant that evaluates them (engine/surrogate.hpp), so the fit and the
@@ -45,7 +51,28 @@ PolynomialSpec builtin_surrogate_spec(const std::string& name) {
 }
 
 std::vector<std::string> surrogate_columns() {
-  return {"speed_rpm", "p_out_bar", "beta_deg", "m1_mean_nm", "m1_amplitude_nm", "q_a_mean_lpm"};
+  return surrogate_columns(builtin_surrogate_specs());
+}
+
+std::vector<std::string> surrogate_columns(const std::vector<PolynomialSpec>& specs) {
+  std::vector<std::string> vars, resp;
+  auto add = [](std::vector<std::string>& to, const std::string& n) {
+    if (std::find(to.begin(), to.end(), n) == to.end()) to.push_back(n);
+  };
+  for (const auto& s : specs)
+    for (const auto& v : s.variables) add(vars, v.name);
+  for (const auto& s : specs)
+    if (std::find(vars.begin(), vars.end(), s.response) == vars.end()) add(resp, s.response);
+  vars.insert(vars.end(), resp.begin(), resp.end());
+  return vars;
+}
+
+bool are_builtin_specs(const std::vector<PolynomialSpec>& specs) {
+  const auto b = builtin_surrogate_specs();
+  if (specs.size() != b.size()) return false;
+  for (size_t i = 0; i < b.size(); ++i)
+    if (!engine::same_spec(specs[i], b[i])) return false;
+  return true;
 }
 
 SurrogateFit fit_surrogate(const PolynomialSpec& spec, const Dataset& train,
@@ -71,7 +98,7 @@ SurrogateFit fit_surrogate(const PolynomialSpec& spec, const Dataset& train,
     if (out.validate.r2 && *out.validate.r2 < 0.0) {
       std::ostringstream os;
       os << std::setprecision(4) << *out.validate.r2;
-      throw InputError(validate->source, "model " + spec.name + " (Eq. " + spec.equation +
+      throw InputError(validate->source, "model " + spec.name + " (" + label(spec) +
                                              "): validation R^2 " + os.str() +
                                              " < 0, worse than the validation mean; not stored");
     }
@@ -85,7 +112,7 @@ SurrogateFit fit_surrogate(const PolynomialSpec& spec, const Dataset& train,
 }
 
 nlohmann::json surrogate_file_json(const std::vector<SurrogateFit>& fits,
-                                   const SurrogateProvenance& prov) {
+                                   const SurrogateProvenance& prov, bool custom_spec) {
   nlohmann::json models = nlohmann::json::object();
   for (const auto& f : fits) {
     nlohmann::json m = engine::to_json(f.fit.model);
@@ -100,10 +127,16 @@ nlohmann::json surrogate_file_json(const std::vector<SurrogateFit>& fits,
   return {{"format", engine::kSurrogateFormat},
           {"version", engine::kSurrogateFormatVersion},
           {"description",
-           "Surrogates of the simplified plant (Sec. 8.2.2, Eq. 8.17-8.19). Evaluate a model as "
-           "y = sum_t coefficient_t * prod_v z_v^exponents_t[v] with z_v = (x_v - centre_v) / "
-           "scale_v, x in the variables' units; coefficient_unscaled holds the same terms in "
-           "the raw variables (the printed c_ijk form, ill-conditioned: for reading only)."},
+           std::string(custom_spec ? "Polynomial surrogates of the full model's outputs "
+                                     "(vdvp fit surrogate --spec; each model's variables, "
+                                     "orders, total-order rule, weighting and training "
+                                     "box are its spec)."
+                                   : "Surrogates of the simplified plant (Sec. 8.2.2, Eq. "
+                                     "8.17-8.19).") +
+               " Evaluate a model as "
+               "y = sum_t coefficient_t * prod_v z_v^exponents_t[v] with z_v = (x_v - centre_v) / "
+               "scale_v, x in the variables' units; coefficient_unscaled holds the same terms in "
+               "the raw variables (the printed c_ijk form, ill-conditioned: for reading only)."},
           {"created_by", "vdvp fit surrogate"},
           {"database", prov.database},
           {"train_study", prov.train_study},
@@ -131,8 +164,8 @@ std::string surrogate_summary_text(const std::vector<SurrogateFit>& fits) {
   std::ostringstream os;
   for (const auto& f : fits) {
     const auto& s = f.fit.model.spec();
-    os << s.name << " (Eq. " << s.equation << ", " << f.fit.model.num_terms()
-       << " terms, condition " << num(f.fit.condition, 3) << ")\n";
+    os << s.name << " (" << label(s) << ", " << f.fit.model.num_terms() << " terms, condition "
+       << num(f.fit.condition, 3) << ")\n";
     const auto& t = f.fit.train;
     os << "  train     n " << t.n << "  R2 " << num(t.r2) << "  adj R2 " << num(t.adj_r2)
        << "  RMSE " << num(t.rmse, 4) << " " << s.response_unit << "  mean rel "
@@ -154,11 +187,13 @@ void write_parity_csv(const std::vector<SurrogateFit>& fits, const Dataset& trai
                       const Dataset* validate, const std::string& path) {
   std::ofstream out(path);
   if (!out) throw InputError(path, "cannot write parity CSV");
-  out << "# parity and residual data of vdvp fit surrogate: observed vs predicted per model\n";
-  out << "model,set,where,case_id,observed,predicted,residual,leverage\n";
+  // No comment line above the header, so pandas.read_csv and spreadsheets read it as it is; the
+  // response and its unit are columns.
+  out << "model,response,unit,set,where,case_id,observed,predicted,residual,leverage\n";
   out << std::setprecision(12);
   for (const auto& f : fits) {
-    const std::string& name = f.fit.model.spec().name;
+    const std::string name = f.fit.model.spec().name + "," + f.fit.model.spec().response + "," +
+                             csv_safe(f.fit.model.spec().response_unit);
     const auto& y = train.column(f.fit.model.spec().response);
     for (int r = 0; r < train.rows(); ++r)
       out << name << ",train," << csv_safe(train.row_where[r]) << ","

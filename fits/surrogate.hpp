@@ -22,6 +22,10 @@ std::vector<PolynomialSpec> builtin_surrogate_specs();
 PolynomialSpec builtin_surrogate_spec(const std::string& name);  // throws InputError if unknown
 // The columns the built-in specs read (variables then responses).
 std::vector<std::string> surrogate_columns();
+// The columns `specs` read: their variables (first-seen order), then their responses.
+std::vector<std::string> surrogate_columns(const std::vector<PolynomialSpec>& specs);
+// True when `specs` are the built-in ones (same definitions, same order).
+bool are_builtin_specs(const std::vector<PolynomialSpec>& specs);
 
 struct SurrogateFit {
   PolynomialFit fit;
@@ -43,14 +47,16 @@ struct SurrogateProvenance {
 };
 
 // The whole coefficient file (loadable by engine::load_surrogates).
+// `custom_spec`: not the 8.17-8.19 specs, and the file's description says so (the built-in
+// specs' file is byte for byte what it was before --spec existed).
 nlohmann::json surrogate_file_json(const std::vector<SurrogateFit>& fits,
-                                   const SurrogateProvenance& prov);
+                                   const SurrogateProvenance& prov, bool custom_spec = false);
 // The --json summary (DESIGN.md contract): {name: {train: {n, r2, rmse, mean_rel_error,
 // max_rel_error, ...}, validate: {...} or null, all: {...}, warnings: [...]}, ...}.
 nlohmann::json surrogate_summary_json(const std::vector<SurrogateFit>& fits);
 std::string surrogate_summary_text(const std::vector<SurrogateFit>& fits);
-// Parity / residual rows: model, set (train|validate), where, case_id, observed, predicted,
-// residual, leverage (train only).
+// Parity / residual rows: model, response, unit, set (train|validate), where, case_id, observed,
+// predicted, residual, leverage (train only). The header is the first line (no comment lines).
 void write_parity_csv(const std::vector<SurrogateFit>& fits, const Dataset& train,
                       const Dataset* validate, const std::string& path);
 

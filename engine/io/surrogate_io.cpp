@@ -1,5 +1,10 @@
 #include "engine/io/surrogate_io.hpp"
 
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
 #include "common/error.hpp"
 #include "common/json.hpp"
 
@@ -161,6 +166,16 @@ SurrogateFile surrogates_from_json(const nlohmann::json& j, const std::string& w
   for (const auto& [name, mj] : models.items())
     out.add(polynomial_from_json(mj, name, where + ": models." + name));
   return out;
+}
+
+std::vector<PolynomialSpec> load_surrogate_specs(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw InputError(path,
+                     std::string("cannot open surrogate spec file (") + std::strerror(errno) + ")");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return surrogate_specs_from_text(text.str(), path);
 }
 
 SurrogateFile load_surrogates(const std::string& path) {

@@ -30,6 +30,11 @@ SurrogateFile surrogates_from_json(const nlohmann::json& j, const std::string& w
 // Throws InputError naming the file (and JSON position or key) when unreadable or malformed.
 SurrogateFile load_surrogates(const std::string& path);
 
+// A spec file of `vdvp fit surrogate --spec` (format: engine/surrogate.hpp
+// surrogate_specs_from_text; the shipped studies/doe/surrogate-spec.json holds 8.17-8.19).
+// Throws InputError naming the file (line:col, spec index, key) when unreadable or malformed.
+std::vector<PolynomialSpec> load_surrogate_specs(const std::string& path);
+
 // The file's "models" entry for one polynomial (metrics and case ids are added by the fit).
 nlohmann::json to_json(const PolynomialModel& m);
 // Parses one "models" entry; `where` is "file: models.m1_mean" for messages.

@@ -140,5 +140,103 @@ TEST(Surrogate, PlantViewNeedsTheThreeModelsWithPlantVariables) {
   EXPECT_NE(msg.find("response unit 'N m'"), std::string::npos) << msg;
 }
 
+// --- spec files (vdvp fit surrogate --spec) ----------------------------------------------------
+
+TEST(SurrogateSpec, TheIssueExampleReadsWithUnitsFromTheNamesAndTheVariablesInTextOrder) {
+  const auto specs = surrogate_specs_from_text(
+      R"({"response": "q_a_mean_lpm", "variables": {"speed_rpm": 3, "p_out_bar": 2},
+          "total_order": 4, "weights": "relative"})",
+      "spec.json");
+  ASSERT_EQ(specs.size(), 1u);
+  const auto& s = specs[0];
+  EXPECT_EQ(s.name, "q_a_mean_lpm");  // the response when no name is given
+  EXPECT_EQ(s.response_unit, "L/min");
+  ASSERT_EQ(s.variables.size(), 2u);
+  EXPECT_EQ(s.variables[0].name, "speed_rpm");  // text order, not alphabetical
+  EXPECT_EQ(s.variables[0].unit, "rpm");
+  EXPECT_EQ(s.variables[0].max_order, 3);
+  EXPECT_EQ(s.variables[1].unit, "bar");
+  EXPECT_EQ(s.variables[1].max_order, 2);
+  ASSERT_TRUE(s.total_order.has_value());
+  EXPECT_EQ(s.total_order->variables, (std::vector<std::string>{"speed_rpm", "p_out_bar"}));
+  EXPECT_EQ(s.total_order->max_total, 4);
+  EXPECT_TRUE(s.relative_weights);
+  // (3 + 1)(2 + 1) = 12 terms, less the three with i + j > 4: (3, 2) ... i + j = 5 only.
+  EXPECT_EQ(s.terms().size(), 11u);
+  // A list, and a temperature x air spec: degC and the dimensionless fraction.
+  const auto two = surrogate_specs_from_text(
+      R"([{"response": "eta_v", "variables": {"temperature_C": 2, "air_fraction": 1}},
+          {"name": "q2", "response": "q_a_mean_lpm", "variables": {"air_fraction": 2}}])",
+      "spec.json");
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_EQ(two[0].variables[0].unit, "degC");
+  EXPECT_EQ(two[0].variables[1].unit, "-");
+  EXPECT_EQ(two[0].response_unit, "-");
+  EXPECT_FALSE(two[0].total_order.has_value());
+  EXPECT_FALSE(two[0].relative_weights);
+  EXPECT_EQ(two[1].name, "q2");
+}
+
+TEST(SurrogateSpec, BadSpecsNameTheSpecAndKey) {
+  auto msg = [](const std::string& text) {
+    return test_support::error_of([&] { surrogate_specs_from_text(text, "s.json"); });
+  };
+  const std::string v = R"("variables": {"speed_rpm": 2})";
+  EXPECT_NE(msg("{" + v + "}").find("missing required key"), std::string::npos);
+  EXPECT_NE(msg(R"({"response": "q_a_mean_lpm", "variables": {}})").find("non-empty object"),
+            std::string::npos);
+  EXPECT_NE(msg(R"({"response": "q_a_mean_lpm", "variables": {"speed_rpm": 2.5}})")
+                .find("s.json: variables.speed_rpm: expected the variable's maximum degree"),
+            std::string::npos);
+  EXPECT_NE(msg(R"({"response": "q_a_mean_lpm", "variables": {"speed_rpm": 13}})").find("0..12"),
+            std::string::npos);
+  EXPECT_NE(msg(R"({"response": "q_a_mean_lpm", "variables": {"speed_rpm": -1}})").find("0..12"),
+            std::string::npos);
+  EXPECT_NE(
+      msg(R"({"response": "q_a_mean_lpm", )" + v + R"(, "weight": "relative"})").find("weight"),
+      std::string::npos);
+  EXPECT_NE(msg(R"({"response": "q_a_mean_lpm", )" + v + R"(, "weights": "log"})")
+                .find("expected \"none\" or \"relative\""),
+            std::string::npos);
+  EXPECT_NE(
+      msg(R"({"response": "q_a_mean_lpm", )" + v + R"(, "total_order": -1})").find("total order"),
+      std::string::npos);
+  EXPECT_NE(msg(R"({"response": "q_a_mean_lpm", )" + v +
+                R"(, "total_order": {"variables": ["beta_deg"], "max_total": 2}})")
+                .find("unknown variable 'beta_deg'"),
+            std::string::npos);
+  EXPECT_NE(msg(R"({"response": "speed_rpm", )" + v + "}").find("also the response"),
+            std::string::npos);
+  EXPECT_NE(msg(R"([{"response": "q_a_mean_lpm", )" + v + R"(}, {"response": "q_a_mean_lpm", )" +
+                v + "}]")
+                .find("s.json[1]: a second spec named 'q_a_mean_lpm'"),
+            std::string::npos);
+  EXPECT_NE(msg("[]").find("non-empty list"), std::string::npos);
+  EXPECT_NE(msg("[3]").find("s.json[0]"), std::string::npos);
+  EXPECT_NE(msg(R"({"response": "q_a_mean_lpm", "variables": {"speed_rpm": 2, "speed_rpm": 3}})")
+                .find("duplicate key"),
+            std::string::npos);
+}
+
+TEST(SurrogateSpec, TheBuiltInSpecsAreThoseOf8_17To8_19) {
+  const auto specs = plant_surrogate_specs();
+  ASSERT_EQ(specs.size(), 3u);
+  EXPECT_EQ(specs[0].name, "m1_mean");
+  EXPECT_EQ(specs[0].terms().size(), 64u);
+  EXPECT_EQ(specs[1].name, "m1_amplitude");
+  EXPECT_EQ(specs[1].terms().size(), 27u);
+  EXPECT_EQ(specs[2].name, "q_a");
+  EXPECT_EQ(specs[2].terms().size(), 24u);
+  EXPECT_TRUE(specs[2].relative_weights);
+  EXPECT_EQ(specs[2].nesting, (std::vector<std::string>{"speed_rpm", "beta_deg", "p_out_bar"}));
+  for (const auto& s : specs) {
+    EXPECT_EQ(s.variables[0].unit, "rpm");
+    EXPECT_EQ(s.variables[1].unit, "bar");
+    EXPECT_EQ(s.variables[2].unit, "deg");
+  }
+  EXPECT_TRUE(same_spec(specs[0], specs[0]));
+  EXPECT_FALSE(same_spec(specs[0], specs[1]));
+}
+
 }  // namespace
 }  // namespace vdvp::engine

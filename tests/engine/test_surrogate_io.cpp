@@ -93,5 +93,22 @@ TEST(SurrogateIo, LoadsAFileAndNamesItInMessages) {
             std::string::npos);
 }
 
+// The shipped spec file is the one copy of 8.17-8.19: the library embeds it at build time, so
+// reading the file gives the built-in specs exactly.
+TEST(SurrogateIo, TheShippedSpecFileIsTheBuiltInSpecs) {
+  const auto file =
+      load_surrogate_specs(std::string(VDVP_SOURCE_DIR) + "/studies/doe/surrogate-spec.json");
+  const auto built_in = plant_surrogate_specs();
+  ASSERT_EQ(file.size(), built_in.size());
+  for (size_t i = 0; i < file.size(); ++i) EXPECT_TRUE(same_spec(file[i], built_in[i])) << i;
+}
+
+TEST(SurrogateIo, AMissingSpecFileIsNamed) {
+  EXPECT_NE(error_of([] {
+              load_surrogate_specs("/nonexistent/spec.json");
+            }).find("/nonexistent/spec.json: cannot open surrogate spec file"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace vdvp::engine

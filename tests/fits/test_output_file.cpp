@@ -1,12 +1,17 @@
 #include <gtest/gtest.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "common/error.hpp"
 #include "fits/output_file.hpp"
+#include "results/store.hpp"
 #include "tests/support.hpp"
 
 namespace vdvp::fits {
@@ -77,6 +82,66 @@ TEST(OutputFile, FailureBeforeRenameKeepsTheOldFile) {
                std::runtime_error);
   EXPECT_EQ(read_text(path), "old\n");
   EXPECT_EQ(files_in(t.path()), 1);
+}
+
+// vdvp fit's order (cli/cmd_fit.cpp): temporary file written and fsynced, then the fits row
+// committed, then the rename. SIGKILL at each point between them: the file under the final
+// name always has a committed fits row of the same content (never a file without its row), and
+// the one state where a new row has no file in place keeps the complete file beside it.
+TEST(OutputFile, FileAndFitsRowAgreeAfterAKillAtAnyPoint) {
+  const nlohmann::json old_fit = {{"models", {{"m", 1}}}}, new_fit = {{"models", {{"m", 2}}}};
+  for (int kill_at = 0; kill_at < 3; ++kill_at) {
+    SCOPED_TRACE("kill point " + std::to_string(kill_at));
+    TempDir t;
+    const std::string db = t.file("r.db"), path = t.file("coeffs.json");
+    {
+      results::Store s(db);
+      s.insert_fit("surrogate", "", "", old_fit.dump(), {});
+    }
+    write_file_atomic(path, old_fit.dump(2) + "\n");
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      results::Store s(db);
+      write_file_atomic(path, new_fit.dump(2) + "\n", [&] {
+        if (kill_at == 0) raise(SIGKILL);  // before the row's COMMIT
+        s.insert_fit("surrogate", "", "", new_fit.dump(), {});
+        if (kill_at == 1) raise(SIGKILL);  // row committed, file not renamed
+      });
+      raise(SIGKILL);  // after the rename
+      _exit(0);
+    }
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFSIGNALED(status));
+    std::vector<nlohmann::json> rows;
+    {
+      results::StoreOptions ro;
+      ro.read_only = true;
+      results::Store s(db, ro);
+      auto q = s.db().prepare("SELECT result FROM fits ORDER BY fit_id");
+      while (q.step()) rows.push_back(nlohmann::json::parse(q.col_text(0)));
+    }
+    const auto file = nlohmann::json::parse(read_text(path));
+    EXPECT_NE(std::find(rows.begin(), rows.end(), file), rows.end()) << "a file without its row";
+    std::vector<std::string> tmps;
+    for (const auto& e : std::filesystem::directory_iterator(t.path()))
+      if (e.path().filename().string().rfind("coeffs.json.tmp.", 0) == 0)
+        tmps.push_back(e.path().string());
+    if (kill_at == 0) {
+      EXPECT_EQ(rows, std::vector<nlohmann::json>{old_fit});
+      EXPECT_EQ(file, old_fit);
+    } else if (kill_at == 1) {
+      EXPECT_EQ(rows, (std::vector<nlohmann::json>{old_fit, new_fit}));
+      EXPECT_EQ(file, old_fit);
+      ASSERT_EQ(tmps.size(), 1u);  // nothing lost: the new file complete, beside the old one
+      EXPECT_EQ(nlohmann::json::parse(read_text(tmps[0])), new_fit);
+    } else {
+      EXPECT_EQ(rows, (std::vector<nlohmann::json>{old_fit, new_fit}));
+      EXPECT_EQ(file, new_fit);
+      EXPECT_TRUE(tmps.empty());
+    }
+  }
 }
 
 }  // namespace

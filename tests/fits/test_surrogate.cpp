@@ -148,8 +148,13 @@ TEST(Surrogate, CoefficientFileRoundTripAndParityCsv) {
   write_parity_csv(fits, train, &val, csv);
   std::ifstream in(csv);
   int lines = 0;
-  for (std::string l; std::getline(in, l);) ++lines;
-  EXPECT_EQ(lines, 2 + 3 * (64 + 32));
+  std::string first;
+  for (std::string l; std::getline(in, l);)
+    if (lines++ == 0) first = l;
+  // The header first (no comment line: pandas.read_csv reads it with its defaults), then a row
+  // per model and point.
+  EXPECT_EQ(first, "model,response,unit,set,where,case_id,observed,predicted,residual,leverage");
+  EXPECT_EQ(lines, 1 + 3 * (64 + 32));
 }
 
 TEST(Surrogate, MalformedCoefficientFile) {
