@@ -132,5 +132,86 @@ TEST(CliFitTrust, MissingDatabaseIsExit2AndNotCreated) {
   EXPECT_EQ(files_in(t.path()), 0);
 }
 
+// A bilinear spec for M_1M (through --spec), so that a pressure-tied beta is the only defect.
+std::string bilinear_spec(const TempDir& t) {
+  const std::string p = t.file("bilinear.json");
+  write_text(p, R"({"name": "m1_mean", "response": "m1_mean_nm",
+                    "variables": {"speed_rpm": 1, "p_out_bar": 1, "beta_deg": 1}})");
+  return p;
+}
+
+TEST(CliFitTrust, CollinearVariablesAreExit2NamingThemAndNothingStored) {
+  TempDir t;
+  const auto db = t.file("r.db"), out = t.file("coeffs.json");
+  std::vector<Point> pts = grid();
+  for (auto& q : pts) q[2] = 5.6 * (q[1] - 2.0) / 18.0;  // beta follows pressure exactly
+  store_study(db, "train", pts);
+  const auto r = run_vdvp({"fit", "surrogate", "--db", db, "--train", "train", "--spec",
+                           bilinear_spec(t), "--out", out});
+  EXPECT_EQ(r.exit_code, 2) << describe(r);
+  EXPECT_NE(r.err.find("the points are collinear: p_out_bar and beta_deg vary together"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_EQ(fits_rows(db), 0);
+}
+
+TEST(CliFitTrust, IllConditionedDesignIsExit2NamingTheConditionNumberAndNothingStored) {
+  TempDir t;
+  const auto db = t.file("r.db"), out = t.file("coeffs.json");
+  std::vector<Point> pts = grid();
+  // beta follows pressure up to a 5e-9 deg wobble: full rank, condition far above 1e8.
+  for (size_t i = 0; i < pts.size(); ++i)
+    pts[i][2] = 5.6 * (pts[i][1] - 2.0) / 18.0 + 5e-9 * ((i / 4) % 2 ? 1 : -1);
+  store_study(db, "train", pts);
+  const auto r = run_vdvp({"fit", "surrogate", "--db", db, "--train", "train", "--spec",
+                           bilinear_spec(t), "--out", out});
+  EXPECT_EQ(r.exit_code, 2) << describe(r);
+  EXPECT_NE(r.err.find("condition number"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("exceeds the threshold 1e+08"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_EQ(fits_rows(db), 0);
+}
+
+// The shipped spec file is the default: fitting with it gives the default's file byte for byte.
+TEST(CliFitTrust, TheShippedSpecFileFitsExactlyAsTheDefault) {
+  TempDir t;
+  const auto db = t.file("r.db");
+  store_study(db, "train", grid());
+  store_study(db, "val", inner());
+  const auto a = run_vdvp({"fit", "surrogate", "--db", db, "--train", "train", "--validate", "val",
+                           "--out", t.file("default.json"), "--no-store"});
+  ASSERT_EQ(a.exit_code, 0) << describe(a);
+  const auto b = run_vdvp({"fit", "surrogate", "--db", db, "--train", "train", "--validate", "val",
+                           "--spec", source_path("studies/doe/surrogate-spec.json"), "--out",
+                           t.file("spec.json"), "--no-store"});
+  ASSERT_EQ(b.exit_code, 0) << describe(b);
+  EXPECT_EQ(read_text(t.file("default.json")), read_text(t.file("spec.json")));
+  EXPECT_EQ(fits_rows(db), 0);  // --no-store
+  EXPECT_NE(read_json(t.file("spec.json"))["description"].get<std::string>().find("8.17-8.19"),
+            std::string::npos);
+}
+
+// The parity CSV opens with its header (pandas.read_csv with defaults reads every column).
+TEST(CliFitTrust, ParityCsvStartsWithItsHeader) {
+  TempDir t;
+  const auto db = t.file("r.db"), csv = t.file("parity.csv");
+  store_study(db, "train", grid());
+  store_study(db, "val", inner());
+  const auto r = run_vdvp({"fit", "surrogate", "--db", db, "--train", "train", "--validate", "val",
+                           "--out", t.file("c.json"), "--parity-csv", csv});
+  ASSERT_EQ(r.exit_code, 0) << describe(r);
+  const std::string text = read_text(csv);
+  EXPECT_EQ(text.substr(0, text.find('\n')),
+            "model,response,unit,set,where,case_id,observed,predicted,residual,leverage");
+  EXPECT_NE(text.find("\nq_a,q_a_mean_lpm,L/min,validate,"), std::string::npos);
+  if (std::system("/usr/bin/python3 -c 'import pandas' 2>/dev/null") == 0) {
+    const std::string py = "/usr/bin/python3 -c \"import pandas as pd; d = pd.read_csv('" + csv +
+                           "'); assert d.shape == (3 * (64 + 8), 10), d.shape; "
+                           "assert set(d['set']) == {'train', 'validate'}\"";
+    EXPECT_EQ(std::system(py.c_str()), 0);
+  }
+}
+
 }  // namespace
 }  // namespace vdvp::cli
