@@ -1,6 +1,7 @@
 #include "common/json.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -60,7 +61,39 @@ struct Frame {
   std::string name;  // where this container sits, e.g. "design" or "factors[]"
   std::set<std::string> keys;
   std::string last_key;
+  std::string indexed;  // the same with element indices, e.g. "factors[2]"
+  size_t count = 0;     // elements of an array read so far
 };
+
+// Where the value being read sits, e.g. "operating_point.p_out_bar" or "dc_spans_deg[3]".
+std::string current_key(const std::vector<Frame>& stack) {
+  if (stack.empty()) return "";
+  const Frame& f = stack.back();
+  if (!f.is_object) return f.indexed + "[" + std::to_string(f.count) + "]";
+  return f.indexed.empty() ? f.last_key : f.indexed + "." + f.last_key;
+}
+
+// nlohmann refuses a number beyond the double range as "number overflow parsing '1e400'" without a
+// position; the token is found in the text (its first occurrence as a number is the one that
+// failed, as an earlier one would have failed first).
+std::string overflow_position(const std::string& text, const std::string& what) {
+  const size_t q0 = what.find('\'');
+  const size_t q1 = q0 == std::string::npos ? q0 : what.find('\'', q0 + 1);
+  if (q1 == std::string::npos) return "";
+  const std::string token = what.substr(q0 + 1, q1 - q0 - 1);
+  auto number_char = [](char c) {
+    return std::isdigit(static_cast<unsigned char>(c)) || c == '.' || c == 'e' || c == 'E' ||
+           c == '+' || c == '-';
+  };
+  for (size_t at = text.find(token); at != std::string::npos; at = text.find(token, at + 1)) {
+    const size_t end = at + token.size();
+    if ((at > 0 && number_char(text[at - 1])) || (end < text.size() && number_char(text[end])))
+      continue;
+    const auto [line, col] = line_col(text, at + 1);
+    return ":" + std::to_string(line) + ":" + std::to_string(col);
+  }
+  return "";
+}
 
 }  // namespace
 
@@ -76,14 +109,15 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& where
   json::parser_callback_t check = [&](int /*depth*/, json::parse_event_t event, json& parsed) {
     switch (event) {
       case json::parse_event_t::object_start:
-        stack.push_back({true, child_name(), {}, {}});
+        stack.push_back({true, child_name(), {}, {}, current_key(stack), 0});
         break;
       case json::parse_event_t::array_start:
-        stack.push_back({false, child_name(), {}, {}});
+        stack.push_back({false, child_name(), {}, {}, current_key(stack), 0});
         break;
       case json::parse_event_t::object_end:
       case json::parse_event_t::array_end:
         stack.pop_back();
+        if (!stack.empty() && !stack.back().is_object) ++stack.back().count;
         break;
       case json::parse_event_t::key: {
         Frame& f = stack.back();
@@ -95,6 +129,7 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& where
         break;
       }
       case json::parse_event_t::value:
+        if (!stack.empty() && !stack.back().is_object) ++stack.back().count;
         break;
     }
     return true;
@@ -106,6 +141,13 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& where
     const std::string l = std::to_string(line), c = std::to_string(col);
     throw InputError(where + ":" + l + ":" + c, "malformed JSON at line " + l + ", column " + c +
                                                     ": " + parse_reason(e.what()));
+  } catch (const json::out_of_range& e) {
+    // Number overflow (406): a value such as 1e400 that no double holds.
+    const std::string key = current_key(stack);
+    throw InputError(where + overflow_position(text, e.what()) + (key.empty() ? "" : ": " + key),
+                     parse_reason(e.what()) +
+                         ": the number is beyond the range of a double (magnitude up to "
+                         "1.8e308)");
   }
 }
 

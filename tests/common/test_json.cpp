@@ -94,6 +94,31 @@ TEST_F(JsonFile, DuplicateKeyNamesItsObjectPath) {
             top + ": duplicate key \"k\" at top level");
 }
 
+// A number no double holds was nlohmann's bare out_of_range.406 (exit 1, no file, no key).
+TEST_F(JsonFile, NumberOverflowNamesFileKeyAndPosition) {
+  const auto p =
+      write("o.json", "{\"operating_point\": {\"speed_rpm\": 1500,\n  \"p_out_bar\": 1e400}}");
+  std::string msg;
+  try {
+    read_json_file(p, "case file");
+    ADD_FAILURE() << "1e400 accepted";
+  } catch (const InputError& e) {
+    msg = e.what();
+  }
+  EXPECT_EQ(msg.rfind(p + ":2:16: operating_point.p_out_bar: number overflow parsing '1e400'", 0),
+            0u)
+      << msg;
+  EXPECT_NE(msg.find("range of a double"), std::string::npos) << msg;
+  // In an array the element is counted, nested containers included.
+  const auto a = write("a.json", R"({"g": {"spans": [1, [2, 3], {"x": 4}, -1e999]}})");
+  EXPECT_NE(error_of([&] { read_json_file(a, "file"); }).find(a + ":1:39: g.spans[3]: "),
+            std::string::npos)
+      << error_of([&] { read_json_file(a, "file"); });
+  // The duplicate-key message keeps its "[]" form.
+  const auto d = write("d.json", R"({"a": [{"k": 1}, {"k": 1, "k": 2}]})");
+  EXPECT_EQ(error_of([&] { read_json_file(d, "file"); }), d + ": duplicate key \"k\" in a[]");
+}
+
 TEST(JsonText, ParsesWithTheGivenName) {
   EXPECT_EQ(parse_json_text(" [1, {\"a\": null}] ", "mem"), json::parse(R"([1, {"a": null}])"));
   EXPECT_EQ(error_of([] { parse_json_text("{\n\n  1}", "mem"); }).rfind("mem:3:3: ", 0), 0u);
