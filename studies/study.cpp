@@ -11,6 +11,7 @@
 #include "common/error.hpp"
 #include "common/json.hpp"
 #include "engine/io/case_io.hpp"
+#include "engine/io/input_ranges.hpp"
 #include "engine/simulate.hpp"
 #include "studies/canonical.hpp"
 #include "studies/design.hpp"
@@ -377,8 +378,29 @@ std::string point_factors(const DesignPoint& p) {
   return out;
 }
 
-// Every point through the engine's own reader. Relative paths inside an inlined pump resolve
-// from the working directory, as in the evaluator (studies/evaluate.cpp).
+// Factor values against the physical ranges a case is read with (engine/io/input_ranges.hpp),
+// on the plain design points before any case is expanded: the first value outside its range is
+// refused naming the design point and the factor.
+void check_factor_ranges(const std::vector<Factor>& factors, const Points& points,
+                         const std::string& path) {
+  std::vector<const engine::InputRange*> ranges;
+  for (const Factor& f : factors) ranges.push_back(engine::find_input_range(f.path));
+  for (size_t i = 0; i < points.size(); ++i) {
+    for (size_t f = 0; f < factors.size(); ++f) {
+      if (ranges[f] == nullptr) continue;
+      const std::string e = engine::range_error(*ranges[f], points[i][f]);
+      if (e.empty()) continue;
+      std::string values;
+      for (size_t k = 0; k < factors.size(); ++k)
+        values += (k ? ", " : "") + factors[k].column + "=" + canonical_json(points[i][k]);
+      throw InputError(path, "design point " + std::to_string(i) + " (" + values + "): factor " +
+                                 factors[f].where + ": " + e);
+    }
+  }
+}
+
+// Every point through the engine's own reader. Files named inside an inlined pump are absolute
+// by now (studies/json_io.hpp), so the working directory does not matter.
 void check_cases(const Study& study, const std::string& path) {
   const std::string cwd = std::filesystem::current_path().string();
   for (const DesignPoint& p : study.points) {
@@ -570,6 +592,8 @@ Study parse_study(const json& j, const std::string& path, CaseCheck check) {
   }
 
   check_design_size(static_cast<double>(points.size()), base, type, path);
+  if (check == CaseCheck::engine && study.kind == StudyKind::engine)
+    check_factor_ranges(factors, points, path);
   study.points.reserve(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
     DesignPoint p;

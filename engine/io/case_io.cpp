@@ -7,6 +7,7 @@
 #include "common/error.hpp"
 #include "common/json.hpp"
 #include "common/units.hpp"
+#include "engine/io/input_ranges.hpp"
 #include "engine/io/parameters_io.hpp"
 #include "engine/io/pump_io.hpp"
 #include "engine/line_load.hpp"
@@ -84,7 +85,14 @@ void parse_outlet(const JsonReader& o, Case& c, bool allow_line) {
 
 Case parse_case(const nlohmann::json& j, const std::string& where, const std::string& base_dir) {
   JsonReader r(j, where);
-  r.only({"pump", "operating_point", "model", "name", "note", "label"});
+  r.only({"pump", "operating_point", "model", "name", "note", "label", "files_sha256"});
+  // files_sha256 is written by the study resolver (studies/json_io.hpp) for the case key only.
+  if (r.has("files_sha256")) {
+    const JsonReader h = r.object("files_sha256");
+    for (const auto& [ptr, hex] : h.raw().items())
+      if (!hex.is_string() || hex.get<std::string>().size() != 64)
+        throw InputError(h.path(ptr.c_str()), "expected a SHA-256 hex digest");
+  }
   Case c;
   c.where = where;
   if (!r.has("pump"))
@@ -102,21 +110,22 @@ Case parse_case(const nlohmann::json& j, const std::string& where, const std::st
   const JsonReader op = r.object("operating_point");
   op.only({"speed_rpm", "p_out_bar", "displacement_fraction", "beta_deg", "temperature_C",
            "air_fraction", "note"});
-  c.op.speed_rpm = op.number_in("speed_rpm", 100.0, 20000.0);
+  c.op.speed_rpm = ranged_number(op, "speed_rpm", "operating_point.speed_rpm");
   c.op.omega = c.op.speed_rpm * 2 * std::numbers::pi / 60.0;
-  c.op.p_out = op.number_in("p_out_bar", -0.9, 500.0) * units::kPaPerBar;
+  c.op.p_out = ranged_number(op, "p_out_bar", "operating_point.p_out_bar") * units::kPaPerBar;
   if (op.has("displacement_fraction") == op.has("beta_deg"))
     throw InputError(op.where(),
                      "give exactly one of displacement_fraction (0..1 of beta_max) or beta_deg");
   if (op.has("displacement_fraction")) {
-    c.op.beta =
-        g.beta_min + op.number_in("displacement_fraction", 0.0, 1.0) * (g.beta_max - g.beta_min);
+    c.op.beta = g.beta_min + ranged_number(op, "displacement_fraction",
+                                           "operating_point.displacement_fraction") *
+                                 (g.beta_max - g.beta_min);
   } else {
     c.op.beta =
         op.number_in("beta_deg", g.beta_min / units::kRadPerDeg, g.beta_max / units::kRadPerDeg) *
         units::kRadPerDeg;
   }
-  c.op.temperature_C = op.number_in("temperature_C", -40.0, 200.0);
+  c.op.temperature_C = ranged_number(op, "temperature_C", "operating_point.temperature_C");
   const double air = op.number("air_fraction");
   if (!(air >= 0.0 && air < 0.5))
     throw InputError(op.path("air_fraction"),
@@ -150,7 +159,8 @@ Case parse_case(const nlohmann::json& j, const std::string& where, const std::st
           c.stator.kind = StatorMode::Kind::kFreeFlow;
           c.stator.drive = parse_table(j.at("model").at("stator").at("Q_D_lpm"), s.path("Q_D_lpm"),
                                        units::kM3sPerLpm);
-          c.stator.p_D0 = s.number_in("p_D0_bar", -0.9, 500, 0.0) * units::kPaPerBar;
+          c.stator.p_D0 =
+              ranged_number(s, "p_D0_bar", "model.stator.p_D0_bar", 0.0) * units::kPaPerBar;
           for (double v : c.stator.drive.v)
             if (std::abs(v) > 1e4 * units::kM3sPerLpm)
               throw InputError(s.path("Q_D_lpm"),

@@ -7,6 +7,8 @@
 #include "common/json.hpp"
 #include "common/units.hpp"
 #include "engine/io/area_csv.hpp"
+#include "engine/io/input_ranges.hpp"
+#include "engine/io/port_checks.hpp"
 
 namespace vdvp::engine {
 
@@ -19,24 +21,26 @@ PumpGeometry parse_geometry(const JsonReader& r) {
           "vane_density_kg_m3", "dc_spans_deg", "dead_volume_mm3", "beta_max_deg", "beta_min_deg",
           "note"});
   PumpGeometry g;
-  g.l = mm_to_m(r.number_in("l_mm", 1, 1000));
-  g.L = mm_to_m(r.number_in("L_mm", 1, 1000));
-  g.R = mm_to_m(r.number_in("R_mm", 1, 1000));
-  g.r = mm_to_m(r.number_in("r_mm", 1, 1000));
-  g.H = mm_to_m(r.number_in("vane_height_mm", 0.1, 1000));
-  g.w = mm_to_m(r.number_in("vane_width_mm", 0.0, 100));
-  g.l_v = mm_to_m(r.number_in("vane_length_mm", 0.1, 1000));
-  const double rho_v = r.number_in("vane_density_kg_m3", 0, 30000, 7850);
+  g.l = mm_to_m(ranged_number(r, "l_mm", "pump.geometry.l_mm"));
+  g.L = mm_to_m(ranged_number(r, "L_mm", "pump.geometry.L_mm"));
+  g.R = mm_to_m(ranged_number(r, "R_mm", "pump.geometry.R_mm"));
+  g.r = mm_to_m(ranged_number(r, "r_mm", "pump.geometry.r_mm"));
+  g.H = mm_to_m(ranged_number(r, "vane_height_mm", "pump.geometry.vane_height_mm"));
+  g.w = mm_to_m(ranged_number(r, "vane_width_mm", "pump.geometry.vane_width_mm"));
+  g.l_v = mm_to_m(ranged_number(r, "vane_length_mm", "pump.geometry.vane_length_mm"));
+  const double rho_v =
+      ranged_number(r, "vane_density_kg_m3", "pump.geometry.vane_density_kg_m3", 7850);
   g.vane_mass = rho_v * g.w * g.H * g.l_v;
-  g.dead_volume = mm3_to_m3(r.number_in("dead_volume_mm3", 0, 1e6, 0));
+  g.dead_volume =
+      mm3_to_m3(ranged_number(r, "dead_volume_mm3", "pump.geometry.dead_volume_mm3", 0));
   for (double span : r.numbers("dc_spans_deg")) {
     if (!(span > 0 && span < 360))
       throw InputError(r.path("dc_spans_deg"), "every span must be in (0, 360) deg");
     g.alpha.push_back(deg_to_rad(0.5 * span));
   }
   g.offset = centroid_offsets(g.alpha);
-  g.beta_max = deg_to_rad(r.number_in("beta_max_deg", 0.01, 45));
-  g.beta_min = deg_to_rad(r.number_in("beta_min_deg", -45, 45, 0.0));
+  g.beta_max = deg_to_rad(ranged_number(r, "beta_max_deg", "pump.geometry.beta_max_deg"));
+  g.beta_min = deg_to_rad(ranged_number(r, "beta_min_deg", "pump.geometry.beta_min_deg", 0.0));
   if (const std::string e = g.IsValid(); !e.empty()) throw InputError(r.where(), e);
   return g;
 }
@@ -54,25 +58,29 @@ void parse_adjustment(const JsonReader& r, AdjustmentSystem& a, const std::strin
   r.only({"stator_inertia_kg_m2", "damping_kg_m2_per_s", "spring_arm_mm", "spring_free_length_mm",
           "spring_length_at_zero_mm", "spring", "k_stop_Nm_per_rad", "tau_rc_m3", "tau_sc_m3",
           "control_chamber", "spring_chamber", "leakage", "note"});
-  a.I_S = r.number_in("stator_inertia_kg_m2", 1e-9, 10);
-  a.C_S = r.number_in("damping_kg_m2_per_s", 0, 1e4);
-  a.b_L = mm_to_m(r.number_in("spring_arm_mm", 1, 1000));
-  a.l_f = mm_to_m(r.number_in("spring_free_length_mm", 1, 1000));
-  a.l_0 = mm_to_m(r.number_in("spring_length_at_zero_mm", 1, 1000));
+  a.I_S = ranged_number(r, "stator_inertia_kg_m2", "pump.adjustment.stator_inertia_kg_m2");
+  a.C_S = ranged_number(r, "damping_kg_m2_per_s", "pump.adjustment.damping_kg_m2_per_s");
+  a.b_L = mm_to_m(ranged_number(r, "spring_arm_mm", "pump.adjustment.spring_arm_mm"));
+  a.l_f =
+      mm_to_m(ranged_number(r, "spring_free_length_mm", "pump.adjustment.spring_free_length_mm"));
+  a.l_0 = mm_to_m(
+      ranged_number(r, "spring_length_at_zero_mm", "pump.adjustment.spring_length_at_zero_mm"));
   if (!r.has("spring")) throw InputError(r.path("spring"), "missing required key");
   a.spring = parse_spring(inline_or_file(r.raw().at("spring"), r.path("spring"), base_dir),
                           r.path("spring"));
-  a.k_stop = r.number_in("k_stop_Nm_per_rad", 1, 1e12, a.k_stop);
-  a.tau_rc = r.number_in("tau_rc_m3", -1, 1);
-  a.tau_sc = r.number_in("tau_sc_m3", -1, 1, a.tau_sc);
+  a.k_stop = ranged_number(r, "k_stop_Nm_per_rad", "pump.adjustment.k_stop_Nm_per_rad", a.k_stop);
+  a.tau_rc = ranged_number(r, "tau_rc_m3", "pump.adjustment.tau_rc_m3");
+  a.tau_sc = ranged_number(r, "tau_sc_m3", "pump.adjustment.tau_sc_m3", a.tau_sc);
   const JsonReader cc = r.object("control_chamber");
   cc.only({"V0_cc", "dV_dbeta_cc_per_rad", "note"});
-  a.V_D0 = cc_to_m3(cc.number_in("V0_cc", 1e-3, 1e4));
-  a.dVD_dbeta = cc_to_m3(cc.number_in("dV_dbeta_cc_per_rad", -1e6, 1e6));
+  a.V_D0 = cc_to_m3(ranged_number(cc, "V0_cc", "pump.adjustment.control_chamber.V0_cc"));
+  a.dVD_dbeta = cc_to_m3(ranged_number(cc, "dV_dbeta_cc_per_rad",
+                                       "pump.adjustment.control_chamber.dV_dbeta_cc_per_rad"));
   const JsonReader sc = r.object("spring_chamber");
   sc.only({"V0_cc", "dV_dbeta_cc_per_rad", "note"});
-  a.V_SC0 = cc_to_m3(sc.number_in("V0_cc", 1e-3, 1e4));
-  a.dVSC_dbeta = cc_to_m3(sc.number_in("dV_dbeta_cc_per_rad", -1e6, 1e6));
+  a.V_SC0 = cc_to_m3(ranged_number(sc, "V0_cc", "pump.adjustment.spring_chamber.V0_cc"));
+  a.dVSC_dbeta = cc_to_m3(ranged_number(sc, "dV_dbeta_cc_per_rad",
+                                        "pump.adjustment.spring_chamber.dV_dbeta_cc_per_rad"));
   if (r.has("leakage"))
     a.leakage = parse_leakage(inline_or_file(r.raw().at("leakage"), r.path("leakage"), base_dir),
                               r.path("leakage"));
@@ -119,6 +127,9 @@ Pump parse_pump(const nlohmann::json& j, const std::string& where, const std::st
                      "give exactly one of 'ports' (parametric port plate) or 'area_file' (CSV)");
   if (r.has("ports")) {
     p.ports = parse_port_plate(j.at("ports"), r.path("ports"));
+    // A chamber open to both kidneys at once short-circuits delivery to suction (Q_A < 0).
+    if (const std::string e = bridging_error(p.ports, p.geometry.alpha); !e.empty())
+      throw InputError(r.path("geometry.dc_spans_deg"), e);
   } else {
     p.has_port_plate = false;
     std::filesystem::path f = r.string("area_file");
@@ -131,19 +142,25 @@ Pump parse_pump(const nlohmann::json& j, const std::string& where, const std::st
   if (r.has("flow")) {
     const JsonReader f = r.object("flow");
     f.only({"discharge_coefficient", "tanh_scale_Pa", "p_floor_bar_abs", "floor_band_bar", "note"});
-    p.flow.discharge_coefficient = f.number_in("discharge_coefficient", 0.01, 1.0, 0.6);
-    p.flow.tanh_scale = f.number_in("tanh_scale_Pa", 1e-3, 1e5, 1.0);
-    p.flow.p_floor = bar_to_pa(f.number_in("p_floor_bar_abs", 0.0, 1.0, 0.3));
-    p.flow.floor_band = bar_to_pa(f.number_in("floor_band_bar", 1e-4, 1.0, 0.02));
+    p.flow.discharge_coefficient =
+        ranged_number(f, "discharge_coefficient", "pump.flow.discharge_coefficient", 0.6);
+    p.flow.tanh_scale = ranged_number(f, "tanh_scale_Pa", "pump.flow.tanh_scale_Pa", 1.0);
+    p.flow.p_floor =
+        bar_to_pa(ranged_number(f, "p_floor_bar_abs", "pump.flow.p_floor_bar_abs", 0.3));
+    p.flow.floor_band =
+        bar_to_pa(ranged_number(f, "floor_band_bar", "pump.flow.floor_band_bar", 0.02));
   }
   const JsonReader l = r.object("lines");
   l.only({"delivery_port_volume_cc", "suction_port_volume_cc", "A_load_mm2", "A_filter_mm2",
           "p_tank_bar_abs", "note"});
-  p.lines.V_HP = cc_to_m3(l.number_in("delivery_port_volume_cc", 1e-3, 1e5));
-  p.lines.V_LP = cc_to_m3(l.number_in("suction_port_volume_cc", 1e-3, 1e5));
-  p.lines.A_load = mm2_to_m2(l.number_in("A_load_mm2", 1e-3, 1e6));
-  p.lines.A_filter = mm2_to_m2(l.number_in("A_filter_mm2", 1e-3, 1e6));
-  p.lines.p_tank = bar_to_pa(l.number_in("p_tank_bar_abs", 0.1, 100, pa_to_bar(kAtmosphere)));
+  p.lines.V_HP =
+      cc_to_m3(ranged_number(l, "delivery_port_volume_cc", "pump.lines.delivery_port_volume_cc"));
+  p.lines.V_LP =
+      cc_to_m3(ranged_number(l, "suction_port_volume_cc", "pump.lines.suction_port_volume_cc"));
+  p.lines.A_load = mm2_to_m2(ranged_number(l, "A_load_mm2", "pump.lines.A_load_mm2"));
+  p.lines.A_filter = mm2_to_m2(ranged_number(l, "A_filter_mm2", "pump.lines.A_filter_mm2"));
+  p.lines.p_tank = bar_to_pa(
+      ranged_number(l, "p_tank_bar_abs", "pump.lines.p_tank_bar_abs", pa_to_bar(kAtmosphere)));
   parse_adjustment(r.object("adjustment"), p.adjustment, base_dir);
   // (6.9), (6.11): both chamber volumes must stay positive over the whole stroke.
   const AdjustmentSystem& a = p.adjustment;
@@ -174,14 +191,15 @@ SpringModel parse_spring(const nlohmann::json& j, const std::string& where) {
   if (model == "progressive") {
     r.only({"model", "a_N_per_mm", "b_N_per_mm", "c_per_rad", "d", "note"});
     s.kind = SpringModel::Kind::kProgressive;
-    s.a = n_per_mm_to_n_per_m(r.number_in("a_N_per_mm", 0.01, 1e4));
-    s.b = n_per_mm_to_n_per_m(r.number_in("b_N_per_mm", 0, 1e4));
-    s.c = r.number_in("c_per_rad", -1e4, 1e4);
-    s.d = r.number_in("d", -1e4, 1e4);
+    s.a = n_per_mm_to_n_per_m(ranged_number(r, "a_N_per_mm", "pump.adjustment.spring.a_N_per_mm"));
+    s.b = n_per_mm_to_n_per_m(ranged_number(r, "b_N_per_mm", "pump.adjustment.spring.b_N_per_mm"));
+    s.c = ranged_number(r, "c_per_rad", "pump.adjustment.spring.c_per_rad");
+    s.d = ranged_number(r, "d", "pump.adjustment.spring.d");
   } else if (model == "linear") {
     r.only({"model", "k_N_per_mm", "note"});
     s.kind = SpringModel::Kind::kLinear;
-    s.k_linear = n_per_mm_to_n_per_m(r.number_in("k_N_per_mm", 0.01, 1e4));
+    s.k_linear =
+        n_per_mm_to_n_per_m(ranged_number(r, "k_N_per_mm", "pump.adjustment.spring.k_N_per_mm"));
   } else {
     throw InputError(r.path("model"),
                      "expected \"progressive\" or \"linear\", got \"" + model + "\"");
@@ -226,8 +244,8 @@ LeakageModel parse_leakage(const nlohmann::json& j, const std::string& where) {
   if (r.has("case_drain")) {
     JsonReader c = r.object("case_drain");
     c.only({"c3", "c4", "note"});
-    l.c3 = c.number_in("c3", 1e-9, 1e9, l.c3);
-    l.c4 = c.number_in("c4", 1e-9, 1e9, l.c4);
+    l.c3 = ranged_number(c, "c3", "pump.adjustment.leakage.case_drain.c3", l.c3);
+    l.c4 = ranged_number(c, "c4", "pump.adjustment.leakage.case_drain.c4", l.c4);
   }
   return l;
 }
@@ -294,6 +312,18 @@ PortPlate parse_port_plate(const nlohmann::json& j, const std::string& where) {
     }
   }
   if (std::string e = p.IsValid(); !e.empty()) throw InputError(where, e);
+  // Values IsValid accepts but no port plate has: a 1e300 mm^2 groove only stalls the solver.
+  for (const char* port : {"suction", "delivery"}) {
+    const JsonReader k = r.object(port);
+    for (const char* key :
+         {"start_deg", "end_deg", "radial_width_mm", "mean_radius_mm", "max_area_mm2"})
+      ranged_number(k, key, std::string("pump.ports.") + port + "." + key);
+  }
+  ranged_number(r, "vane_half_angle_deg", "pump.ports.vane_half_angle_deg");
+  if (r.has("relief_grooves"))
+    for (const JsonReader& g : r.objects("relief_grooves"))
+      for (const char* key : {"tip_angle_deg", "length_deg", "area_mm2", "ramp_deg"})
+        ranged_number(g, key, std::string("pump.ports.relief_grooves.*.") + key);
   return p;
 }
 

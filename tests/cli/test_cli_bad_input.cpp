@@ -420,5 +420,72 @@ TEST_F(BadInput, VeryLowSpeedIsOutOfRange) {
   expect_bad_input(run_vdvp({"simulate", f, "--json"}, 10), {f, "speed_rpm", "100"});
 }
 
+// --- Values that could only fail in the solver are refused when the pump is read (issue 11) ---
+
+// tau_rc_m3 = 0 leaves the holding pressure (8.2) undefined: it was exit 3 from the integrator.
+TEST_F(BadInput, ZeroControlChamberArmIsRefusedAtLoad) {
+  const std::string p =
+      pump_with("pump.json", [](nlohmann::json& j) { j["adjustment"]["tau_rc_m3"] = 0; });
+  expect_bad_input(simulate(case_for_pump("case.json", p)),
+                   {p, "adjustment.tau_rc_m3", "1e-08 <= |value| <= 0.01"});
+}
+
+// A 1e300 mm^2 groove never finished; an absurd load orifice is refused the same way.
+TEST_F(BadInput, AbsurdAreasAreRefusedAtLoad) {
+  const std::string p = pump_with(
+      "pump.json", [](nlohmann::json& j) { j["ports"]["relief_grooves"][0]["area_mm2"] = 1e300; });
+  expect_bad_input(simulate(case_for_pump("case.json", p)),
+                   {p, "ports.relief_grooves[0].area_mm2", "out of range", "1000"});
+  expect_bad_input(geometry(p), {p, "relief_grooves[0].area_mm2"});
+  const std::string q =
+      pump_with("pump2.json", [](nlohmann::json& j) { j["lines"]["A_load_mm2"] = 1e6; });
+  expect_bad_input(simulate(case_for_pump("case2.json", q)), {q, "lines.A_load_mm2", "1e+05"});
+}
+
+// 500 bar gauge passed (the oil model goes to 1000 bar); no vane pump is rated that high.
+TEST_F(BadInput, OutletPressureAboveAnyVanePumpRating) {
+  const std::string f =
+      case_with("case.json", [](nlohmann::json& c) { c["operating_point"]["p_out_bar"] = 500; });
+  expect_bad_input(simulate(f), {f, "operating_point.p_out_bar", "<= 250"});
+}
+
+// Two 180 deg chambers bridge both kidneys at once: it returned Q_A -43.9 L/min with exit 0.
+TEST_F(BadInput, ChamberSpanningBothPortsIsRefusedAtLoad) {
+  const std::string p = pump_with("pump.json", [](nlohmann::json& j) {
+    j["geometry"]["dc_spans_deg"] = {180, 180};
+  });
+  expect_bad_input(simulate(case_for_pump("case.json", p)),
+                   {p, "geometry.dc_spans_deg", "dc_spans_deg[0] = 180", "both at once",
+                    "ports.delivery.end_deg"});
+  expect_bad_input(geometry(p), {p, "dc_spans_deg", "land"});
+  // Lands narrower than a chamber: the suction port opened 10 deg earlier leaves a 40 deg land
+  // after delivery, less than the 49.1 deg open arc of a 53.3 deg chamber.
+  const std::string q = pump_with("pump2.json", [](nlohmann::json& j) {
+    j["ports"]["suction"]["start_deg"] = 285;
+    j["ports"]["relief_grooves"][1]["tip_angle_deg"] = 283;
+  });
+  expect_bad_input(simulate(case_for_pump("case2.json", q)),
+                   {q, "dc_spans_deg[0] = 53.3", "40 deg land", "ports.suction.start_deg"});
+}
+
+// 1e400 overflows a double: nlohmann's bare "number overflow" (exit 1) now names file and key.
+TEST_F(BadInput, NumberOverflowNamesFileKeyAndLine) {
+  std::string text = base_case().dump(2);
+  const std::string from = "\"p_out_bar\": 5.2";
+  ASSERT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(), "\"p_out_bar\": 1e400");
+  write_text(dir_.file("case.json"), text);
+  expect_bad_input(
+      simulate(dir_.file("case.json")),
+      {dir_.file("case.json") + ":", "operating_point.p_out_bar", "1e400", "range of a double"});
+  const std::string p = pump_with("pump.json", [](nlohmann::json&) {});
+  std::string pt = read_text(p);
+  const std::string r = "\"R_mm\": 29.0";
+  ASSERT_NE(pt.find(r), std::string::npos);
+  pt.replace(pt.find(r), r.size(), "\"R_mm\": -1e999");
+  write_text(p, pt);
+  expect_bad_input(geometry(p), {p, "geometry.R_mm", "-1e999"});
+}
+
 }  // namespace
 }  // namespace vdvp::cli::testing
