@@ -171,8 +171,45 @@ std::string sha256_hex(std::string_view bytes) {
   return hex;
 }
 
+namespace {
+
+void erase_notes(nlohmann::json& j) {
+  if (j.is_object()) {
+    j.erase("note");
+    for (auto& [k, v] : j.items()) erase_notes(v);
+  } else if (j.is_array()) {
+    for (auto& v : j) erase_notes(v);
+  }
+}
+
+// What of an engine case decides its result: a named file counts by its content hash, not its
+// path (so a moved study keeps its keys and an edited file gets a new one), and the free text
+// ("name", "note", the pump's "notes") not at all.
+nlohmann::json key_view(const nlohmann::json& c) {
+  if (!c.is_object() || !c.contains("operating_point")) return c;
+  nlohmann::json v = c;
+  if (v.contains("files_sha256") && v["files_sha256"].is_object()) {
+    for (const auto& [ptr, hex] : c["files_sha256"].items()) {
+      const nlohmann::json::json_pointer p(ptr);
+      if (v.contains(p)) v[p] = {{"sha256", hex}};
+    }
+    v.erase("files_sha256");
+  }
+  v.erase("name");
+  if (v.contains("pump") && v["pump"].is_object()) {
+    v["pump"].erase("name");
+    v["pump"].erase("notes");
+  }
+  for (const char* part : {"pump", "operating_point", "model"})
+    if (v.contains(part)) erase_notes(v[part]);
+  v.erase("note");
+  return v;
+}
+
+}  // namespace
+
 std::string case_key(const nlohmann::json& resolved_case, const std::string& model_version) {
-  nlohmann::json wrapped = {{"case", resolved_case}, {"model_version", model_version}};
+  nlohmann::json wrapped = {{"case", key_view(resolved_case)}, {"model_version", model_version}};
   return sha256_hex(canonical_json(wrapped));
 }
 

@@ -1,10 +1,16 @@
 #include "studies/json_io.hpp"
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <set>
+#include <sstream>
 
 #include "common/error.hpp"
 #include "common/json.hpp"
+#include "engine/io/named_files.hpp"
+#include "studies/canonical.hpp"
 
 namespace vdvp::studies {
 namespace {
@@ -15,6 +21,16 @@ std::string join_keys(const std::set<std::string>& keys) {
   std::string out;
   for (const auto& k : keys) out += (out.empty() ? "" : ", ") + k;
   return out;
+}
+
+// SHA-256 of the file's bytes; `where` names the key that names it.
+std::string file_sha256(const std::string& path, const std::string& where) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(where, "cannot open " + path + " (" + std::strerror(errno) + ")");
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  if (in.bad()) throw InputError(where, "cannot read " + path);
+  return sha256_hex(bytes.str());
 }
 
 }  // namespace
@@ -44,15 +60,26 @@ json resolve_case_object(const json& c, const std::string& file) {
 
   json out = json::object();
   const json& pump = c["pump"];
+  std::string pump_file = file;  // the file whose directory the pump's own file names start from
   if (pump.is_string()) {
-    const std::string pump_path = resolve_path(pump.get<std::string>(), file);
-    out["pump"] = read_json_file(pump_path, "pump file");
-    if (!out["pump"].is_object()) throw InputError(pump_path, "a pump file must hold an object");
+    pump_file = resolve_path(pump.get<std::string>(), file);
+    out["pump"] = read_json_file(pump_file, "pump file");
+    if (!out["pump"].is_object()) throw InputError(pump_file, "a pump file must hold an object");
   } else if (pump.is_object()) {
     out["pump"] = pump;
   } else {
     throw InputError(file, "\"pump\" must be a file name (string) or an object");
   }
+  // Files the pump names resolve against the file that names it (as in `vdvp simulate`), not
+  // against the working directory of whoever runs the case later; their content is hashed so an
+  // edited or swapped file changes the case key (canonical.hpp case_key).
+  out["pump"] = engine::pump_with_absolute_files(
+      out["pump"], std::filesystem::path(pump_file).parent_path().string());
+  json hashes = json::object();
+  for (const engine::NamedFile& f : engine::pump_named_files(out["pump"]))
+    hashes["/pump" + f.pointer] =
+        file_sha256(f.path, pump.is_string() ? pump_file + ": " + f.key : file + ": pump." + f.key);
+  if (!hashes.empty()) out["files_sha256"] = std::move(hashes);
   if (!c["operating_point"].is_object()) {
     throw InputError(file, "\"operating_point\" must be an object");
   }

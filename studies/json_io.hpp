@@ -15,7 +15,11 @@ std::string resolve_path(const std::string& ref, const std::string& referring_fi
 // A case is an object {"pump": PATH | {...}, "operating_point": {...}, "model": {...}?,
 // "label": "..."?, "name": "..."?, "note": "..."?} or a string naming a file holding one.
 // Returns the case with the pump inlined: keys "pump" (object), "operating_point" (object),
-// "model" (object, only if given) and "label" (only if given). "name" and "note" describe the
+// "model" (object, only if given), "label" (only if given) and, when the pump names files
+// (area_file, a spring or leakage file), "files_sha256": {JSON pointer of the name in the case,
+// e.g. "/pump/area_file": SHA-256 hex of the file's bytes}; those names are made absolute against
+// the directory of the file that names them (the pump file, or `referring_file` for an inline
+// pump), as engine::parse_case resolves them in `vdvp simulate`. "name" and "note" describe the
 // file, not the point, and are dropped so they do not change the case key. The content of pump,
 // operating_point and model is not interpreted here (engine::parse_case does that).
 nlohmann::json resolve_case(const nlohmann::json& case_or_ref, const std::string& referring_file);

@@ -48,8 +48,10 @@ struct RunResult {
 };
 
 // Runs `vdvp args...`; the child is killed after timeout_s. Output goes to files rather than
-// pipes so a chatty child can never block on a full pipe.
-inline RunResult run_vdvp(const std::vector<std::string>& args, double timeout_s = 60) {
+// pipes so a chatty child can never block on a full pipe. A non-empty `cwd` is the child's
+// working directory.
+inline RunResult run_vdvp(const std::vector<std::string>& args, double timeout_s = 60,
+                          const std::string& cwd = "") {
   const TempDir io;
   const std::string out_file = io.file("stdout"), err_file = io.file("stderr");
   std::vector<std::string> argv_s = {vdvp_binary()};
@@ -68,6 +70,7 @@ inline RunResult run_vdvp(const std::vector<std::string>& args, double timeout_s
     if (fo < 0 || fe < 0) _exit(126);
     dup2(fo, STDOUT_FILENO);
     dup2(fe, STDERR_FILENO);
+    if (!cwd.empty() && chdir(cwd.c_str()) != 0) _exit(125);
     execv(argv[0], argv.data());
     _exit(127);  // binary missing: build the vdvp target first
   }

@@ -103,6 +103,51 @@ TEST(CaseKey, AnyChangeChangesTheKey) {
   EXPECT_NE(k0, case_key(c, "v1"));
 }
 
+// Free text does not decide a result: editing a pump's notes or name keeps every key (and so
+// resume); a named file counts by its content hash, not its path.
+TEST(CaseKey, FreeTextIsNotPartOfTheKey) {
+  const json base = json::parse(R"({"pump": {"name": "ref", "note": "n", "notes": {"g": "why"},
+      "geometry": {"R_mm": 29.0, "note": "inner"}},
+      "operating_point": {"speed_rpm": 1500, "note": "op"}, "model": {"run": {"note": "r"}}})");
+  const std::string k0 = case_key(base, "v1");
+  json c = base;
+  c["pump"]["name"] = "renamed";
+  c["pump"]["notes"] = "rewritten";
+  c["pump"]["geometry"]["note"] = "other";
+  c["operating_point"]["note"] = "other";
+  c["model"]["run"].erase("note");
+  c["name"] = "case name";
+  c["note"] = "case note";
+  EXPECT_EQ(case_key(c, "v1"), k0);
+  c["pump"]["geometry"]["R_mm"] = 29.5;  // a number still counts
+  EXPECT_NE(case_key(c, "v1"), k0);
+  c = base;
+  c["label"] = "Baseline";  // a design label is part of the point
+  EXPECT_NE(case_key(c, "v1"), k0);
+}
+
+TEST(CaseKey, NamedFilesCountByContentNotPath) {
+  const json base = json::parse(R"({"pump": {"area_file": "/a/areas.csv"},
+      "operating_point": {"speed_rpm": 1500},
+      "files_sha256": {"/pump/area_file": "1111111111111111111111111111111111111111111111111111111111111111"}})");
+  const std::string k0 = case_key(base, "v1");
+  json moved = base;
+  moved["pump"]["area_file"] = "/elsewhere/renamed.csv";  // same bytes, other place
+  EXPECT_EQ(case_key(moved, "v1"), k0);
+  json edited = base;
+  edited["files_sha256"]["/pump/area_file"] =
+      "2222222222222222222222222222222222222222222222222222222222222222";
+  EXPECT_NE(case_key(edited, "v1"), k0);
+  // Without a hash the name itself is what there is to key on.
+  json plain = base;
+  plain.erase("files_sha256");
+  EXPECT_NE(case_key(plain, "v1"), k0);
+  moved.erase("files_sha256");
+  EXPECT_NE(case_key(moved, "v1"), case_key(plain, "v1"));
+  // Not an engine case (no operating_point): keyed as given, "name" included.
+  EXPECT_NE(case_key(json{{"name", "a"}}, "v1"), case_key(json{{"name", "b"}}, "v1"));
+}
+
 TEST(CaseKey, PinnedValue) {
   // Pins the wrapping {"case":...,"model_version":...} so a silent format change is caught.
   json c = {{"operating_point", {{"speed_rpm", 1500}}}};

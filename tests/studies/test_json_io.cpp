@@ -57,6 +57,38 @@ TEST_F(JsonIo, ResolveInlineCaseRelativeToReferringFile) {
   EXPECT_EQ(resolve_case(with_pump, "x.json")["pump"]["vanes"], 9);
 }
 
+// Files a pump names resolve against the pump file (as `vdvp simulate` does), not against the
+// working directory of the later run, and carry their content hash for the case key.
+TEST_F(JsonIo, FilesNamedByThePumpBecomeAbsoluteWithTheirHash) {
+  write("pumps/areas.csv", "abc");
+  write("pumps/spring.json", R"({"model": "linear", "k_N_per_mm": 3})");
+  write("pumps/p.json", R"({"area_file": "areas.csv",
+      "adjustment": {"spring": "spring.json", "leakage": {"case_drain": {"c3": 1}}}})");
+  write("cases/c.json", R"({"pump": "../pumps/p.json", "operating_point": {}})");
+  const json r = resolve_case("cases/c.json", (dir_ / "s.json").string());
+  const std::string pumps = fs::absolute(dir_ / "pumps").lexically_normal().string();
+  EXPECT_EQ(r["pump"]["area_file"], pumps + "/areas.csv");
+  EXPECT_EQ(r["pump"]["adjustment"]["spring"], pumps + "/spring.json");
+  EXPECT_TRUE(r["pump"]["adjustment"]["leakage"].is_object());
+  // sha256("abc"), FIPS 180-4 example.
+  EXPECT_EQ(r["files_sha256"]["/pump/area_file"],
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(r["files_sha256"].size(), 2u);
+  // An inline pump's files resolve against the file holding it; a missing one is named.
+  const json inline_case = {{"pump", {{"area_file", "pumps/areas.csv"}}},
+                            {"operating_point", json::object()}};
+  const std::string study = (dir_ / "s.json").string();
+  EXPECT_EQ(resolve_case(inline_case, study)["pump"]["area_file"], pumps + "/areas.csv");
+  const json missing = {{"pump", {{"area_file", "nowhere.csv"}}},
+                        {"operating_point", json::object()}};
+  const std::string msg = error_of([&] { resolve_case(missing, study); });
+  EXPECT_EQ(msg.rfind(study + ": pump.area_file: cannot open ", 0), 0u) << msg;
+  EXPECT_NE(msg.find("nowhere.csv"), std::string::npos) << msg;
+  // No named file, no hash map.
+  EXPECT_FALSE(resolve_case(json::parse(R"({"pump": {}, "operating_point": {}})"), study)
+                   .contains("files_sha256"));
+}
+
 TEST_F(JsonIo, BadCasesNamed) {
   const std::string s = (dir_ / "s.json").string();
   EXPECT_NE(error_of([&] {

@@ -13,6 +13,7 @@
 #include "common/error.hpp"
 #include "common/json.hpp"
 #include "engine/simulate.hpp"
+#include "studies/canonical.hpp"
 #include "studies/design.hpp"
 #include "studies/json_io.hpp"
 #include "studies/study.hpp"
@@ -544,6 +545,35 @@ TEST_F(StudyTest, FactorColumnsMayNotShadowOutputs) {
                                       "displacement_fraction", "revolutions_run"}));
 }
 
+// The key follows what decides a result: a different CSV under the same name gives another
+// key, and so does an edit of it (so resume runs it again); notes and names do not count.
+TEST_F(StudyTest, KeysFollowNamedFileContentNotFreeText) {
+  write("pumps/areas.csv", "dc,phi_deg,beta_deg,A_HP_mm2,A_LP_mm2\n1,0,5.6,0,150\n");
+  write("pumps/p.json", R"({"name": "p", "notes": "first", "area_file": "areas.csv"})");
+  const std::string ff = R"({"type": "full_factorial"})";
+  const char* factors = R"([{"path": "operating_point.speed_rpm", "levels": [600, 3000]}])";
+  auto keys = [&] {
+    std::vector<std::string> k;
+    for (const DesignPoint& p : parse(factors, ff).points)
+      k.push_back(case_key(p.resolved_case, "v1"));
+    return k;
+  };
+  const auto k0 = keys();
+  ASSERT_EQ(k0.size(), 2u);
+  EXPECT_NE(k0[0], k0[1]);
+  write("pumps/p.json",
+        R"({"name": "renamed", "notes": {"why": "edited"}, "area_file": "areas.csv"})");
+  EXPECT_EQ(keys(), k0);  // resume finds every case
+  write("pumps/areas.csv", "dc,phi_deg,beta_deg,A_HP_mm2,A_LP_mm2\n1,0,5.6,0,151\n");
+  const auto k1 = keys();
+  EXPECT_NE(k1[0], k0[0]);
+  EXPECT_NE(k1[1], k0[1]);
+  // The same bytes in another directory under the same name: the first key again.
+  write("other/areas.csv", "dc,phi_deg,beta_deg,A_HP_mm2,A_LP_mm2\n1,0,5.6,0,150\n");
+  write("pumps/p.json", R"({"name": "p", "area_file": "../other/areas.csv"})");
+  EXPECT_EQ(keys(), k0);
+}
+
 // The engine check, on the shipped reference pump: a point outside the ranges `vdvp simulate`
 // accepts is refused at load, naming the point, its factors and the engine's reason.
 class EngineCheckedStudy : public ::testing::Test {
@@ -609,6 +639,44 @@ TEST(ShippedStudyFiles, EngineCheckOfTheSurrogateIsCheap) {
   EXPECT_EQ(s.points.size(), 64u);
   EXPECT_LT(seconds, 1.0);
   std::printf("surrogate.json (64 points) loaded and checked in %.3f s\n", seconds);
+}
+
+// Factor values are checked against the case ranges (engine/io/input_ranges.hpp) on the plain
+// design points, before a case is expanded: 500 bar was accepted, and the message names the
+// factor as well as the point.
+TEST_F(EngineCheckedStudy, FactorValuesOutsideThePhysicalRangesAreRefusedNamingTheFactor) {
+  std::string msg = error_of([&] {
+    parse_study(study(R"([{"path": "operating_point.p_out_bar", "levels": [5, 500]}])"), path_);
+  });
+  EXPECT_EQ(msg, path_ +
+                     ": design point 1 (p_out_bar=500): factor factors[0] "
+                     "(operating_point.p_out_bar): value 500 is out of range: expected -0.9 "
+                     "<= value <= 250 (gauge outlet pressure; no vane pump is rated above "
+                     "about 250 bar)");
+  json j = study(R"([{"path": "operating_point.p_out_bar", "levels": [5, 10]},
+      {"path": "operating_point.speed_rpm", "min": -1500, "max": 3000, "levels_count": 2}])");
+  msg = error_of([&] { parse_study(j, path_); });
+  EXPECT_EQ(msg.rfind(path_ + ": design point 0 (p_out_bar=5, speed_rpm=-1500): factor "
+                              "factors[1] (operating_point.speed_rpm): value -1500 is out of range",
+                      0),
+            0u)
+      << msg;
+  // A pump value reached by a factor: the same table as the pump reader.
+  msg = error_of([&] {
+    parse_study(study(R"([{"path": "pump.adjustment.tau_rc_m3", "levels": [-1e-4, 0]}])"), path_);
+  });
+  EXPECT_NE(msg.find("design point 1 (tau_rc_m3=0): factor factors[0] "
+                     "(pump.adjustment.tau_rc_m3): value 0 is out of range: expected 1e-08 <= "
+                     "|value| <= 0.01"),
+            std::string::npos)
+      << msg;
+  msg = error_of([&] {
+    parse_study(study(R"([{"path": "pump.ports.relief_grooves.0.area_mm2", "levels": [1e300]}])"),
+                path_);
+  });
+  EXPECT_NE(msg.find("(pump.ports.relief_grooves.0.area_mm2): value 1e+300 is out of range"),
+            std::string::npos)
+      << msg;
 }
 
 }  // namespace
