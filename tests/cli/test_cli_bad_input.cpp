@@ -439,7 +439,7 @@ TEST_F(BadInput, AbsurdAreasAreRefusedAtLoad) {
   expect_bad_input(geometry(p), {p, "relief_grooves[0].area_mm2"});
   const std::string q =
       pump_with("pump2.json", [](nlohmann::json& j) { j["lines"]["A_load_mm2"] = 1e6; });
-  expect_bad_input(simulate(case_for_pump("case2.json", q)), {q, "lines.A_load_mm2", "1e+05"});
+  expect_bad_input(simulate(case_for_pump("case2.json", q)), {q, "lines.A_load_mm2", "<= 100000"});
 }
 
 // 500 bar gauge passed (the oil model goes to 1000 bar); no vane pump is rated that high.
