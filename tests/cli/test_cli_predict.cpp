@@ -20,11 +20,12 @@ namespace fs = std::filesystem;
 
 std::string reference_coeffs() { return source_path("studies/control/reference-surrogates.json"); }
 
-// The Table 2 point with a loose steady-state test (quick; every case of the 3 x 3 settles).
+// The Table 2 point with a loose steady-state test (every case of the 3 x 3 settles; 55 degC /
+// 1 % air takes about 40 revolutions: its mean M_1 is near zero, 0.18 N m against a 12 N m ripple).
 json tiny_base() {
   json c = read_json(source_path("studies/cases/table2.json"));
   c["pump"] = source_path("studies/pumps/reference.json");
-  c["model"] = {{"run", {{"max_steps", 2000000}, {"steady_tol", 1e-3}, {"max_revolutions", 30}}}};
+  c["model"] = {{"run", {{"max_steps", 2000000}, {"steady_tol", 1e-3}, {"max_revolutions", 60}}}};
   return c;
 }
 

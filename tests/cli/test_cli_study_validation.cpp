@@ -146,7 +146,8 @@ TEST_F(NamedFiles, ResumeFollowsTheFileContentNotTheNotes) {
       {"sweep", dir_.file("doe/study.json"), "--db", dir_.file("results.db"), "--json", "--quiet"},
       60, dir_.file("elsewhere"));
   if (r.exit_code == 2) {
-    EXPECT_NE(r.err.find("design point 0 differs from the stored case"), std::string::npos)
+    // The store names the stored point the changed file took out of the definition.
+    EXPECT_NE(r.err.find("are not in this definition (design point 0"), std::string::npos)
         << describe(r);
   } else {
     ASSERT_EQ(r.exit_code, 0) << describe(r);

@@ -260,14 +260,15 @@ TEST(Store, VersionOneDatabaseGainsTheWarningsColumn) {
     s.write_batch(p.run_id, {}, {r});
     EXPECT_EQ(s.list_cases("demo", "warning").size(), 1u);
   }
-  // A read-only open of a version-1 file says how to migrate it.
+  // A read-only open of a version-1 file reads it as it is (no column: no case has warnings).
   {
     Db db(dir.file("old.db"), SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
     migrate(db, 0, 1);
   }
   StoreOptions ro;
   ro.read_only = true;
-  EXPECT_THROW(Store(dir.file("old.db"), ro), InputError);
+  const Store old(dir.file("old.db"), ro);
+  EXPECT_EQ(old.db().scalar_int("PRAGMA user_version"), 1);
 }
 
 TEST(Store, ProfilesRoundTripThroughTheDatabase) {
