@@ -8,24 +8,25 @@
 # (default 0.02: the 2 % by which the defaults must match a 100x tighter run, issue 11).
 #   bash benchmarks/doe_speed.sh OLD/build/cli/vdvp NEW/build/cli/vdvp [REPS]
 #   (old: /work/wt-int/build/cli/vdvp, today's main). Env: TOL, THREADS (2), KEEP=1 keeps the
-#   work directory.
+#   work directory, OLD_SRC=the old binary's source tree (its studies/ are swept by it).
 # Exit 0 when every output agrees within TOL, 1 otherwise.
 set -euo pipefail
 old=$(realpath "$1") new=$(realpath "$2") reps=${3:-3}
 tol=${TOL:-0.02} threads=${THREADS:-2}
 src=$(cd "$(dirname "$0")/.." && pwd)
+old_src=${OLD_SRC:-$src}  # the old binary's own studies/ (its pump file may lack newer keys)
 dir=$(mktemp -d "${TMPDIR:-/tmp}/doe_speed.XXXXXX")
 [[ ${KEEP:-0} == 1 ]] || trap 'rm -rf "$dir"' EXIT
 studies=(surrogate surrogate-validation)
 
 # One repetition: both studies into a fresh database; prints the wall seconds.
 run_doe() {
-  local bin=$1 db=$2 t0 t1 rc
+  local bin=$1 db=$2 tree=${3:-$src} t0 t1 rc
   rm -f "$db"
   t0=$(date +%s.%N)
   for s in "${studies[@]}"; do
     rc=0
-    (cd "$dir" && "$bin" sweep "$src/studies/doe/$s.json" --db "$db" --threads "$threads" \
+    (cd "$dir" && "$bin" sweep "$tree/studies/doe/$s.json" --db "$db" --threads "$threads" \
       --quiet) || rc=$?
     # 3 = the sweep finished but some cases failed: their outputs are compared like the rest.
     if [[ $rc != 0 && $rc != 3 ]]; then echo "$bin sweep $s: exit $rc" >&2; exit 1; fi
@@ -39,7 +40,7 @@ echo "new: $new"
 echo "64 + 32 surrogate DOE, $threads threads, $reps repetitions each, alternating (load: $(cut -d' ' -f1-3 /proc/loadavg))"
 declare -a t_old t_new
 for ((r = 1; r <= reps; ++r)); do
-  t_old[r]=$(run_doe "$old" "$dir/old-$r.db")
+  t_old[r]=$(run_doe "$old" "$dir/old-$r.db" "$old_src")
   echo "  rep $r old: ${t_old[r]} s"
   t_new[r]=$(run_doe "$new" "$dir/new-$r.db")
   echo "  rep $r new: ${t_new[r]} s"
