@@ -62,7 +62,12 @@ for s, i, a, t in rows:
     for k, v in t["scalars"].items():
         if k in skip:
             continue
-        r = abs(a["scalars"][k] - v) / max(abs(v), 1e-3 * scale[k], 1e-300)
+        # mass_balance_error is itself a residual (relative to the mass delivered): it is held to
+        # the 1e-4 the mass balance test asks for, as a difference, not relative to itself.
+        if k == "mass_balance_error":
+            r = abs(a["scalars"][k] - v) / 1e-4 * 0.02
+        else:
+            r = abs(a["scalars"][k] - v) / max(abs(v), 1e-3 * scale[k], 1e-300)
         if r > worst.get(k, (-1,))[0]:
             f = t["factors"]
             where = f"{s}#{i} ({f.get('speed_rpm')} rpm, {f.get('p_out_bar')} bar, " \
