@@ -91,3 +91,66 @@ def test_read_csv_skips_comments_and_refuses_empty_files(tmp_path):
     (tmp_path / "b.csv").write_text("t_s,p_a_bar\n")
     with pytest.raises(BadInput, match="no data rows"):
         data.read_csv(str(tmp_path / "b.csv"))
+
+
+def _status_db(path):
+    """The columns of a vdvp store's studies, cases and meta that the report's counts read:
+    one study with a case of every status the store writes."""
+    con = sqlite3.connect(path)
+    con.execute("CREATE TABLE studies(study_id INTEGER PRIMARY KEY, name TEXT, n_cases INTEGER,"
+                " model_version TEXT, vdvp_version TEXT, git_sha TEXT, git_dirty INTEGER,"
+                " created_at TEXT, finished_at TEXT, definition TEXT)")
+    con.execute("CREATE TABLE cases(case_id INTEGER PRIMARY KEY, study_id INTEGER, idx INTEGER,"
+                " status TEXT, exit_class TEXT, error TEXT, wall_time_s REAL, steps INTEGER,"
+                " rhs_evals INTEGER, jac_evals INTEGER, solver_failures INTEGER)")
+    con.execute("CREATE TABLE runs(run_id INTEGER PRIMARY KEY, study_id INTEGER)")
+    con.execute("CREATE TABLE meta(key TEXT, value TEXT)")
+    con.execute("INSERT INTO studies VALUES(1, 's', 6, 'm', 'v', '0123456789abcdef', 0, 'c',"
+                " NULL, '{}')")
+    for idx, status, exit_class, error in [
+            (0, "done", None, None), (1, "failed", "solver", "step budget"),
+            (2, "invalid", "bad_input", "p_out_bar: out of range"),
+            (3, "invalid", "bad_input", "speed_rpm: out of range"),
+            (4, "pending", None, None), (5, "running", None, None)]:
+        con.execute("INSERT INTO cases(study_id, idx, status, exit_class, error, wall_time_s)"
+                    " VALUES(1, ?, ?, ?, ?, 1.0)", (idx, status, exit_class, error))
+    con.commit()
+    con.row_factory = sqlite3.Row
+    return con
+
+
+def test_invalid_cases_are_counted_and_listed_beside_the_failed(tmp_path):
+    from vdvp_report import report
+
+    con = _status_db(tmp_path / "s.db")
+    st = data.solver_statistics(con, "s")
+    assert (st["n"], st["done"], st["failed"], st["invalid"], st["open"]) == (6, 1, 1, 2, 2)
+
+    cases = [dict(r, factors={}, scalars={}) for r in con.execute(
+        "SELECT * FROM cases ORDER BY idx")]
+    rep = report.Report(str(tmp_path), cli=None)
+    report.failures_section(rep, con, [("s", cases)])
+    html_text = "".join(rep.sections[-1][2])
+    assert rep.sections[-1][1] == "Failed, invalid and warned cases"
+    for idx, status, reason in [(1, "failed", "step budget"),
+                                (2, "invalid", "p_out_bar: out of range"),
+                                (3, "invalid", "speed_rpm: out of range")]:
+        assert (f"<tr><td>s</td><td>{idx}</td><td>{status}</td>"
+                f"<td>{'solver' if status == 'failed' else 'bad_input'}</td>"
+                f"<td>{reason}</td></tr>") in html_text
+
+    report.duty_studies_section(rep, [{"name": "s", "model_version": "m+duty"}], {"s": cases})
+    html_text = "".join(rep.sections[-1][2])
+    assert "<th>failed</th><th>invalid</th>" in html_text
+    assert "<tr><td>s</td><td>6</td><td>1</td><td>1</td><td>2</td>" in html_text
+
+    class Cli:
+        def version(self):
+            return {"version": "v", "git_sha": "g", "model_version": "m"}
+
+    rep.cli = Cli()
+    report.provenance_section(rep, con, str(tmp_path / "s.db"),
+                              [dict(r) for r in con.execute("SELECT * FROM studies")])
+    html_text = "".join(rep.sections[-1][2])
+    assert "<th>done/failed/invalid/open</th>" in html_text
+    assert "<td>1/1/2/2</td>" in html_text

@@ -129,6 +129,7 @@ def latest_fit(con, kind="surrogate"):
 def solver_statistics(con, study_name):
     r = con.execute(
         "SELECT count(*) AS n, sum(status = 'done') AS done, sum(status = 'failed') AS failed,"
+        " sum(status = 'invalid') AS invalid,"
         " sum(status IN ('pending', 'running')) AS open, sum(wall_time_s) AS wall_s,"
         " avg(wall_time_s) AS mean_wall_s, max(wall_time_s) AS max_wall_s, sum(steps) AS steps,"
         " sum(rhs_evals) AS rhs_evals, sum(jac_evals) AS jac_evals,"

@@ -529,26 +529,29 @@ def duty_studies_section(rep, rows, cases_by_name):
     parts = rep.section("duty-studies", "Duty-cycle and valve-sizing studies in the database")
     parts.append("<p>Their cases are duty-cycle runs (the duty evaluator of the batch engine), not "
                  "full-model revolutions, so they have no chamber figures; vdvp size-valve keeps "
-                 "one small study per stage and candidate batch. Failed cases are listed below "
-                 "with the others.</p>")
+                 "one small study per stage and candidate batch. Failed and invalid cases are "
+                 "listed below with the others.</p>")
     body = []
     for s in rows:
         cs = cases_by_name.get(s["name"], [])
         done = sum(1 for c in cs if c["status"] == "done")
         failed = sum(1 for c in cs if c["status"] == "failed")
+        invalid = sum(1 for c in cs if c["status"] == "invalid")
         body.append(f"<tr><td>{esc(s['name'])}</td><td>{len(cs)}</td><td>{done}</td>"
-                    f"<td>{failed}</td><td>{esc(s.get('model_version') or '')}</td></tr>")
+                    f"<td>{failed}</td><td>{invalid}</td>"
+                    f"<td>{esc(s.get('model_version') or '')}</td></tr>")
     parts.append('<table><tr><th>study</th><th>cases</th><th>done</th><th>failed</th>'
-                 '<th>model version</th></tr>' + "".join(body) + "</table>")
+                 '<th>invalid</th><th>model version</th></tr>' + "".join(body) + "</table>")
 
 
 def failures_section(rep, con, all_cases):
-    parts = rep.section("failures", "Failed and warned cases")
+    parts = rep.section("failures", "Failed, invalid and warned cases")
     rows = []
     for sname, cs in all_cases:
         for c in cs:
-            if c["status"] == "failed":
-                rows.append((sname, c["idx"], "failed", c.get("exit_class") or "–",
+            # 'invalid': the case's input was refused (exit class bad_input), never retried.
+            if c["status"] in ("failed", "invalid"):
+                rows.append((sname, c["idx"], c["status"], c.get("exit_class") or "–",
                              c.get("error") or "(no message)"))
             elif c["status"] == "done":
                 for w in data.case_warnings(c):
@@ -557,7 +560,7 @@ def failures_section(rep, con, all_cases):
                 rows.append((sname, c["idx"], c["status"], "–",
                              "not evaluated yet (interrupted or running sweep)"))
     if not rows:
-        parts.append("<p>No failed or warned case.</p>")
+        parts.append("<p>No failed, invalid or warned case.</p>")
         return
     parts.append('<table class="fails"><tr><th>study</th><th>case</th><th>status</th>'
                  '<th>exit class</th><th>reason</th></tr>' + "".join(
@@ -585,7 +588,8 @@ def provenance_section(rep, con, db_path, srows):
         st = data.solver_statistics(con, s["name"])
         rows.append(
             f"<tr><td>{esc(s['name'])}</td><td>{s['n_cases']}</td><td>{st['done'] or 0}/"
-            f"{st['failed'] or 0}/{st['open'] or 0}</td><td>{esc(s['model_version'])}</td>"
+            f"{st['failed'] or 0}/{st['invalid'] or 0}/{st['open'] or 0}</td>"
+            f"<td>{esc(s['model_version'])}</td>"
             f"<td>{esc(s['vdvp_version'])} {esc(s['git_sha'][:12])}"
             f"{' dirty' if s['git_dirty'] else ''}</td><td>{esc(s['created_at'])}</td>"
             f"<td>{esc(s['finished_at'] or 'unfinished')}</td>"
@@ -593,7 +597,7 @@ def provenance_section(rep, con, db_path, srows):
             f"<td>{st['steps'] or 0:,} / {st['rhs_evals'] or 0:,} / {st['jac_evals'] or 0:,} / "
             f"{st['solver_failures'] or 0}</td><td>{len(data.runs(con, s['name']))}</td></tr>")
     parts.append('<table><caption>Studies and solver statistics (sums over cases)</caption><tr>'
-                 '<th>study</th><th>cases</th><th>done/failed/open</th><th>model</th>'
+                 '<th>study</th><th>cases</th><th>done/failed/invalid/open</th><th>model</th>'
                  '<th>vdvp, git</th><th>created</th><th>finished</th>'
                  '<th>wall time total / mean [s]</th><th>steps / RHS / Jacobians / failures</th>'
                  '<th>sweep runs</th></tr>' + "".join(rows) + "</table>")
