@@ -7,25 +7,10 @@
 #include "common/error.hpp"
 #include "common/json.hpp"
 #include "studies/json_io.hpp"
+#include "studies/json_path.hpp"
 
 namespace vdvp::cli {
 namespace {
-
-std::vector<std::string> split(const std::string& path) {
-  std::vector<std::string> out;
-  size_t start = 0;
-  while (true) {
-    const size_t dot = path.find('.', start);
-    out.push_back(path.substr(start, dot - start));
-    if (dot == std::string::npos) break;
-    start = dot + 1;
-  }
-  return out;
-}
-
-bool is_index(const std::string& s) {
-  return !s.empty() && s.size() < 10 && s.find_first_not_of("0123456789") == std::string::npos;
-}
 
 // Inside a document inlined from `file`, the references it holds are relative to `file`: make
 // the ones the readers know absolute so they still resolve once moved into another document.
@@ -79,7 +64,7 @@ void apply_override(InputDocument& doc, const std::string& assignment) {
   } catch (const nlohmann::json::parse_error&) {
     value = text;  // not JSON: a string, so --set name=foo needs no quotes
   }
-  const std::vector<std::string> seg = split(path);
+  const std::vector<std::string> seg = studies::split_dotted_path(path);
   nlohmann::json* node = &doc.json;
   std::string ref_file = doc.ref_file, at;
   for (size_t i = 0; i < seg.size(); ++i) {
@@ -95,7 +80,7 @@ void apply_override(InputDocument& doc, const std::string& assignment) {
     }
     const bool last = i + 1 == seg.size();
     if (node->is_array()) {
-      if (!is_index(s))
+      if (!studies::is_array_index(s))
         throw InputError(where, (at.empty() ? "the document" : at) +
                                     " is an array: address its elements by index, not \"" + s +
                                     "\"");

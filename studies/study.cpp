@@ -17,6 +17,7 @@
 #include "studies/design.hpp"
 #include "studies/duty_evaluator.hpp"
 #include "studies/json_io.hpp"
+#include "studies/json_path.hpp"
 
 namespace vdvp::studies {
 namespace {
@@ -101,22 +102,6 @@ void check_design_size(double count, const json& base, const std::string& what,
   }
 }
 
-std::vector<std::string> split_path(const std::string& path) {
-  std::vector<std::string> out;
-  size_t start = 0;
-  while (true) {
-    const size_t dot = path.find('.', start);
-    out.push_back(path.substr(start, dot - start));
-    if (dot == std::string::npos) break;
-    start = dot + 1;
-  }
-  return out;
-}
-
-bool is_index(const std::string& s) {
-  return !s.empty() && s.size() < 10 && s.find_first_not_of("0123456789") == std::string::npos;
-}
-
 bool is_identifier(const std::string& s) {
   if (s.empty() || std::isdigit(static_cast<unsigned char>(s[0]))) return false;
   for (char c : s) {
@@ -150,7 +135,7 @@ const json* walk(const json& root, const std::vector<std::string>& segments, boo
         return nullptr;
       }
       node = &(*node)[s];
-    } else if (node->is_array() && is_index(s) && std::stoul(s) < node->size()) {
+    } else if (node->is_array() && is_array_index(s) && std::stoul(s) < node->size()) {
       node = &(*node)[std::stoul(s)];
     } else {
       *why = at + " is " +
@@ -191,7 +176,7 @@ Factor parse_factor(const json& j, size_t i, const json& base, const std::string
   }
   f.path = j["path"].get<std::string>();
   f.where = at + " (" + f.path + ")";
-  f.segments = split_path(f.path);
+  f.segments = split_dotted_path(f.path);
   for (const auto& s : f.segments) {
     if (s.empty()) throw InputError(file, f.where + ": empty segment in path");
   }
