@@ -11,11 +11,10 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
+#include "cli/duty_inputs.hpp"
 #include "common/error.hpp"
 #include "common/units.hpp"
 #include "control/flow_gain.hpp"
-#include "control/io/duty_cycle_io.hpp"
-#include "control/io/system_io.hpp"
 #include "control/nlp_bound.hpp"
 
 namespace vdvp::cli {
@@ -28,7 +27,8 @@ using nlohmann::json;
 constexpr double kTextFlowGain = 5.0, kTextRatedFlow = 25.0;
 
 struct FlowGainArgs {
-  std::string system, cycle, desired = "steady", csv;
+  DutyInputPaths in;
+  std::string desired = "steady", csv;
   double margin = 1.0;
   int nlp_nodes = 40;
   bool json = false;
@@ -82,15 +82,11 @@ int run_flow_gain(const FlowGainArgs& a) {
     throw InputError("--margin", "expected a finite factor >= 1, got " + std::to_string(a.margin));
   if (a.nlp_nodes != 0 && a.nlp_nodes < 2)
     throw InputError("--nlp-nodes", "expected 0 (no bound) or at least 2 nodes");
-  const control::DutySystem sys = control::load_duty_system(a.system);
-  control::CycleReadOptions ro;
-  if (sys.surrogates)
-    ro.range = control::range_from_surrogates(*sys.surrogates, sys.surrogate_source);
-  const control::DutyCycle cycle = control::read_duty_cycle(a.cycle, ro);
-  if (cycle.events.empty())
-    throw InputError(control::sidecar_path(a.cycle),
-                     "\"events\": the cycle has none, so there is nothing to size the valve "
-                     "against (expected an events table, control-notes Sec. 4)");
+  const DutyInputs in = load_duty_inputs(a.in, {},
+                                         "so there is nothing to size the valve against (expected "
+                                         "an events table, control-notes Sec. 4)");
+  const control::DutySystem& sys = in.system;
+  const control::DutyCycle& cycle = in.cycle;
   control::FlowGainOptions o;
   o.desired =
       a.desired == "model" ? control::DesiredBeta::kModel : control::DesiredBeta::kSteadyInverse;
@@ -233,9 +229,8 @@ std::function<int()> add_analyze_flow_gain(CLI::App& analyze) {
       "flow-gain",
       "valve flow-gain requirement over a duty cycle (Sec. 8.1, Eq. 8.1-8.4) and "
       "the NLP lower bound per event");
-  s->add_option("SYSTEM", a->system, "control system JSON (studies/control/*.json)")->required();
-  s->add_option("--cycle", a->cycle, "duty cycle CSV with its JSON sidecar (events required)")
-      ->required();
+  add_duty_input_options(*s, a->in, "control system JSON (studies/control/*.json)",
+                         "duty cycle CSV with its JSON sidecar (events required)");
   s->add_option("--desired", a->desired,
                 "desired beta(t): steady (the steady inverse rate-limited by each event's rise "
                 "time, default) or model (beta of the system simulated over the cycle)")

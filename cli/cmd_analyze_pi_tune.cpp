@@ -13,9 +13,8 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
+#include "cli/duty_inputs.hpp"
 #include "common/error.hpp"
-#include "control/io/duty_cycle_io.hpp"
-#include "control/io/system_io.hpp"
 #include "control/pi_tuning.hpp"
 
 namespace vdvp::cli {
@@ -25,7 +24,8 @@ namespace {
 using nlohmann::json;
 
 struct PiTuneArgs {
-  std::string system, cycle, model = "linearised", write;
+  DutyInputPaths in;
+  std::string model = "linearised", write;
   double target_ms = 20, gm_db = 6, pm_deg = 45;
   std::vector<double> at_times;  // the cycle's state at these times instead of its events
   bool json = false;
@@ -66,8 +66,8 @@ Worst worst_of(const std::vector<control::LoopAssessment>& v) {
 
 // The system file with the tuned gains and how they were made.
 void write_system(const PiTuneArgs& a, const control::PiTuning& t, const std::string& command) {
-  std::ifstream in(a.system);
-  if (!in) throw InputError(a.system, "cannot read the system file");
+  std::ifstream in(a.in.system);
+  if (!in) throw InputError(a.in.system, "cannot read the system file");
   nlohmann::ordered_json j = nlohmann::ordered_json::parse(in);  // the file's key order kept
   nlohmann::ordered_json& c = j["controller"];
   c["kp"] = t.kp;
@@ -100,17 +100,15 @@ void write_system(const PiTuneArgs& a, const control::PiTuning& t, const std::st
 int run_pi_tune(const PiTuneArgs& a, const std::string& command) {
   if (!(a.target_ms >= 0 && std::isfinite(a.target_ms)))
     throw InputError("--target-ms", "expected a finite time >= 0");
-  const control::DutySystem sys = control::load_duty_system(a.system);
-  if (sys.controller != control::ControllerKind::kPi)
-    throw InputError(a.system, std::string("\"controller\": pi-tune tunes a PI system, not ") +
-                                   control::controller_name(sys.controller));
-  control::CycleReadOptions ro;
-  if (sys.surrogates)
-    ro.range = control::range_from_surrogates(*sys.surrogates, sys.surrogate_source);
-  const control::DutyCycle cycle = control::read_duty_cycle(a.cycle, ro);
-  if (cycle.events.empty())
-    throw InputError(control::sidecar_path(a.cycle),
-                     "\"events\": the cycle has none, so there are no operating points to tune at");
+  const auto pi_only = [&](const control::DutySystem& sys) {
+    if (sys.controller != control::ControllerKind::kPi)
+      throw InputError(a.in.system, std::string("\"controller\": pi-tune tunes a PI system, not ") +
+                                        control::controller_name(sys.controller));
+  };
+  const DutyInputs in =
+      load_duty_inputs(a.in, pi_only, "so there are no operating points to tune at");
+  const control::DutySystem& sys = in.system;
+  const control::DutyCycle& cycle = in.cycle;
   control::PiTuningOptions o;
   o.target_rise_s = 1e-3 * a.target_ms;
   o.gain_margin_db_min = a.gm_db;
@@ -216,11 +214,9 @@ std::function<int()> add_analyze_pi_tune(CLI::App& analyze) {
       "pi-tune",
       "PI gains by the text's procedure (Sec. 8.2.3): least response time with gain margin "
       ">= 6 dB and phase margin >= 45 deg at every operating point of a cycle");
-  s->add_option("SYSTEM", a->system, "PI control system JSON (studies/control/*.json)")->required();
-  s->add_option("--cycle", a->cycle,
-                "duty cycle CSV with its JSON sidecar (its events give the "
-                "operating points)")
-      ->required();
+  add_duty_input_options(*s, a->in, "PI control system JSON (studies/control/*.json)",
+                         "duty cycle CSV with its JSON sidecar (its events give the "
+                         "operating points)");
   s->add_option("--target-ms", a->target_ms,
                 "target response time [ms] (default 20, the text's; 0: as fast as the margins "
                 "allow)");
@@ -239,7 +235,7 @@ std::function<int()> add_analyze_pi_tune(CLI::App& analyze) {
               "worst_gain_margin_db, worst_phase_margin_deg, points: [...], skipped: [...], "
               "system_gains: {...}}");
   return [a, s]() {
-    std::string cmd = "vdvp analyze pi-tune " + a->system + " --cycle " + a->cycle;
+    std::string cmd = "vdvp analyze pi-tune " + a->in.system + " --cycle " + a->in.cycle;
     if (s->count("--target-ms")) {
       std::ostringstream t;
       t << a->target_ms;

@@ -5,17 +5,17 @@
 #include <memory>
 
 #include "cli/commands.hpp"
+#include "cli/duty_inputs.hpp"
 #include "common/units.hpp"
 #include "control/duty_run.hpp"
-#include "control/io/duty_cycle_io.hpp"
-#include "control/io/system_io.hpp"
 #include "studies/sim_output.hpp"
 
 namespace vdvp::cli {
 namespace {
 
 struct DutyArgs {
-  std::string system, cycle, plant = "simplified", timeseries;
+  DutyInputPaths in;
+  std::string plant = "simplified", timeseries;
   bool json = false, allow_oscillation = false;
   double from = std::numeric_limits<double>::quiet_NaN();
   double to = std::numeric_limits<double>::quiet_NaN();
@@ -56,12 +56,10 @@ void print_text(const control::DutySystem& sys, const control::DutyRunOptions& o
 
 std::function<int()> setup(CLI::App& sub) {
   auto a = std::make_shared<DutyArgs>();
-  sub.add_option("SYSTEM", a->system,
-                 "control system JSON (studies/control/*.json): pump, surrogates, plant, valve, "
-                 "controller {type: baseline | pi | fblz}")
-      ->required();
-  sub.add_option("--cycle", a->cycle, "duty cycle CSV with its JSON sidecar (studies/cycles/)")
-      ->required();
+  add_duty_input_options(sub, a->in,
+                         "control system JSON (studies/control/*.json): pump, surrogates, plant, "
+                         "valve, controller {type: baseline | pi | fblz}",
+                         "duty cycle CSV with its JSON sidecar (studies/cycles/)");
   sub.add_option("--plant", a->plant, "plant: simplified (8.13-8.16, default) or full (Ch. 3, 6)")
       ->check(CLI::IsMember({"simplified", "full"}));
   sub.add_flag("--json", a->json,
@@ -77,11 +75,9 @@ std::function<int()> setup(CLI::App& sub) {
   sub.add_option("--from", a->from, "start the run at this cycle time [s] (default: its start)");
   sub.add_option("--to", a->to, "end the run at this cycle time [s] (default: its end)");
   return [a]() {
-    const control::DutySystem sys = control::load_duty_system(a->system);
-    control::CycleReadOptions ro;
-    if (sys.surrogates)
-      ro.range = control::range_from_surrogates(*sys.surrogates, sys.surrogate_source);
-    const control::DutyCycle cycle = control::read_duty_cycle(a->cycle, ro);
+    const DutyInputs in = load_duty_inputs(a->in, {});
+    const control::DutySystem& sys = in.system;
+    const control::DutyCycle& cycle = in.cycle;
     control::DutyRunOptions o;
     o.plant = a->plant == "full" ? control::PlantKind::kFull : control::PlantKind::kSimplified;
     o.t_from = a->from;

@@ -201,6 +201,19 @@ TEST(CliAnalyze, PiTuneBadInput) {
   r = run_vdvp({"analyze", "pi-tune", source_path("studies/control/pi-20hz.json"), "--cycle", cycle,
                 "--target-ms", "-1"});
   EXPECT_EQ(r.exit_code, 2) << describe(r);
+  // A cycle without events has no operating points: its sidecar is named.
+  const TempDir dir;
+  write_text(dir.file("none.csv"), read_text(cycle));
+  nlohmann::json side = read_json(source_path("studies/cycles/transmission.json"));
+  side["events"] = nlohmann::json::array();
+  write_json(dir.file("none.json"), side);
+  r = run_vdvp({"analyze", "pi-tune", source_path("studies/control/pi-20hz.json"), "--cycle",
+                dir.file("none.csv")});
+  EXPECT_EQ(r.exit_code, 2) << describe(r);
+  EXPECT_NE(r.err.find("none.json: \"events\": the cycle has none, so there are no operating "
+                       "points to tune at"),
+            std::string::npos)
+      << r.err;
 }
 
 }  // namespace
