@@ -79,7 +79,8 @@ int run_surrogate(const SurrogateArgs& a) {
   // its case links are committed in one transaction (killed before COMMIT: SQLite rolls it
   // back, old state); 3. rename(2) puts the file in place atomically (new row and new file).
   // The one window, between COMMIT and rename, leaves the new row, which holds the whole
-  // file's JSON, beside the old file and the complete .tmp: nothing is truncated or lost.
+  // file's JSON, beside the old file and the complete .tmp: nothing is truncated or lost. The
+  // next fit written to the same --out removes such a stray .tmp (fits/output_file.hpp).
   int64_t fit_id = -1;
   write_json(a.out, file, [&] {
     if (a.no_store) return;

@@ -1,12 +1,14 @@
 #include "fits/output_file.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <vector>
 
 #include "common/error.hpp"
 
@@ -15,6 +17,30 @@ namespace vdvp::fits {
 namespace {
 
 std::string reason(const std::string& what) { return what + ": " + std::strerror(errno); }
+
+// The temporaries `<name>.tmp.<pid>` beside `path` left by writes whose process is gone (killed
+// between its fsync and its rename): named by this function, and no live process will rename
+// them. A pid that is alive, or not ours to signal (EPERM), is left alone, so two writers of the
+// same file never remove each other's temporary. Best effort: a write does not fail for them.
+void remove_stale_temporaries(const std::string& path) {
+  const std::filesystem::path p(path);
+  const std::filesystem::path dir = p.parent_path().empty() ? "." : p.parent_path();
+  const std::string prefix = p.filename().string() + ".tmp.";
+  std::vector<std::filesystem::path> stale;
+  std::error_code ec;
+  for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(digits));
+    if (pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(pid, 0) == 0 || errno != ESRCH) continue;  // alive, or not ours to judge
+    std::error_code type_ec;
+    if (it->is_regular_file(type_ec)) stale.push_back(it->path());
+  }
+  for (const auto& f : stale) std::filesystem::remove(f, ec);
+}
 
 }  // namespace
 
@@ -64,6 +90,9 @@ void write_file_atomic(const std::string& path, const std::string& text,
     ::fsync(dfd);
     ::close(dfd);
   }
+  // Only now, with the new file in place: an earlier write killed before its rename left its
+  // complete temporary as the one copy of that file beside its committed fits row.
+  remove_stale_temporaries(path);
 }
 
 }  // namespace vdvp::fits

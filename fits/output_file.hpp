@@ -2,7 +2,9 @@
 // Writing a result file so that a reader never sees half of it: the text goes to
 // `<path>.tmp.<pid>` in the same directory, is fsynced, and only then replaces `path` by
 // rename(2), which is atomic on POSIX file systems. A failed write removes the temporary file
-// and leaves any previous `path` untouched.
+// and leaves any previous `path` untouched. A process killed between the fsync and the rename
+// cannot remove its temporary: the next successful write to `path` removes every
+// `<path>.tmp.<pid>` whose process no longer exists.
 #include <functional>
 #include <string>
 

@@ -84,6 +84,39 @@ TEST(OutputFile, FailureBeforeRenameKeepsTheOldFile) {
   EXPECT_EQ(files_in(t.path()), 1);
 }
 
+// A pid no process has: a child that exited and was reaped (until the kernel reuses it, which
+// takes the whole pid space to wrap).
+pid_t dead_pid() {
+  const pid_t pid = fork();
+  if (pid == 0) _exit(0);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return pid;
+}
+
+TEST(OutputFile, RemovesOnlyStaleTemporariesOfItsOwnFile) {
+  TempDir t;
+  const auto path = t.file("coeffs.json");
+  const std::string dead = std::to_string(dead_pid());
+  const std::string stale = path + ".tmp." + dead;
+  const std::string live = path + ".tmp." + std::to_string(getppid());  // another writer's
+  const std::string other_file = t.file("other.json.tmp." + dead);
+  const std::string not_a_pid = path + ".tmp.notes";
+  for (const auto& f : {stale, live, other_file, not_a_pid})
+    test_support::write_text(f, "{\"partial\": true}\n");
+  // A failed write keeps them (nothing new is in place yet).
+  EXPECT_THROW(write_file_atomic(path, "new\n", [] { throw std::runtime_error("db commit"); }),
+               std::runtime_error);
+  EXPECT_TRUE(std::filesystem::exists(stale));
+  write_file_atomic(path, "new\n");
+  EXPECT_EQ(read_text(path), "new\n");
+  EXPECT_FALSE(std::filesystem::exists(stale)) << stale;
+  EXPECT_TRUE(std::filesystem::exists(live)) << "a live process's temporary was removed";
+  EXPECT_TRUE(std::filesystem::exists(other_file)) << "another file's temporary was removed";
+  EXPECT_TRUE(std::filesystem::exists(not_a_pid));
+  EXPECT_EQ(files_in(t.path()), 4);
+}
+
 // vdvp fit's order (cli/cmd_fit.cpp): temporary file written and fsynced, then the fits row
 // committed, then the rename. SIGKILL at each point between them: the file under the final
 // name always has a committed fits row of the same content (never a file without its row), and
@@ -136,6 +169,10 @@ TEST(OutputFile, FileAndFitsRowAgreeAfterAKillAtAnyPoint) {
       EXPECT_EQ(file, old_fit);
       ASSERT_EQ(tmps.size(), 1u);  // nothing lost: the new file complete, beside the old one
       EXPECT_EQ(nlohmann::json::parse(read_text(tmps[0])), new_fit);
+      // The next run's write puts its file in place and removes the killed run's temporary.
+      write_file_atomic(path, new_fit.dump(2) + "\n");
+      EXPECT_EQ(nlohmann::json::parse(read_text(path)), new_fit);
+      EXPECT_FALSE(std::filesystem::exists(tmps[0])) << tmps[0];
     } else {
       EXPECT_EQ(rows, (std::vector<nlohmann::json>{old_fit, new_fit}));
       EXPECT_EQ(file, new_fit);
