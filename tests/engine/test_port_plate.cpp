@@ -4,9 +4,10 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
-#include "engine/port_plate.hpp"
-#include "engine/io/pump_io.hpp"
 #include "common/error.hpp"
+#include "engine/io/pump_io.hpp"
+#include "engine/port_plate.hpp"
+#include "sample_port_plate.hpp"
 
 namespace vdvp::engine {
 namespace {
@@ -17,21 +18,7 @@ constexpr double kDeg = kPi / 180.0;
 // The DESIGN starting geometry: l = L = 41 mm, R = 29 mm, groove tips given at beta_max 5.6 deg.
 StatorFrame frame() { return {0.041, 0.041, 0.029, 5.6 * kDeg}; }
 
-// Suction 110..250 deg, delivery 290..430 deg (wraps through 0). Face area per rad of overlap:
-// 27 mm * 4 mm = 108 mm^2/rad (suction), 27 mm * 3 mm = 81 mm^2/rad (delivery).
-PortPlate plate(bool with_grooves = true) {
-  PortPlate p;
-  p.suction = {110 * kDeg, 250 * kDeg, 4e-3, 27e-3, 80e-6};
-  p.delivery = {290 * kDeg, 430 * kDeg, 3e-3, 27e-3, 50e-6};
-  p.vane_half_angle_rad = 1.0 * kDeg;
-  if (with_grooves) {
-    // A delivery groove ahead of the delivery kidney start, tip at 275 deg at beta_ref.
-    p.grooves.push_back({true, 275 * kDeg, 25 * kDeg, 6.073e-6, 2 * kDeg});
-    // A suction groove behind the suction kidney end, tip at 262 deg.
-    p.grooves.push_back({false, 262 * kDeg, 20 * kDeg, 4e-6, 3 * kDeg});
-  }
-  return p;
-}
+using test_support::sample_plate;
 
 // Eq. 3.2-3.6 in vector form, written independently of the implementation: O3(beta), and the
 // point of the stator circle seen from O2 at psi.
@@ -111,7 +98,7 @@ TEST(StatorPointAngle, DirectionOfRigidBodyRotation) {
 }
 
 TEST(PortAreas, ZeroFarFromPortsAndMaxWhenFullyOver) {
-  const PortPlate p = plate(false);
+  const PortPlate p = sample_plate(false);
   const StatorFrame f = frame();
   const double alpha = 26.65 * kDeg;  // DC 1 of Table 1
   double hp, lp;
@@ -139,7 +126,7 @@ TEST(PortAreas, ZeroFarFromPortsAndMaxWhenFullyOver) {
 }
 
 TEST(PortAreas, PeriodicInPhi) {
-  const PortPlate p = plate();
+  const PortPlate p = sample_plate();
   const StatorFrame f = frame();
   for (double phi_deg = 0; phi_deg < 360; phi_deg += 7.3) {
     double a, b, la, lb;
@@ -156,7 +143,7 @@ TEST(PortAreas, PeriodicInPhi) {
 // A DC approaching the delivery kidney: at beta_ref it meets the groove tip (275 deg) before the
 // kidney (290 deg); the groove ramps to its area over 2 deg, then the face area takes over.
 TEST(PortAreas, GrooveRampAndMax) {
-  const PortPlate p = plate();
+  const PortPlate p = sample_plate();
   const StatorFrame f = frame();
   const double alpha = 10 * kDeg, b = f.beta_ref_rad;  // open interval = phi -+ 9 deg
   double hp, lp;
@@ -189,7 +176,7 @@ double onset(const PortPlate& p, const StatorFrame& f, double alpha, double beta
 // as stator_point_angle predicts; the groove also shortens the gap between the ports when the
 // tip moves toward the suction side.
 TEST(PortAreas, GrooveTimingMovesWithBeta) {
-  const PortPlate p = plate();
+  const PortPlate p = sample_plate();
   const StatorFrame f = frame();
   const double alpha = 10 * kDeg, dv = p.vane_half_angle_rad;
   for (double beta_deg : {0.0, 1.12, 2.8, 5.6}) {
@@ -210,7 +197,7 @@ TEST(PortAreas, GrooveTimingMovesWithBeta) {
 // A groove whose tip moved into its kidney vanishes; one whose length no longer reaches the
 // kidney edge is cut off.
 TEST(PortAreas, GrooveVanishesAndDisconnects) {
-  PortPlate p = plate(false);
+  PortPlate p = sample_plate(false);
   const StatorFrame f = frame();
   p.grooves.push_back({true, 288.5 * kDeg, 6 * kDeg, 6.073e-6, 1 * kDeg});
   const double b_ref = f.beta_ref_rad;
@@ -243,7 +230,7 @@ TEST(PortAreas, GrooveVanishesAndDisconnects) {
 }
 
 TEST(GenerateAreas, TableMatchesPointModel) {
-  const PortPlate p = plate();
+  const PortPlate p = sample_plate();
   const StatorFrame f = frame();
   const std::vector<double> alpha{26.65 * kDeg, 24.65 * kDeg, 26.15 * kDeg};
   const std::vector<double> betas{0.2 * 5.6 * kDeg, 0.5 * 5.6 * kDeg, 5.6 * kDeg};
@@ -297,7 +284,7 @@ TEST(PortPlateJson, RoundTripAndValues) {
 }
 
 TEST(PortPlateJson, ErrorsNameTheKey) {
-  const auto good = to_json(plate());
+  const auto good = to_json(sample_plate());
   auto expect_error = [&](nlohmann::json j, const std::string& key) {
     try {
       parse_port_plate(j, "pump.json");
@@ -364,7 +351,7 @@ TEST(PortPlateJson, ErrorsNameTheKey) {
     expect_error(j, "relief_groove");
   }
   expect_error(nlohmann::json::array(), "object");
-  EXPECT_EQ(plate().IsValid(), "");
+  EXPECT_EQ(sample_plate().IsValid(), "");
 }
 
 }  // namespace
