@@ -1,6 +1,6 @@
 #pragma once
-// Helpers every test folder needs: a temporary directory removed at scope exit, whole-file text
-// I/O, and the message of the InputError a call throws.
+// Helpers every test folder needs: a temporary directory removed at scope exit (and a fixture
+// holding one per test), whole-file text I/O, and the message of the InputError a call throws.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -47,6 +47,20 @@ inline std::string read_text(const std::string& path) {
 inline void write_text(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
 }
+
+// A fixture with a fresh temporary directory per test (dir_), removed afterwards; write() puts a
+// file under it, creating the directories on its way, and returns its path.
+class TempDirTest : public ::testing::Test {
+ protected:
+  std::string write(const std::string& name, const std::string& text) {
+    const std::filesystem::path p = tmp_.path() / name;
+    std::filesystem::create_directories(p.parent_path());
+    write_text(p.string(), text);
+    return p.string();
+  }
+  TempDir tmp_;
+  const std::filesystem::path& dir_ = tmp_.path();
+};
 
 // The message of the InputError f throws; a test failure (and "") when it throws none.
 inline std::string error_of(const std::function<void()>& f) {

@@ -17,17 +17,7 @@ using nlohmann::json;
 using test_support::error_of;
 
 // A fresh directory per test, removed afterwards.
-class JsonFile : public ::testing::Test {
- protected:
-  std::string write(const std::string& name, const std::string& text) {
-    const fs::path p = tmp_.path() / name;
-    fs::create_directories(p.parent_path());
-    test_support::write_text(p.string(), text);
-    return p.string();
-  }
-  test_support::TempDir tmp_;
-  const fs::path& dir_ = tmp_.path();
-};
+class JsonFile : public test_support::TempDirTest {};
 
 TEST_F(JsonFile, LoadsValidFile) {
   const auto p = write("a.json", R"({"x": [1, 2], "y": {"z": "w"}})");

@@ -30,26 +30,14 @@ using test_support::error_of;
 constexpr CaseCheck kSchema = CaseCheck::schema_only;
 
 // A temporary study tree: pumps/p.json, cases/c.json and the study under doe/.
-class StudyTest : public ::testing::Test {
+class StudyTest : public test_support::TempDirTest {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("vdvp_study_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
     write("pumps/p.json", R"({"vanes": 7, "geometry": {"R_mm": 29.0, "spans_deg": [53.3, 49.3]}})");
     write("cases/c.json", R"({"pump": "../pumps/p.json", "operating_point": {
         "speed_rpm": 1500, "p_out_bar": 5.2, "displacement_fraction": 1.0,
         "temperature_C": 50, "air_fraction": 0.005}, "model": {"revolutions": 4}})");
     study_path_ = (dir_ / "doe" / "s.json").string();
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    fs::create_directories(p.parent_path());
-    std::ofstream(p) << text;
-    return p.string();
   }
   // A study around the temporary case with the given factors and design.
   Study parse(const std::string& factors, const std::string& design) {
@@ -67,7 +55,6 @@ class StudyTest : public ::testing::Test {
     EXPECT_NE(msg.find(part), std::string::npos) << "expected \"" << part << "\" in: " << msg;
   }
 
-  fs::path dir_;
   std::string study_path_;
 };
 
