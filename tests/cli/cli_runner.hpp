@@ -3,6 +3,7 @@
 // stderr captured to files, a wall-clock limit (a hang is a failure, not a stuck test), and a
 // temporary directory for fixtures built from the shipped inputs.
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -96,6 +97,26 @@ inline RunResult run_vdvp(const std::vector<std::string>& args, double timeout_s
   r.err = read_text(err_file);
   return r;
 }
+
+// A test suite whose tests share one vdvp run (a run costs up to seconds): before the first
+// test, Derived::run(dir) writes its inputs into the suite's temporary directory and runs vdvp;
+// the tests read dir_ and run_; the directory is removed after the last test.
+template <class Derived>
+class SharedRunSuite : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    run_ = new RunResult(Derived::run(*dir_));
+  }
+  static void TearDownTestSuite() {
+    delete run_;
+    run_ = nullptr;
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static inline TempDir* dir_ = nullptr;
+  static inline RunResult* run_ = nullptr;
+};
 
 // For assertion messages: everything a failing check needs to be understood.
 inline std::string describe(const RunResult& r) {

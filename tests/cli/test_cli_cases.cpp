@@ -26,27 +26,19 @@ nlohmann::json two_speed_study(const std::string& name) {
           {"design", {{"type", "full_factorial"}}}};
 }
 
-class CasesWarnings : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = new TempDir;
-    write_json(dir_->file("study.json"), two_speed_study("speeds"));
-    sweep_ = new RunResult(run_vdvp(
-        {"sweep", dir_->file("study.json"), "--db", dir_->file("r.db"), "--strict", "-q"}, 120));
+// One --strict sweep of the two-speed study, shared by the tests (run_).
+class CasesWarnings : public SharedRunSuite<CasesWarnings> {
+ public:
+  static RunResult run(const TempDir& dir) {
+    write_json(dir.file("study.json"), two_speed_study("speeds"));
+    return run_vdvp({"sweep", dir.file("study.json"), "--db", dir.file("r.db"), "--strict", "-q"},
+                    120);
   }
-  static void TearDownTestSuite() {
-    delete sweep_;
-    delete dir_;
-  }
-  static TempDir* dir_;
-  static RunResult* sweep_;
 };
-TempDir* CasesWarnings::dir_ = nullptr;
-RunResult* CasesWarnings::sweep_ = nullptr;
 
 TEST_F(CasesWarnings, StrictSweepStoresThenExitsFour) {
-  EXPECT_EQ(sweep_->exit_code, 4) << describe(*sweep_);
-  EXPECT_NE(sweep_->err.find("--status warning"), std::string::npos) << describe(*sweep_);
+  EXPECT_EQ(run_->exit_code, 4) << describe(*run_);
+  EXPECT_NE(run_->err.find("--status warning"), std::string::npos) << describe(*run_);
   // Both cases were stored as done: --strict does not lose results.
   const RunResult all =
       run_vdvp({"cases", "--db", dir_->file("r.db"), "--study", "speeds", "--format", "json"});

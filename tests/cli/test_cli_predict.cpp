@@ -41,21 +41,18 @@ json temp_air_study(const std::string& base) {
       {"design", {{"type", "full_factorial"}}}};
 }
 
-class CliPredictCustomSpec : public ::testing::Test {
+// One sweep of the temperature x air study (run_), fitted by each test.
+class CliPredictCustomSpec : public SharedRunSuite<CliPredictCustomSpec> {
+ public:
+  static RunResult run(const TempDir& dir) {
+    db_ = dir.file("ta.db");
+    write_json(dir.file("base.json"), tiny_base());
+    write_json(dir.file("ta.json"), temp_air_study(dir.file("base.json")));
+    return run_vdvp({"sweep", dir.file("ta.json"), "--db", db_, "-q", "--threads", "2"}, 240);
+  }
+
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new TempDir();
-    db_ = dir_->file("ta.db");
-    write_json(dir_->file("base.json"), tiny_base());
-    write_json(dir_->file("ta.json"), temp_air_study(dir_->file("base.json")));
-    sweep_ = new RunResult(
-        run_vdvp({"sweep", dir_->file("ta.json"), "--db", db_, "-q", "--threads", "2"}, 240));
-  }
-  static void TearDownTestSuite() {
-    delete sweep_;
-    delete dir_;
-  }
-  void SetUp() override { ASSERT_EQ(sweep_->exit_code, 0) << describe(*sweep_); }
+  void SetUp() override { ASSERT_EQ(run_->exit_code, 0) << describe(*run_); }
 
   static std::string spec(const json& j, const std::string& name) {
     const std::string p = dir_->file(name);
@@ -70,13 +67,8 @@ class CliPredictCustomSpec : public ::testing::Test {
     return run_vdvp(a);
   }
 
-  static TempDir* dir_;
-  static std::string db_;
-  static RunResult* sweep_;
+  static inline std::string db_;
 };
-TempDir* CliPredictCustomSpec::dir_ = nullptr;
-std::string CliPredictCustomSpec::db_;
-RunResult* CliPredictCustomSpec::sweep_ = nullptr;
 
 TEST_F(CliPredictCustomSpec, TheBuiltInFitRefusesTheStudyAndACustomSpecFitsIt) {
   // The 8.17-8.19 specs cannot be fitted to a temperature x air study (9 points, constant speed).

@@ -69,31 +69,24 @@ json tiny_study(const std::string& base) {
           {"design", {{"type", "one_at_a_time"}, {"base_label", "Baseline"}}}};
 }
 
-class CliReport : public ::testing::Test {
+// One sweep of the tiny study (run_); the report of it goes to out_.
+class CliReport : public SharedRunSuite<CliReport> {
+ public:
+  static RunResult run(const TempDir& dir) {
+    db_ = dir.file("tiny.db");
+    out_ = dir.file("report");
+    write_json(dir.file("tiny-base.json"), tiny_base());
+    write_json(dir.file("tiny.json"), tiny_study(dir.file("tiny-base.json")));
+    return run_vdvp({"sweep", dir.file("tiny.json"), "--db", db_, "-q"}, 120);
+  }
+
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new TempDir();
-    db_ = dir_->file("tiny.db");
-    write_json(dir_->file("tiny-base.json"), tiny_base());
-    write_json(dir_->file("tiny.json"), tiny_study(dir_->file("tiny-base.json")));
-    sweep_ = new RunResult(run_vdvp({"sweep", dir_->file("tiny.json"), "--db", db_, "-q"}, 120));
-    out_ = dir_->file("report");
-  }
-  static void TearDownTestSuite() {
-    delete sweep_;
-    delete dir_;
-  }
-  static TempDir* dir_;
-  static std::string db_, out_;
-  static RunResult* sweep_;
+  static inline std::string db_, out_;
 };
-TempDir* CliReport::dir_ = nullptr;
-std::string CliReport::db_, CliReport::out_;
-RunResult* CliReport::sweep_ = nullptr;
 
 TEST_F(CliReport, SweepHasFailedCases) {
   // Exit 3: the sweep completed but cases failed (results/README.md).
-  EXPECT_EQ(sweep_->exit_code, 3) << describe(*sweep_);
+  EXPECT_EQ(run_->exit_code, 3) << describe(*run_);
 }
 
 // The page and every figure of the manifest: PNGs of the manifest's size, axes with units.

@@ -60,23 +60,13 @@ void expect_numeric_csv(const Csv& c, const std::string& what) {
 }
 
 // One run at the Table 2 point serves the JSON and both CSV checks (each run costs ~0.3 s).
-class SimulateTable2 : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = new TempDir;
-    run_ = new RunResult(
-        run_vdvp({"simulate", source_path("studies/cases/table2.json"), "--json", "--profile",
-                  dir_->file("profile.csv"), "--timeseries", dir_->file("timeseries.csv")}));
+class SimulateTable2 : public SharedRunSuite<SimulateTable2> {
+ public:
+  static RunResult run(const TempDir& dir) {
+    return run_vdvp({"simulate", source_path("studies/cases/table2.json"), "--json", "--profile",
+                     dir.file("profile.csv"), "--timeseries", dir.file("timeseries.csv")});
   }
-  static void TearDownTestSuite() {
-    delete run_;
-    delete dir_;
-  }
-  static TempDir* dir_;
-  static RunResult* run_;
 };
-TempDir* SimulateTable2::dir_ = nullptr;
-RunResult* SimulateTable2::run_ = nullptr;
 
 TEST_F(SimulateTable2, JsonHasEveryContractKeyAndNoNonFiniteValue) {
   ASSERT_EQ(run_->exit_code, 0) << describe(*run_);
