@@ -23,12 +23,22 @@ std::string surrogate_with(const TempDir& dir, const std::string& name, size_t f
   return dir.file(name);
 }
 
-TEST(StudyValidation, OutOfRangeLevelIsRefusedBeforeAnyDatabaseExists) {
+// Sweeps that study in a fresh directory, expecting the refusal: exit 2 and no results
+// database. Returns the run for the message checks.
+RunResult expect_refused_before_any_database(const std::string& name, size_t factor,
+                                             const std::string& key, const nlohmann::json& value) {
+  SCOPED_TRACE(name);
   const TempDir dir;
   const std::string db = dir.file("results.db");
   const RunResult r =
-      run_vdvp({"sweep", surrogate_with(dir, "typo.json", 0, "max", 55000), "--db", db, "--quiet"});
+      run_vdvp({"sweep", surrogate_with(dir, name, factor, key, value), "--db", db, "--quiet"});
   EXPECT_EQ(r.exit_code, 2) << describe(r);
+  EXPECT_FALSE(std::filesystem::exists(db)) << db;
+  return r;
+}
+
+TEST(StudyValidation, OutOfRangeLevelIsRefusedBeforeAnyDatabaseExists) {
+  const RunResult r = expect_refused_before_any_database("typo.json", 0, "max", 55000);
   // speed levels 600, 18733.3, 36866.7, 55000: point 32 is the first beyond 20000 rpm.
   EXPECT_NE(r.err.find("typo.json: design point 32 (speed_rpm=36866.666666666664, p_out_bar=5, "
                        "displacement_fraction=0.2): "),
@@ -36,37 +46,26 @@ TEST(StudyValidation, OutOfRangeLevelIsRefusedBeforeAnyDatabaseExists) {
       << describe(r);
   EXPECT_NE(r.err.find("operating_point.speed_rpm"), std::string::npos) << describe(r);
   EXPECT_TRUE(r.out.empty()) << describe(r);
-  EXPECT_FALSE(std::filesystem::exists(db)) << db;
 }
 
 TEST(StudyValidation, NegativeOutletPressureIsRefused) {
-  const TempDir dir;
-  const std::string db = dir.file("results.db");
-  const RunResult r =
-      run_vdvp({"sweep", surrogate_with(dir, "neg.json", 1, "min", -5), "--db", db, "--quiet"});
-  EXPECT_EQ(r.exit_code, 2) << describe(r);
+  const RunResult r = expect_refused_before_any_database("neg.json", 1, "min", -5);
   EXPECT_NE(r.err.find("neg.json: design point 0 (speed_rpm=600, p_out_bar=-5, "),
             std::string::npos)
       << describe(r);
   EXPECT_NE(r.err.find("operating_point.p_out_bar"), std::string::npos) << describe(r);
-  EXPECT_FALSE(std::filesystem::exists(db)) << db;
 }
 
 // 500 bar passed the engine (its bound was the oil model's); the case range table refuses it,
 // on the plain design points, naming the factor and the point; no database is created.
 TEST(StudyValidation, OutletPressureAboveAnyRatingIsRefusedNamingTheFactor) {
-  const TempDir dir;
-  const std::string db = dir.file("results.db");
-  const RunResult r =
-      run_vdvp({"sweep", surrogate_with(dir, "p500.json", 1, "max", 500), "--db", db, "--quiet"});
-  EXPECT_EQ(r.exit_code, 2) << describe(r);
+  const RunResult r = expect_refused_before_any_database("p500.json", 1, "max", 500);
   // p_out levels 5, 170, 335, 500: point 8 (600 rpm, 335 bar, 20 %) is the first beyond 250.
   EXPECT_NE(r.err.find("p500.json: design point 8 (speed_rpm=600, p_out_bar=335, "
                        "displacement_fraction=0.2): factor factors[1] (operating_point.p_out_bar): "
                        "value 335 is out of range: expected -0.9 <= value <= 250"),
             std::string::npos)
       << describe(r);
-  EXPECT_FALSE(std::filesystem::exists(db)) << db;
 }
 
 // A pump naming an area file relative to itself, used through a case and a study in other
