@@ -3,6 +3,7 @@
 // file and the key.
 #include <gtest/gtest.h>
 
+#include "step_cycle.hpp"
 #include "tests/cli/cli_runner.hpp"
 
 namespace vdvp::cli::testing {
@@ -12,27 +13,7 @@ using nlohmann::json;
 
 class CliSizeValve : public ::testing::Test {
  protected:
-  void SetUp() override {
-    std::string csv = "t_s,speed_rpm,p_ref_bar,load_a_bar_per_lpm2,load_b_bar_per_lpm\n";
-    for (int i = 0; i <= 12; ++i)
-      csv += std::to_string(i / 10.0) + ",2000," + (i < 2 ? "6" : "10") + ",0.00444444,0.0733333\n";
-    write_text(dir_.file("step.csv"), csv);
-    write_text(dir_.file("step.json"), R"J({
-      "name": "step", "provenance": "synthetic", "source": "test_cli_size_valve", "pump": "reference",
-      "temperature_C": 50, "air_fraction": 0.03, "p_tank_bar_abs": 1.01325,
-      "warmup_s": 0, "max_gap_s": 0.2,
-      "columns": {"t_s": {"unit": "s"}, "speed_rpm": {"unit": "rpm", "interpolation": "linear"},
-                  "p_ref_bar": {"unit": "bar", "interpolation": "hold"},
-                  "load_a_bar_per_lpm2": {"unit": "bar/(L/min)^2", "interpolation": "hold"},
-                  "load_b_bar_per_lpm": {"unit": "bar/(L/min)", "interpolation": "hold"}},
-      "limits": {"p_floor_bar": 3.0, "below_ref_margin_bar": 0.5,
-                 "tracking_bands": [{"speed_max_rpm": 5500, "band_bar": 1.0}]},
-      "events": [{"t_start_s": 0.2, "t_end_s": 1.2, "kind": "p_ref_step", "direction": "up",
-                  "label": "step 6 -> 10 bar",
-                  "targets": {"rise_time_s": 0.1, "delay_s": 0.05, "overshoot_bar": 1.0,
-                              "error_band_bar": 1.0}}]
-    })J");
-  }
+  void SetUp() override { test_support::write_step_cycle(dir_, "test_cli_size_valve"); }
 
   json study() const {
     return json::parse(R"({
