@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "common/error.hpp"
+#include "oscillator.hpp"
 #include "solvers/ode.hpp"
 
 namespace vdvp::solvers {
@@ -99,15 +100,7 @@ TEST(CvodeIntegrator, RobertsonMatchesReferenceAtT40) {
 }
 
 // Harmonic oscillator y'' = -y: the global error must fall as the tolerance is tightened.
-class Oscillator : public OdeSystem {
- public:
-  int size() const override { return 2; }
-  bool rhs(double, const double* y, double* f) override {
-    f[0] = y[1];
-    f[1] = -y[0];
-    return true;
-  }
-};
+using test_support::Oscillator;
 
 TEST(CvodeIntegrator, ErrorShrinksWithTolerance) {
   double err_prev = 1e9;
@@ -161,14 +154,7 @@ TEST(CvodeIntegrator, DenseOutputInsideStep) {
 }
 
 // Quadratures: q' = y for the oscillator y = sin t gives q = 1 - cos t exactly.
-class OscillatorWithIntegral : public Oscillator {
- public:
-  int quadrature_size() const override { return 1; }
-  bool quadrature_rhs(double, const double* y, double* q) override {
-    q[0] = y[0];
-    return true;
-  }
-};
+using test_support::OscillatorWithIntegral;
 
 TEST(CvodeIntegrator, QuadratureIntegratesOutput) {
   OscillatorWithIntegral sys;

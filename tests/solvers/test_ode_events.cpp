@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/error.hpp"
+#include "oscillator.hpp"
 #include "solvers/ode.hpp"
 
 namespace vdvp::solvers {
@@ -380,20 +381,7 @@ TEST(CvodeEvents, BadDirectionIsInputError) {
 }
 
 // q' = y for y = sin t gives q = 1 - cos t.
-class OscillatorWithIntegral : public OdeSystem {
- public:
-  int size() const override { return 2; }
-  bool rhs(double, const double* y, double* f) override {
-    f[0] = y[1];
-    f[1] = -y[0];
-    return true;
-  }
-  int quadrature_size() const override { return 1; }
-  bool quadrature_rhs(double, const double* y, double* q) override {
-    q[0] = y[0];
-    return true;
-  }
-};
+using test_support::OscillatorWithIntegral;
 
 // reinit from y = (0, 1) at t = 1 makes y = sin(t - 1): q(2) = 2 (1 - cos 1). The counters go on.
 TEST(CvodeEvents, ReinitKeepsQuadraturesAndCounters) {
