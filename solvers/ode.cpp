@@ -25,6 +25,9 @@ std::string OdeOptions::IsValid(int n) const {
   if (max_order < 1 || max_order > 5) return "max_order must be 1..5";
   if (max_steps < 1) return "max_steps must be >= 1";
   if (max_event_log < 0) return "max_event_log must be >= 0";
+  if (jacobian_update_steps < 0) return "jacobian_update_steps must be >= 0";
+  if (setup_update_steps < 0) return "setup_update_steps must be >= 0";
+  if (!(gamma_change_limit >= 0.0)) return "gamma_change_limit must be >= 0";
   return "";
 }
 
@@ -155,6 +158,16 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& system, const OdeOptions& o)
   check(CVodeSetMaxOrd(impl_->mem, o.max_order), "CVodeSetMaxOrd");
   check(CVodeSetMaxNumSteps(impl_->mem, o.max_steps), "CVodeSetMaxNumSteps");
   check(CVodeSetMaxErrTestFails(impl_->mem, 20), "CVodeSetMaxErrTestFails");
+  if (o.jacobian_update_steps > 0)
+    check(CVodeSetJacEvalFrequency(impl_->mem, o.jacobian_update_steps),
+          "CVodeSetJacEvalFrequency");
+  if (o.setup_update_steps > 0)
+    check(CVodeSetLSetupFrequency(impl_->mem, o.setup_update_steps), "CVodeSetLSetupFrequency");
+  if (o.gamma_change_limit > 0)
+    check(CVodeSetDeltaGammaMaxLSetup(impl_->mem, o.gamma_change_limit),
+          "CVodeSetDeltaGammaMaxLSetup");
+  if (o.stability_limit_detection)
+    check(CVodeSetStabLimDet(impl_->mem, SUNTRUE), "CVodeSetStabLimDet");
   if (system.quadrature_size() > 0) {
     impl_->q = N_VNew_Serial(system.quadrature_size(), impl_->ctx);
     install_fast_vector_ops(impl_->q);

@@ -75,6 +75,13 @@ struct OdeOptions {
   long max_steps = 500000;            // per call to advance()
   bool use_analytic_jacobian = true;  // else CVODE's internal difference quotient
   long max_event_log = 100000;        // events kept in the log; later ones are counted, not kept
+  // Newton/Jacobian reuse and BDF stability (CVODE's defaults when 0/false): steps between
+  // Jacobian updates (msbj), between linear-solver setups (msbp), the relative change of gamma
+  // that forces a setup (dgmax), and the detection of BDF stability limits at orders 3-5.
+  int jacobian_update_steps = 0;
+  int setup_update_steps = 0;
+  double gamma_change_limit = 0.0;
+  bool stability_limit_detection = false;
   // "" when valid, else the name of the bad field and why.
   std::string IsValid(int n) const;
 };

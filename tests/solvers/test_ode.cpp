@@ -188,6 +188,32 @@ TEST(CvodeIntegrator, QuadratureIntegratesOutput) {
   EXPECT_NEAR(q, 1 - std::cos(1.0), 1e-7);
 }
 
+// Jacobian and setup reuse and the BDF stability-limit detection change the work, not the
+// solution: Robertson at t = 40 still matches its reference.
+TEST(CvodeIntegrator, NewtonReuseAndStabilityLimitSettingsKeepTheSolution) {
+  Robertson sys;
+  OdeOptions o;
+  o.rtol = 1e-8;
+  o.atol = {1e-12, 1e-16, 1e-12};
+  o.jacobian_update_steps = 100;
+  o.setup_update_steps = 40;
+  o.gamma_change_limit = 0.5;
+  o.stability_limit_detection = true;
+  CvodeIntegrator cv(sys, o);
+  const double y0[3] = {1, 0, 0};
+  cv.reset(0, y0);
+  cv.set_stop_time(40.0);
+  cv.step_to(40.0);
+  EXPECT_NEAR(cv.state()[0], 0.7158270687, 1e-6);
+  EXPECT_NEAR(cv.state()[2], 0.2841637457, 1e-6);
+  OdeOptions bad;
+  bad.jacobian_update_steps = -1;
+  EXPECT_FALSE(bad.IsValid(3).empty());
+  bad = OdeOptions{};
+  bad.gamma_change_limit = -0.1;
+  EXPECT_FALSE(bad.IsValid(3).empty());
+}
+
 TEST(CvodeIntegrator, RejectsBadOptions) {
   Relax sys;
   OdeOptions o;
