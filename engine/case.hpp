@@ -84,13 +84,17 @@ struct SolverSettings {
 };
 
 struct RunSettings {
-  int min_revolutions = 3;  // the steady test needs three: the first is discarded
+  // Simulated revolutions before the steady test may stop the run. The test compares means over
+  // a one-revolution window moved in eighths of a revolution, so it can stop at 1.25 (engine/
+  // simulate.cpp); a higher value forces a longer run.
+  int min_revolutions = 1;
   int max_revolutions = 60;
-  // Steady when the change of mean Q_A and mean M_1 between successive revolutions, plus its
-  // extrapolated remainder, is below this (relative; engine/simulate.cpp).
+  // Steady when the change of the one-revolution means of Q_A and M_1 over a window step, plus
+  // its extrapolated remainder, is below this (relative; engine/simulate.cpp).
   double steady_tol = 1e-3;
-  int average_revolutions = 3;   // results are means over up to this many last revolutions
-                                 // (never the first)
+  int average_revolutions = 3;  // results are means over up to this many last revolutions, as
+                                // many as fit after the first
+
   double duration_s = 0;         // free stator: simulate this long (0: until steady)
   double output_dphi_deg = 0.5;  // profile and time-series resolution
   long max_steps = 3000000;      // integrator step budget for the whole run

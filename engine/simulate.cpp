@@ -14,6 +14,10 @@ namespace vdvp::engine {
 
 namespace {
 constexpr double kPi = std::numbers::pi;
+constexpr int kWindowSteps = 8;        // steady-test window steps per revolution
+constexpr double kMomentFloor = 0.01;  // N m: the smallest scale of a moment's change
+constexpr int kStored = kQuadCount;    // history slot of the stored mass (after the quadratures)
+constexpr double kStoredShare = 0.05;  // scale of the stored mass: 5 % of the mass drawn
 
 SignalStats stats_of(const std::vector<Observables>& s, double Observables::*m, double period) {
   std::vector<double> x;
@@ -75,18 +79,20 @@ double sampled_p_d_gauge(const Case& c, const FullPumpModel& model, double t, co
   return 0.0;
 }
 
-// The steady test's error estimate for one monitor from its last three revolution means x:
-// the last change d plus the remainder of a geometric decay at the observed rate rho (d rho /
-// (1 - rho)), relative to |x| (floored at scale). A rate of 1/2 or more is no decay the
+// The steady test's error estimate for one monitor from its last three window means x: the last
+// change d plus the remainder of a geometric decay at the observed rate rho (d rho / (1 - rho)),
+// relative to |x| floored at scale (of_value), or to scale alone for a monitor whose steady value
+// is zero. A rate of 1/2 or more is no decay the
 // extrapolation can trust (scatter or a slow drift): the remainder is then the larger change.
-double steady_error(const std::vector<std::vector<double>>& history, int i, double scale) {
+double steady_error(const std::vector<std::vector<double>>& history, int i, double scale,
+                    bool of_value = true) {
   const size_t n = history.size();
   const double x = history[n - 1][i];
   const double d = std::abs(x - history[n - 2][i]);
   const double d_prev = std::abs(history[n - 2][i] - history[n - 3][i]);
   const double rho = d_prev > 0 ? d / d_prev : 0.0;
   const double rest = rho < 0.5 ? d * rho / (1 - rho) : std::max(d, d_prev);
-  return (d + rest) / std::max(std::abs(x), scale);
+  return (d + rest) / (of_value ? std::max(std::abs(x), scale) : scale);
 }
 
 // A finished case's final state moved to this case's operating point: the port and DC pressures
@@ -180,77 +186,102 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
   int max_revs = c.run.max_revolutions;
   if (free && t_end_free > 0) max_revs = static_cast<int>(std::ceil(t_end_free / period - 1e-9));
 
-  // Sampled states of the current revolution; only the last one is turned into observables.
+  // The steady test moves a one-revolution window in steps of a window step (an eighth of a
+  // revolution where the output grid allows): at periodic steady state the mean over any one
+  // revolution is the same, so once the start-up transient has left the window the means agree
+  // and the run can stop between whole revolutions. The transient lasts a fraction of a revolution
+  // (every DC meets its ports once), so the first window that excludes it closes after ~1.3
+  // revolutions, where comparing whole revolutions needed three (the first one discarded).
+  const int per_check = n_out % kWindowSteps == 0 ? n_out / kWindowSteps : n_out;
+  const int checks_per_rev = n_out / per_check;
+  const long max_samples = static_cast<long>(max_revs) * n_out;
+  const long min_samples = static_cast<long>(c.run.min_revolutions) * n_out;
+  // Sampled states of the last revolution (a ring of n_out); only they become observables.
   std::vector<double> samples(static_cast<size_t>(n_out) * n);
   std::vector<Observables> rev(n_out);
-  std::vector<double> q_prev(kQuadCount, 0.0), q_now(kQuadCount, 0.0), means(kQuadCount, 0.0);
-  std::vector<std::vector<double>> history;  // exact per-revolution means
-  const double m_scale = 0.01;               // N m: M_1 can cross zero, compare against this floor
+  std::vector<double> q_now(kQuadCount, 0.0), means(kQuadCount, 0.0);
+  std::vector<std::vector<double>> q_at(1, std::vector<double>(kQuadCount, 0.0));  // per step
+  std::vector<std::vector<double>> history;  // one-revolution window means at every step
   const double q_scale = 1e-3 * units::kM3sPerLpm;
-  for (int k = 0; k < max_revs; ++k) {
-    for (int j = 1; j <= n_out; ++j) {
-      const double t = (static_cast<double>(k) * n_out + j) * dt_out;
-      try {
-        while (cv.time() < t) {
-          cv.one_step(t + period);
-          if (cv.steps() > c.run.max_steps)
-            throw SolverError("step budget of " + std::to_string(c.run.max_steps) +
-                              " steps exhausted (run.max_steps)");
-        }
-      } catch (const SolverError& e) {
-        throw SolverError(std::string(e.what()) + " [" + where_in_run(c, cv.time()) + "]");
+  long s_end = 0;
+  for (long s = 1; s <= max_samples; ++s) {
+    const double t = static_cast<double>(s) * dt_out;
+    try {
+      while (cv.time() < t) {
+        cv.one_step(t + period);
+        if (cv.steps() > c.run.max_steps)
+          throw SolverError("step budget of " + std::to_string(c.run.max_steps) +
+                            " steps exhausted (run.max_steps)");
       }
-      double* yj = &samples[static_cast<size_t>(j - 1) * n];
-      cv.interpolate(t, yj);
-      check_physical(c, model, t, yj, sampled_p_d_gauge(c, model, t, yj));
-      if (opt.keep_timeseries) {
-        model.observe(t, yj, rev[j - 1]);
-        res.timeseries.push_back(rev[j - 1]);
-      }
+    } catch (const SolverError& e) {
+      throw SolverError(std::string(e.what()) + " [" + where_in_run(c, cv.time()) + "]");
     }
-    const double wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-    if (wall > c.run.max_wall_s)
-      throw SolverError("wall-time budget of " + std::to_string(c.run.max_wall_s) +
-                        " s exhausted after " + std::to_string(k + 1) +
-                        " revolutions (run.max_wall_s) [" + where_in_run(c, cv.time()) + "]");
-    // Exact revolution means from the quadratures.
-    cv.interpolate_quadrature((k + 1) * period, q_now.data());
-    std::vector<double> m_rev(kQuadCount);
-    for (int i = 0; i < kQuadCount; ++i) m_rev[i] = (q_now[i] - q_prev[i]) / period;
-    q_prev = q_now;
-    history.push_back(m_rev);
-    res.revolutions = k + 1;
-    // The start-up transient is gone after about one revolution (revolution 2 is within 1e-5 of
-    // revolution 10 in mean Q_A), so successive single-revolution means are compared: steady
-    // when the last change plus its trend-extrapolated remainder is below steady_tol.
-    const int nh = static_cast<int>(history.size());
-    if (nh >= 3) {
-      res.last_change = std::max(steady_error(history, kQuadQa, q_scale),
-                                 steady_error(history, kQuadM1, m_scale));
-      if (!free && k + 1 >= c.run.min_revolutions && res.last_change < c.run.steady_tol) {
-        res.steady = true;
-        break;
-      }
+    double* ys = &samples[static_cast<size_t>((s - 1) % n_out) * n];
+    cv.interpolate(t, ys);
+    check_physical(c, model, t, ys, sampled_p_d_gauge(c, model, t, ys));
+    if (opt.keep_timeseries) {
+      Observables o;
+      model.observe(t, ys, o);
+      res.timeseries.push_back(std::move(o));
+    }
+    s_end = s;
+    if (s % n_out == 0) {
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      if (wall > c.run.max_wall_s)
+        throw SolverError("wall-time budget of " + std::to_string(c.run.max_wall_s) +
+                          " s exhausted after " + std::to_string(s / n_out) +
+                          " revolutions (run.max_wall_s) [" + where_in_run(c, cv.time()) + "]");
+    }
+    if (s % per_check != 0) continue;
+    // Exact window means from the quadratures.
+    cv.interpolate_quadrature(t, q_now.data());
+    q_at.push_back(q_now);
+    const size_t k = q_at.size() - 1;
+    if (k < static_cast<size_t>(checks_per_rev)) continue;
+    std::vector<double> w(kQuadCount + 1);
+    for (int i = 0; i < kQuadCount; ++i) w[i] = (q_now[i] - q_at[k - checks_per_rev][i]) / period;
+    // The mass stored in the volumes over the window (out - in - floor): zero once periodic.
+    w[kStored] = w[kQuadMassOut] - w[kQuadMassIn] - w[kQuadMassFloor];
+    history.push_back(std::move(w));
+    if (history.size() < 3) continue;
+    // M_1 = M_DC + M_vo (3.82) can cross zero (55 degC / 1 % air); its change is measured on the
+    // size of its parts, which does not vanish there, never on its own mean alone.
+    const std::vector<double>& h = history.back();
+    const double m_scale = std::max({std::abs(h[kQuadMdc]), std::abs(h[kQuadMvo]), kMomentFloor});
+    // The stored mass is held to kStoredShare steady_tol of the mass drawn: a window that still
+    // fills or empties the volumes shows up in mass_balance_error (600 rpm, 20 %: 5e-4 at 1.25
+    // revolutions, where a periodic revolution gives 2e-6).
+    const double stored_scale = kStoredShare * std::abs(h[kQuadMassIn]);
+    res.last_change =
+        std::max({steady_error(history, kQuadQa, q_scale), steady_error(history, kQuadM1, m_scale),
+                  steady_error(history, kStored, std::max(stored_scale, 1e-300), false)});
+    if (!free && s >= min_samples && res.last_change < c.run.steady_tol) {
+      res.steady = true;
+      break;
     }
   }
+  res.revolutions = static_cast<double>(s_end) / n_out;
+  const double t_end = static_cast<double>(s_end) * dt_out;
   {
-    // Means over the last revolutions, up to average_revolutions of them, the first one (the
-    // transient) left out whenever there is another.
-    const int nh = static_cast<int>(history.size());
-    const int b = std::max(1, std::min(c.run.average_revolutions, nh - 1));
-    for (int i = 0; i < kQuadCount; ++i) {
-      double sum = 0;
-      for (int r = nh - b; r < nh; ++r) sum += history[r][i];
-      means[i] = sum / b;
-    }
+    // Means over the last whole revolutions, up to average_revolutions of them, as many as fit
+    // after the first revolution (the transient) and at least one.
+    const long k = static_cast<long>(q_at.size()) - 1;
+    const long fit = (k - checks_per_rev) / checks_per_rev;
+    const long b = std::max(1L, std::min<long>(c.run.average_revolutions, fit));
+    for (int i = 0; i < kQuadCount; ++i)
+      means[i] = (q_at[k][i] - q_at[k - b * checks_per_rev][i]) / (b * period);
   }
   if (free) res.steady = res.last_change < c.run.steady_tol;
-  const int last_rev = res.revolutions - 1;
+  // The last revolution's samples in time order (the ring starts at the oldest).
   for (int j = 0; j < n_out; ++j) {
-    const double t = (static_cast<double>(last_rev) * n_out + j + 1) * dt_out;
-    const double* yj = &samples[static_cast<size_t>(j) * n];
-    if (!opt.keep_timeseries) model.observe(t, yj, rev[j]);
+    const long sj = s_end - n_out + 1 + j;
+    const double t = static_cast<double>(sj) * dt_out;
+    const double* yj = &samples[static_cast<size_t>((sj - 1) % n_out) * n];
+    if (opt.keep_timeseries)
+      rev[j] = res.timeseries[res.timeseries.size() - n_out + j];
+    else
+      model.observe(t, yj, rev[j]);
     // A locked stator's holding pressure is known only now; a free one's p_D was checked.
     if (!model.free_stator()) check_physical(c, model, t, yj, rev[j].p_d_gauge);
   }
@@ -320,7 +351,7 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
   res.stator_natural_hz = stator_natural_frequency_hz(*c.pump, case_fluid(c).rho, res.beta_mean);
   res.solver = cv.stats();
   res.final_state.resize(n);
-  cv.interpolate(res.revolutions * period, res.final_state.data());
+  cv.interpolate(t_end, res.final_state.data());
   for (const auto& [k, v] : res.scalars(c))
     if (!std::isfinite(v))
       throw SolverError("the run produced a non-finite " + k +

@@ -38,12 +38,14 @@ struct SimulationResult {
   double eta_v = 0, eta_t = 0, eta_m = 0;  // (5.2)-(5.4) with m_p_mean
   double eta_t_text = 0, eta_m_text = 0;   // (5.3)-(5.4) with m_p_text_mean
   double stator_natural_hz = 0;            // with the vane and oil inertia (see scalars)
-  int revolutions = 0;
+  // Simulated time in shaft revolutions. The steady test moves a one-revolution window in
+  // eighths of a revolution, so a run may end between whole revolutions (e.g. 1.625).
+  double revolutions = 0;
   bool steady = false;
-  // Relative change of the steady-state monitors in the last revolution plus its extrapolated
-  // remainder (the steady test's error estimate).
+  // Relative change of the steady-state monitors' window means over the last window step plus its
+  // extrapolated remainder (the steady test's error estimate).
   double last_change = 0;
-  std::vector<double> final_state;  // the state at the end of the last revolution (WarmStart)
+  std::vector<double> final_state;  // the state at the end of the run (WarmStart)
   solvers::OdeStats solver;
   double wall_time_s = 0;
   double table_build_s = 0;

@@ -1,5 +1,6 @@
 #include "studies/evaluate.hpp"
 
+#include <cmath>
 #include <filesystem>
 
 #include "engine/io/case_io.hpp"
@@ -50,7 +51,7 @@ Evaluator engine_evaluator(bool record_profiles) {
     if (!r.steady) {
       out.status = "failed";
       out.exit_class = "solver_failure";
-      out.error = "no periodic steady state after " + std::to_string(r.revolutions) +
+      out.error = "no periodic steady state after " + std::to_string(std::lround(r.revolutions)) +
                   " revolutions (relative change " + std::to_string(r.last_change) + ")";
     }
     out.warnings = warnings_json(validity_warnings(c, r));  // stored with the case

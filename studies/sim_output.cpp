@@ -59,7 +59,8 @@ std::vector<ValidityWarning> validity_warnings(const engine::Case& c,
   const bool wants_steady =
       c.stator.kind == engine::StatorMode::Kind::kLocked || !(c.run.duration_s > 0);
   if (wants_steady && !r.steady)
-    w.push_back({"not_steady", "no periodic steady state after " + std::to_string(r.revolutions) +
+    w.push_back({"not_steady", "no periodic steady state after " +
+                                   std::to_string(std::lround(r.revolutions)) +
                                    " revolutions (relative change " + num(r.last_change) +
                                    ", tolerance " + num(c.run.steady_tol) +
                                    "): the means are those of the last revolutions, not settled"});

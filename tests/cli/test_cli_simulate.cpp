@@ -133,13 +133,15 @@ TEST_F(SimulateTable2, ProfileCsvHasOneRowPerOutputStepOfTheLastRevolution) {
 
 TEST_F(SimulateTable2, TimeseriesCsvCoversEveryRevolutionOfTheRun) {
   ASSERT_EQ(run_->exit_code, 0) << describe(*run_);
-  const int revs = nlohmann::json::parse(run_->out)["revolutions"].get<int>();
+  // Simulated revolutions: a run may stop between whole revolutions (the steady test's window
+  // moves in eighths), so 720 revs is a whole number of samples.
+  const double revs = nlohmann::json::parse(run_->out)["revolutions"].get<double>();
   const Csv c = read_csv(dir_->file("timeseries.csv"));
   ASSERT_FALSE(c.header.empty());
   EXPECT_EQ(c.header[0], "t_s");
   // One sample per 0.5 deg of every simulated revolution (the initial point may be included).
-  EXPECT_GE(c.rows.size(), static_cast<size_t>(720 * revs));
-  EXPECT_LE(c.rows.size(), static_cast<size_t>(720 * revs + 1));
+  EXPECT_GE(c.rows.size(), static_cast<size_t>(std::lround(720 * revs)));
+  EXPECT_LE(c.rows.size(), static_cast<size_t>(std::lround(720 * revs) + 1));
   expect_numeric_csv(c, "timeseries.csv");
   double prev = -1;
   for (const auto& row : c.rows) {
@@ -208,7 +210,8 @@ nlohmann::json table2_case(int revs = 0) {
 
 TEST(CliSimulate, WarningsInJsonAndTextAndStrictExitsFour) {
   TempDir dir;
-  nlohmann::json c = table2_case(2);
+  // One revolution: too short for the steady test (its window needs 1.25), so not steady.
+  nlohmann::json c = table2_case(1);
   c["pump"] = read_json(source_path("studies/pumps/reference.json"));
   c["pump"]["lines"]["A_filter_mm2"] = 15;  // a starved suction: the floor creates fluid
   c["operating_point"]["speed_rpm"] = 3000;
@@ -256,7 +259,7 @@ TEST(CliSimulate, SetOverridesValuesBeforeValidation) {
   const RunResult r = run_vdvp(
       {"simulate", source_path("studies/cases/table2.json"), "--json", "--set",
        "operating_point.speed_rpm=3000", "--set", "pump.lines.A_filter_mm2=15", "--set",
-       R"(model.run={"min_revolutions": 1, "max_revolutions": 2, "average_revolutions": 1})"});
+       R"(model.run={"min_revolutions": 2, "max_revolutions": 2, "average_revolutions": 1})"});
   ASSERT_EQ(r.exit_code, 0) << describe(r);
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j.at("speed_rpm").get<double>(), 3000.0);

@@ -1,23 +1,21 @@
 // End-to-end checks of the full model on the reference pump: conservation, the DESIGN.md targets
 // (Table 2 and Table 3 rows, stator dynamics) and convergence under refinement.
-#include "engine/simulate.hpp"
-#include "engine/io/pump_io.hpp"
-#include "engine/io/case_io.hpp"
-
 #include <gtest/gtest.h>
-
-#include "tests/engine/fixtures.hpp"
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 
+#include "common/error.hpp"
 #include "engine/case.hpp"
 #include "engine/geometry.hpp"
+#include "engine/io/case_io.hpp"
+#include "engine/io/pump_io.hpp"
 #include "engine/pump_components.hpp"
+#include "engine/simulate.hpp"
 #include "engine/stator.hpp"
-#include "common/error.hpp"
+#include "tests/engine/fixtures.hpp"
 
 namespace vdvp::engine {
 namespace {
@@ -45,8 +43,8 @@ TEST(Simulate, Table2Targets) {
   const SimulationResult& r = table2_result();
   EXPECT_NEAR(r.displacement * 1e6, 25.0, 0.05);
   EXPECT_NEAR(r.q_theoretical / kLpm, 37.5, 0.05);
-  EXPECT_NEAR(r.q_a.mean / kLpm, 35.3, 0.5);      // Table 2 simulated flow
-  EXPECT_NEAR(r.m_p_text_mean, 2.42, 0.05);       // Table 2 simulated torque, (3.41) as printed
+  EXPECT_NEAR(r.q_a.mean / kLpm, 35.3, 0.5);  // Table 2 simulated flow
+  EXPECT_NEAR(r.m_p_text_mean, 2.42, 0.05);   // Table 2 simulated torque, (3.41) as printed
   EXPECT_NEAR(r.eta_v, 0.94, 0.01);
   EXPECT_GT(r.m_p_text_mean, 2.06);               // above the theoretical torque
   EXPECT_GT(r.m_p_mean, 2.06);                    // the energy-consistent one too
@@ -77,7 +75,9 @@ TEST(Simulate, InflowEqualsOutflowForStiffOil) {
   nlohmann::json j = table2_json();
   std::ifstream in(std::string(VDVP_SOURCE_DIR) + "/studies/pumps/reference.json");
   nlohmann::json pump = nlohmann::json::parse(in);
-  pump["oil"] = {{"model", "constant"}, {"density_kg_m3", 860}, {"bulk_modulus_bar", 15000},
+  pump["oil"] = {{"model", "constant"},
+                 {"density_kg_m3", 860},
+                 {"bulk_modulus_bar", 15000},
                  {"viscosity_cP", 20}};
   j["pump"] = pump;
   j["operating_point"]["air_fraction"] = 0.0;
@@ -299,6 +299,48 @@ TEST(Simulate, SteadyTestStopsAfterThreeRevolutionsWithTheLongRunsOutputs) {
   EXPECT_NEAR(r.m_1.amplitude / l.m_1.amplitude, 1.0, 0.02);
   EXPECT_NEAR(r.m_p_mean / l.m_p_mean, 1.0, 0.02);
   EXPECT_NEAR(r.eta_v / l.eta_v, 1.0, 0.02);
+}
+
+// The steady test moves a one-revolution window in eighths of a revolution: the start-up
+// transient has left it after about a quarter revolution more, so the Table 2 point stops before
+// two revolutions (1.25; whole revolutions needed three), with the outputs of a 12-revolution run.
+TEST(Simulate, SteadyTestStopsBetweenWholeRevolutionsWithTheLongRunsOutputs) {
+  const SimulationResult& r = table2_result();
+  EXPECT_TRUE(r.steady);
+  EXPECT_LT(r.revolutions, 2.0);
+  EXPECT_EQ(r.last_revolution.size(), 720u);
+  Case c = make_case(table2_json());
+  c.run.min_revolutions = 12;
+  const SimulationResult l = simulate(c);
+  EXPECT_EQ(l.revolutions, 12.0);
+  EXPECT_NEAR(r.q_a.mean / l.q_a.mean, 1.0, 1e-4);
+  EXPECT_NEAR(r.q_a.amplitude / l.q_a.amplitude, 1.0, 1e-3);
+  EXPECT_NEAR(r.m_1.mean / l.m_1.mean, 1.0, 1e-3);
+  EXPECT_NEAR(r.m_1.amplitude / l.m_1.amplitude, 1.0, 1e-3);
+  EXPECT_NEAR(r.p_hp_mean / l.p_hp_mean, 1.0, 1e-5);
+  // The final state continues the run where it stopped (a warm start's source).
+  ASSERT_EQ(r.final_state.size(), l.final_state.size());
+}
+
+// Where mean M_1 nearly vanishes (55 and 110 degC with 1 % air: ~0.2 N m against a ~12 N m
+// ripple) its change is measured on the size of its parts M_DC and M_vo (3.82), not on the
+// 0.01 N m floor: 110 degC ran 99 revolutions (not steady at 60) with whole-revolution means.
+TEST(Simulate, SteadyTestSettlesWhereMeanM1IsNearZero) {
+  for (double T : {55.0, 110.0}) {
+    nlohmann::json j = table2_json();
+    j["operating_point"]["temperature_C"] = T;
+    j["operating_point"]["air_fraction"] = 0.01;
+    const SimulationResult r = simulate(make_case(j));
+    EXPECT_TRUE(r.steady) << T;
+    EXPECT_LT(r.revolutions, 2.0) << T;
+    EXPECT_LT(std::abs(r.m_1.mean), 0.05 * r.m_1.amplitude) << T;  // the case is the one meant
+    if (T == 110.0) {
+      j["model"] = {{"run", {{"min_revolutions", 8}}}};
+      const SimulationResult l = simulate(make_case(j));
+      EXPECT_NEAR(r.m_1.mean, l.m_1.mean, 0.01);
+      EXPECT_NEAR(r.q_a.mean / l.q_a.mean, 1.0, 1e-4);
+    }
+  }
 }
 
 // A warm start from a neighbouring finished case lands on the same steady state as a cold start.
