@@ -6,23 +6,27 @@
 # their own scale), the case where it occurs, the steps per revolution and revolutions per case.
 #   bash benchmarks/accuracy.sh [build/cli/vdvp] [WORKDIR]
 # RTOL / ATOL_PA (environment) are the defaults the tight run divides by 100 (engine/case.hpp).
+# The tight run also simulates at least TIGHT_MIN_REVS revolutions (default 3), so an early stop
+# of the default run's steady test shows up as an error too.
 # Exit 0 when every output is within 2 %, 1 otherwise.
 set -euo pipefail
 src=$(cd "$(dirname "$0")/.." && pwd)
 bin=$(realpath "${1:-$src/build/cli/vdvp}")
 dir=${2:-$(mktemp -d)}
-rtol=${RTOL:-1e-5} atol=${ATOL_PA:-5}
+rtol=${RTOL:-1e-5} atol=${ATOL_PA:-5} tight_revs=${TIGHT_MIN_REVS:-3}
 mkdir -p "$dir"
 studies="surrogate surrogate-validation sensitivity"
-python3 - "$src" "$dir" "$rtol" "$atol" $studies <<'EOF'
+python3 - "$src" "$dir" "$rtol" "$atol" "$tight_revs" $studies <<'EOF'
 import json, sys, os
 src, d, rtol, atol = sys.argv[1], sys.argv[2], float(sys.argv[3]), float(sys.argv[4])
+tight_revs = int(sys.argv[5])
 base = json.load(open(f"{src}/studies/cases/table2.json"))
 base["pump"] = f"{src}/studies/pumps/reference.json"
 json.dump(base, open(f"{d}/base-default.json", "w"))
-base["model"] = {"solver": {"rtol": rtol / 100, "atol_Pa": atol / 100}}
+base["model"] = {"solver": {"rtol": rtol / 100, "atol_Pa": atol / 100},
+                 "run": {"min_revolutions": tight_revs}}
 json.dump(base, open(f"{d}/base-tight.json", "w"))
-for s in sys.argv[5:]:
+for s in sys.argv[6:]:
     st = json.load(open(f"{src}/studies/doe/{s}.json"))
     for who in ("default", "tight"):
         st["base_case"] = f"{d}/base-{who}.json"

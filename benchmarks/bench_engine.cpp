@@ -61,7 +61,7 @@ void report_accuracy() {
         std::abs(a.m_1.mean - b.m_1.mean) / b.m_1.amplitude);
     // M_1 = M_DC + M_vo (3.82): where the two nearly cancel, the parts show the real accuracy.
     std::printf("               parts: mean M_DC %.6f vs %.6f (rel %.2e), mean M_vo %.6f vs %.6f "
-                "(rel %.2e); %d and %d revolutions\n",
+                "(rel %.2e); %.3g and %.3g revolutions\n",
                 a.m_dc_mean, b.m_dc_mean, rel(a.m_dc_mean, b.m_dc_mean), a.m_vo_mean, b.m_vo_mean,
                 rel(a.m_vo_mean, b.m_vo_mean), a.revolutions, b.revolutions);
   }
