@@ -63,6 +63,18 @@ double Hlp32Oil::log_density(double p_abs_Pa, double T_C) const {
   return std::log(density(p_abs_Pa, T_C));
 }
 
+OilModel::State OilModel::state(double p_abs_Pa, double T_C) const {
+  return {bulk_modulus(p_abs_Pa, T_C), bulk_modulus_dp(p_abs_Pa, T_C),
+          std::exp(log_density(p_abs_Pa, T_C))};
+}
+
+// The three functions above from one Tait evaluation; exp(log_density) is the density itself.
+OilModel::State Hlp32Oil::state(double p_abs_Pa, double T_C) const {
+  const Tait t = tait(p_abs_Pa, T_C);
+  const double c = 1.0 - kA1 * t.x;
+  return {kPaPerBar * c * (t.B + p_abs_Pa / kPaPerBar) / kA1, 1.0 / kA1 - t.x - 1.0, t.rho_T / c};
+}
+
 // mu = mu0*exp(B*(50 - T)/(C + T) + alpha(T)*p), T in degC, p in Pa.
 double Hlp32Oil::viscosity(double p_abs_Pa, double T_C) const {
   const double alpha = kAp0 + kAp1 * T_C + kAp2 * T_C * T_C;

@@ -22,6 +22,12 @@ class OilModel {
   // int dp / K from a model-fixed reference: ln(rho / rho_ref) of the density whose tangent
   // modulus is bulk_modulus(). The mass-conserving orifice form weighs flows with it.
   virtual double log_density(double p_abs_Pa, double T_C) const = 0;
+  // K, dK/dp and exp(log_density) at one point: the chamber right-hand side needs all three for
+  // every volume, and a model can share their work (one Tait logarithm for HLP32).
+  struct State {
+    double K, K_dp, rho_hat;
+  };
+  virtual State state(double p_abs_Pa, double T_C) const;
   // Throws InputError(where, ...) when (p, T) lies outside the model's stated validity range.
   virtual void check_range(double p_abs_Pa, double T_C, const std::string& where) const = 0;
 };
@@ -44,6 +50,7 @@ class Hlp32Oil final : public OilModel {
   double bulk_modulus_dp(double p_abs_Pa, double T_C) const override;
   double viscosity(double p_abs_Pa, double T_C) const override;
   double log_density(double p_abs_Pa, double T_C) const override;
+  State state(double p_abs_Pa, double T_C) const override;
   void check_range(double p_abs_Pa, double T_C, const std::string& where) const override;
 };
 

@@ -23,6 +23,7 @@ CaseFluid case_fluid(const Case& c) {
   f.orifice_c = p.flow.discharge_coefficient * std::sqrt(2.0 / f.rho);
   f.inv_ps = 1.0 / p.flow.tanh_scale;
   f.upstream_density = c.solver.orifice_density == OrificeDensity::kUpstream;
+  f.rho_hat_tank = f.point(p.lines.p_tank).rho_hat;
   return f;
 }
 
@@ -40,6 +41,16 @@ double CaseFluid::k_mix_dp(double p_abs) const {
 double CaseFluid::log_density(double p_abs) const {
   const double p = std::max(p_abs, 1e3);
   return air * std::log(p) + oil->log_density(p, T_C) + (p_abs - p) / k_mix(p);
+}
+
+CaseFluid::Point CaseFluid::point(double p_abs) const {
+  const double p = std::max(p_abs, 1e3);
+  const OilModel::State o = oil->state(p, T_C);
+  Point r{mixture_bulk_modulus(o.K, p, air), 0.0, o.rho_hat};
+  if (p_abs >= 1e3) r.K_dp = mixture_bulk_modulus_dp(o.K, o.K_dp, p, air);
+  if (air > 0) r.rho_hat *= std::exp(air * std::log(p));  // p^r_air: the air's int dp / p
+  if (p_abs < p) r.rho_hat *= std::exp((p_abs - p) / r.K);
+  return r;
 }
 
 void CaseFluid::orifice(double area, double dp, double& q, double& dq) const {
@@ -75,7 +86,8 @@ struct DisplacementChambers::Work final : Scratch {
         V(n),
         p(n),
         vdot(n),
-        L(n),
+        Kdp(n),
+        R(n),
         dn_dp(n),
         dn_dhp(n),
         dn_dlp(n),
@@ -86,11 +98,13 @@ struct DisplacementChambers::Work final : Scratch {
   std::vector<GeoRow> geo;
   std::vector<double> a_hp, a_lp, q_hp, q_lp, g_hp, g_lp, net, q_fl, dqfl_dp, dqfl_dhp, dqfl_dlp, K,
       V, p, vdot;
-  // Orifice density: L = ln rho per DC; the DC's net inflow and the ports' flows with their
-  // derivatives (d net / d p_i, p_hp, p_lp; delivery flow out of / suction flow into the DC by
-  // p_i and the port pressure). With the text's form they are the volume flows and +-g.
-  std::vector<double> L, dn_dp, dn_dhp, dn_dlp, dqd_dp, dqd_dhp, dqs_dp, dqs_dlp;
+  // Per DC: dK/dp and R = rho_hat (exp ln rho, CaseFluid::point); the DC's net inflow and the
+  // ports' flows with their derivatives (d net / d p_i, p_hp, p_lp; delivery flow out of /
+  // suction flow into the DC by p_i and the port pressure). With the text's orifice form they
+  // are the volume flows and +-g.
+  std::vector<double> Kdp, R, dn_dp, dn_dhp, dn_dlp, dqd_dp, dqd_dhp, dqs_dp, dqs_dlp;
   double phi = 0, omega = 0, beta = 0, beta_dot = 0;
+  CaseFluid::Point f_hp{}, f_lp{};  // the ports' fluid at p_hp, p_lp
   double p_hp = 0, p_lp = 0, q_in = 0, dqin = 0, q_delivery = 0, q_suction = 0;
   double q_in_lp = 0, dqin_lp = 0;  // the filter flow as the suction port receives it, d/dp_lp
   // The lookups and the purely kinematic terms depend on (phi, omega, beta, dbeta/dt) only.
@@ -234,13 +248,21 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
     kinematics(w);
   double m_dc = 0, m_psi = 0, m_tip = 0, q_kin = 0, q_del = 0, q_suc = 0, q_fl = 0;
   const bool up = f_.upstream_density;
-  const double L_hp = up ? f_.log_density(w.p_hp) : 0, L_lp = up ? f_.log_density(w.p_lp) : 0;
-  const double iK_hp = up ? 1 / f_.k_mix(w.p_hp) : 0, iK_lp = up ? 1 / f_.k_mix(w.p_lp) : 0;
+  // Every volume's K, dK/dp and density once per evaluation: derivatives() and jacobian() at
+  // the same context reuse them.
+  w.f_hp = f_.point(w.p_hp);
+  w.f_lp = f_.point(w.p_lp);
+  const double iK_hp = 1 / w.f_hp.K, iK_lp = 1 / w.f_lp.K, R_hp = w.f_hp.rho_hat,
+               R_lp = w.f_lp.rho_hat;
   double m_floor = 0;
   for (int i = 0; i < n_dc_; ++i) {
     const GeoRow& q = w.geo[i];
     const double p = y[i];
     w.p[i] = p;
+    const CaseFluid::Point fi = f_.point(p);
+    w.K[i] = fi.K;
+    w.Kdp[i] = fi.K_dp;
+    w.R[i] = fi.rho_hat;
     const double vdot = w.vdot[i];
     f_.orifice(w.a_hp[i], w.p_hp - p, w.q_hp[i], w.g_hp[i]);
     f_.orifice(w.a_lp[i], w.p_lp - p, w.q_lp[i], w.g_lp[i]);
@@ -251,8 +273,7 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
     double out_hp = -w.q_hp[i], do_p = w.g_hp[i], do_h = -w.g_hp[i];
     double su_lp = w.q_lp[i], ds_p = -w.g_lp[i], ds_l = w.g_lp[i];
     if (up) {
-      const double Li = f_.log_density(p), iKi = 1 / f_.k_mix(p);
-      w.L[i] = Li;
+      const double Ri = fi.rho_hat, iKi = 1 / fi.K;
       auto scale = [](double qv, double g, double e, double iK_up, double iK_dn, double& v,
                       double& d_up, double& d_dn) {
         // v = qv e with e = rho_up / rho_dn: dv/dp_up = e (g + qv / K_up), dv/dp_dn likewise.
@@ -261,19 +282,19 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
         d_dn = e * (-g - qv * iK_dn);
       };
       if (w.q_hp[i] > 0) {  // port -> DC
-        scale(w.q_hp[i], w.g_hp[i], std::exp(L_hp - Li), iK_hp, iKi, in_hp, dh_h, dh_p);
+        scale(w.q_hp[i], w.g_hp[i], R_hp / Ri, iK_hp, iKi, in_hp, dh_h, dh_p);
       } else if (w.q_hp[i] < 0) {  // DC -> port: the port receives -q rho_i / rho_hp
         double v, du, dd;
-        scale(-w.q_hp[i], w.g_hp[i], std::exp(Li - L_hp), iKi, iK_hp, v, du, dd);
+        scale(-w.q_hp[i], w.g_hp[i], Ri / R_hp, iKi, iK_hp, v, du, dd);
         out_hp = v;
         do_p = du;
         do_h = dd;
       }
       if (w.q_lp[i] > 0) {  // suction port -> DC
-        scale(w.q_lp[i], w.g_lp[i], std::exp(L_lp - Li), iK_lp, iKi, in_lp, dl_l, dl_p);
+        scale(w.q_lp[i], w.g_lp[i], R_lp / Ri, iK_lp, iKi, in_lp, dl_l, dl_p);
       } else if (w.q_lp[i] < 0) {  // DC -> suction port (a backflow)
         double v, du, dd;
-        scale(-w.q_lp[i], w.g_lp[i], std::exp(Li - L_lp), iKi, iK_lp, v, du, dd);
+        scale(-w.q_lp[i], w.g_lp[i], Ri / R_lp, iKi, iK_lp, v, du, dd);
         su_lp = -v;
         ds_p = -du;
         ds_l = -dd;
@@ -310,7 +331,7 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
     q_del += out_hp;
     q_suc += su_lp;
     q_fl += w.q_fl[i];
-    if (up) m_floor += w.q_fl[i] * std::exp(w.L[i]);
+    m_floor += w.q_fl[i] * w.R[i];
     w.V[i] = q[kV];
     if (!(w.V[i] > 0)) return false;
     if (vdot < 0) q_kin -= vdot;
@@ -327,32 +348,20 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
   w.q_delivery = q_del;
   w.q_suction = q_suc;
   f_.orifice(pump.lines.A_filter, pump.lines.p_tank - w.p_lp, w.q_in, w.dqin);  // (3.27)
-  const double L_t = up ? f_.log_density(pump.lines.p_tank) : 0;
+  const double R_t = f_.rho_hat_tank;
   w.q_in_lp = w.q_in;
   w.dqin_lp = -w.dqin;
   if (up) {
-    const double e = std::exp((w.q_in > 0 ? L_t : L_lp) - L_lp);
+    const double e = w.q_in > 0 ? R_t / R_lp : 1.0;
     w.q_in_lp = w.q_in * e;
     w.dqin_lp = e * (-w.dqin - (w.q_in > 0 ? w.q_in * iK_lp : 0.0));
   }
   // Mass flows over the density at tank pressure (for the balance; either orifice form).
-  {
-    auto rel = [&](double p_abs) {
-      return std::exp(f_.log_density(p_abs) - f_.log_density(pump.lines.p_tank));
-    };
-    out[kMassIn] = w.q_in * (w.q_in > 0 ? 1.0 : rel(w.p_lp));
-    const double qa = ctx.u[kQa];
-    // The delivery port gives q_a at its own density either way (the outlet orifice takes the
-    // text's form: a backflow arrives at the port's density, ~1e-3 off rho(p_A)).
-    out[kMassOut] = qa * rel(w.p_hp);
-    if (!up) {
-      m_floor = 0;
-      for (int i = 0; i < n_dc_; ++i) m_floor += w.q_fl[i] * rel(w.p[i]);
-    } else {
-      m_floor *= std::exp(-L_t);
-    }
-    out[kMassFloor] = m_floor;
-  }
+  out[kMassIn] = w.q_in * (w.q_in > 0 ? 1.0 : R_lp / R_t);
+  // The delivery port gives q_a at its own density either way (the outlet orifice takes the
+  // text's form: a backflow arrives at the port's density, ~1e-3 off rho(p_A)).
+  out[kMassOut] = ctx.u[kQa] * (R_hp / R_t);
+  out[kMassFloor] = m_floor / R_t;
   out[kMdc] = m_dc;
   out[kMvo0] = w.mvo0;
   out[kCadd] = w.c_add;
@@ -369,14 +378,11 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
 bool DisplacementChambers::derivatives(const Context& ctx, Scratch* s, double* f) const {
   Work& w = *static_cast<Work*>(s);
   const PortsAndLines& l = c_.pump->lines;
-  for (int i = 0; i < n_dc_; ++i) {
-    w.K[i] = f_.k_mix(w.p[i]);
-    f[i] = w.K[i] / w.V[i] * (w.net[i] + w.q_fl[i]);  // (3.1)
-  }
+  for (int i = 0; i < n_dc_; ++i) f[i] = w.K[i] / w.V[i] * (w.net[i] + w.q_fl[i]);  // (3.1)
   // (3.23) with the flow signs of (3.19): the port gains what the DCs push into it (erratum).
-  f[n_dc_] = f_.k_mix(w.p_hp) / l.V_HP * (w.q_delivery - ctx.u[kQa]);
-  f[n_dc_ + 1] = f_.k_mix(w.p_lp) / l.V_LP * (w.q_in_lp - w.q_suction);  // (3.26)
-  if (i_phi_ >= 0) f[i_phi_] = w.omega;                                  // d phi / dt, as in (3.10)
+  f[n_dc_] = w.f_hp.K / l.V_HP * (w.q_delivery - ctx.u[kQa]);
+  f[n_dc_ + 1] = w.f_lp.K / l.V_LP * (w.q_in_lp - w.q_suction);  // (3.26)
+  if (i_phi_ >= 0) f[i_phi_] = w.omega;                          // d phi / dt, as in (3.10)
   return true;
 }
 
@@ -384,13 +390,12 @@ bool DisplacementChambers::jacobian(const Context& ctx, Scratch* s, JacobianBloc
   Work& w = *static_cast<Work*>(s);
   const int hp = n_dc_, lp = n_dc_ + 1;
   const PortsAndLines& l = c_.pump->lines;
-  const double Khp = f_.k_mix(w.p_hp), Klp = f_.k_mix(w.p_lp);
+  const double Khp = w.f_hp.K, Klp = w.f_lp.K;
   auto& A = J.fx;
   auto& C = J.gx;
   for (int i = 0; i < n_dc_; ++i) {
     const double kv = w.K[i] / w.V[i];
-    A(i, i) =
-        f_.k_mix_dp(w.p[i]) / w.V[i] * (w.net[i] + w.q_fl[i]) + kv * (w.dn_dp[i] + w.dqfl_dp[i]);
+    A(i, i) = w.Kdp[i] / w.V[i] * (w.net[i] + w.q_fl[i]) + kv * (w.dn_dp[i] + w.dqfl_dp[i]);
     A(i, hp) = kv * (w.dn_dhp[i] + w.dqfl_dhp[i]);
     A(i, lp) = kv * (w.dn_dlp[i] + w.dqfl_dlp[i]);
     A(hp, i) = Khp / l.V_HP * w.dqd_dp[i];
@@ -410,9 +415,8 @@ bool DisplacementChambers::jacobian(const Context& ctx, Scratch* s, JacobianBloc
     C(kMpText, i) = q[kPsi];
   }
   C(kQin, lp) = -w.dqin;
-  A(hp, hp) +=
-      f_.k_mix_dp(w.p_hp) / l.V_HP * (w.q_delivery - ctx.u[kQa]) - Khp / l.V_HP * ctx.u[kGa];
-  A(lp, lp) += f_.k_mix_dp(w.p_lp) / l.V_LP * (w.q_in_lp - w.q_suction) + Klp / l.V_LP * w.dqin_lp;
+  A(hp, hp) += w.f_hp.K_dp / l.V_HP * (w.q_delivery - ctx.u[kQa]) - Khp / l.V_HP * ctx.u[kGa];
+  A(lp, lp) += w.f_lp.K_dp / l.V_LP * (w.q_in_lp - w.q_suction) + Klp / l.V_LP * w.dqin_lp;
   // q_a enters through its input: the port linearised it in p_hp itself (its conductance g_a
   // above); the composer adds its sensitivity through any other state (a line behind it).
   J.fu(hp, kQa) = -Khp / l.V_HP;

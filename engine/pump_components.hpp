@@ -23,6 +23,13 @@ struct CaseFluid {
   // ln(rho_mix) of the density whose tangent modulus is k_mix: d/dp = 1 / k_mix(p) exactly
   // (r_air ln p + the oil's int dp / K_oil, same 1 kPa floor).
   double log_density(double p_abs) const;
+  // k_mix, k_mix_dp and exp(log_density) at one pressure, with one oil evaluation: the density
+  // ratios of the upstream-density orifices are quotients of rho_hat, with no exp per flow.
+  struct Point {
+    double K, K_dp, rho_hat;
+  };
+  Point point(double p_abs) const;
+  double rho_hat_tank = 0;  // point(p_tank).rho_hat, set by case_fluid()
   // Turbulent orifice (3.19-3.20): q = Cd A tanh(dp/ps) sqrt(2|dp|/rho), and dq/d(dp).
   void orifice(double area, double dp, double& q, double& dq) const;
 };
