@@ -84,8 +84,10 @@ double dc_tau_quadrature(const PumpGeometry& g, double alpha, double phi, double
 
 // Revolution mean of the moment of inertia the vanes and the oil (density rho) add to the stator
 // at beta: sum_i < m_v (dlambda{1}/dbeta)^2 + rho V_s dr_o/dbeta gamma_o > over n_phi shaft
-// angles (the beta'' coefficient of M_vo, engine/pump_components.cpp) [kg m^2].
-double rotor_added_inertia(const PumpGeometry& g, double rho, double beta, int n_phi = 360);
+// angles (the beta'' coefficient of M_vo, engine/pump_components.cpp) [kg m^2]. The integrand
+// is smooth and periodic, so the rectangle rule converges spectrally: 36 angles agree with 3600
+// to 1e-15 on the reference pump (tests/engine/test_geometry.cpp).
+double rotor_added_inertia(const PumpGeometry& g, double rho, double beta, int n_phi = 36);
 
 // Geometric displacement: sum over DCs of V(ODC) - V(IDC) (Sec. 3.4, 3.17-3.18) [m^3/rev].
 double displacement(const PumpGeometry& g, double beta);

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <complex>
 #include <numbers>
 #include <sstream>
+#include <unsupported/Eigen/FFT>
 
 #include "common/error.hpp"
 #include "common/units.hpp"
@@ -108,22 +110,16 @@ void warm_state(const FullPumpModel& model, const WarmStart& w, double* y) {
 }  // namespace
 
 int dominant_harmonic(const std::vector<double>& x) {
+  // One FFT (Eigen's kissfft: any length, here 360 / output_dphi_deg samples) instead of an
+  // O(n^2) DFT: with 720 samples the DFT cost 3 % of a whole run.
+  Eigen::FFT<double> fft;
+  std::vector<std::complex<double>> X;
+  fft.fwd(X, x);
   const int n = static_cast<int>(x.size());
-  // DFT with a twiddle table: (k j) mod n indexes cos/sin(2 pi m / n), no trigonometry per term.
-  std::vector<double> c(n), s(n);
-  for (int m = 0; m < n; ++m) c[m] = std::cos(2 * kPi * m / n), s[m] = std::sin(2 * kPi * m / n);
   int best = 0;
   double best_mag = -1;
   for (int k = 1; k <= n / 2; ++k) {
-    double re = 0, im = 0;
-    int idx = 0;
-    for (int j = 0; j < n; ++j) {
-      re += x[j] * c[idx];
-      im -= x[j] * s[idx];
-      idx += k;
-      if (idx >= n) idx -= n;
-    }
-    const double mag = re * re + im * im;
+    const double mag = std::norm(X[k]);
     if (mag > best_mag) best_mag = mag, best = k;
   }
   return best;

@@ -1,11 +1,10 @@
-#include "engine/geometry.hpp"
-
 #include <gtest/gtest.h>
-
-#include "tests/engine/fixtures.hpp"
 
 #include <cmath>
 #include <numbers>
+
+#include "engine/geometry.hpp"
+#include "tests/engine/fixtures.hpp"
 
 namespace vdvp::engine {
 namespace {
@@ -122,8 +121,8 @@ TEST(Geometry, VolumeDerivativesMatchFiniteDifferences) {
         const DcGeometry d = dc_geometry(g, a, phi, b);
         const double fd_phi =
             (dc_geometry(g, a, phi + h, b).V - dc_geometry(g, a, phi - h, b).V) / (2 * h);
-        const double fd_beta = (dc_geometry(g, a, phi, b + h).V - dc_geometry(g, a, phi, b - h).V) /
-                               (2 * h);
+        const double fd_beta =
+            (dc_geometry(g, a, phi, b + h).V - dc_geometry(g, a, phi, b - h).V) / (2 * h);
         EXPECT_NEAR(d.V_phi, fd_phi, 1e-12);
         EXPECT_NEAR(d.V_beta, fd_beta, 1e-12);
       }
@@ -239,8 +238,8 @@ TEST(Geometry, MeanVaneMomentIsTheBetaDerivativeOfTheVaneKineticEnergy) {
       }
     m_model /= n;
     m_text /= n;
-    const double dT = (vane_kinetic_energy(g, beta + h, w, n) -
-                       vane_kinetic_energy(g, beta - h, w, n)) / (2 * h);
+    const double dT =
+        (vane_kinetic_energy(g, beta + h, w, n) - vane_kinetic_energy(g, beta - h, w, n)) / (2 * h);
     EXPECT_NEAR(m_model / dT, 1.0, 1e-6) << "beta " << beta / kDeg;
     EXPECT_GT(m_text / dT, 1.6) << "beta " << beta / kDeg;  // (3.80): ~67 % too large
     EXPECT_LT(m_text / dT, 1.75) << "beta " << beta / kDeg;
@@ -256,7 +255,8 @@ TEST(Geometry, OilMomentIsTheBetaDerivativeOfTheOilKineticEnergy) {
       const DcGeometry d = dc_geometry(g, g.alpha[2], phi + g.offset[2], beta);
       const double m = rho * (d.V - g.dead_volume) * d.ro * w * w * d.gamma_o;
       const double dT = (oil_kinetic_energy(g, 2, phi, beta + h, rho, w) -
-                         oil_kinetic_energy(g, 2, phi, beta - h, rho, w)) / (2 * h);
+                         oil_kinetic_energy(g, 2, phi, beta - h, rho, w)) /
+                        (2 * h);
       EXPECT_NEAR(m, dT, 1e-5 * std::abs(dT) + 1e-9) << "beta " << beta / kDeg << " phi " << phi;
     }
   // Revolution mean of all DCs, and the lumped term of (3.57) with (3.79) against it.
@@ -301,6 +301,16 @@ TEST(Geometry, AddedInertiaOfTheRotatingGroup) {
   const double I = rotor_added_inertia(g, 850.0, beta);
   EXPECT_GT(I, I_v);
   EXPECT_LT(I, 0.1 * 1.03e-3);
+}
+
+// The default 36 shaft angles are enough: the periodic rectangle rule converges spectrally.
+TEST(Geometry, AddedInertiaConvergesWithFewAngles) {
+  const PumpGeometry g = reference_geometry();
+  for (double beta : {g.beta_min, 5.6 * kDeg, g.beta_max}) {
+    const double fine = rotor_added_inertia(g, 850.0, beta, 3600);
+    EXPECT_NEAR(rotor_added_inertia(g, 850.0, beta), fine, 1e-12 * fine);
+    EXPECT_NEAR(rotor_added_inertia(g, 850.0, beta, 12), fine, 1e-9 * fine);
+  }
 }
 
 }  // namespace
