@@ -73,6 +73,9 @@ class ExtendedOil final : public engine::OilModel {
   double bulk_modulus_dp(double p, double T) const override { return base_->bulk_modulus_dp(p, T); }
   double log_density(double p, double T) const override { return base_->log_density(p, T); }
   State state(double p, double T) const override { return base_->state(p, T); }
+  std::optional<engine::TaitIsotherm> tait_isotherm(double T) const override {
+    return base_->tait_isotherm(T);
+  }
   double viscosity(double p_abs_Pa, double T_C) const override;
   void check_range(double p_abs_Pa, double T_C, const std::string& where) const override;
   const WaltherLine& cold() const { return cold_; }

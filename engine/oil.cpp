@@ -68,11 +68,15 @@ OilModel::State OilModel::state(double p_abs_Pa, double T_C) const {
           std::exp(log_density(p_abs_Pa, T_C))};
 }
 
+std::optional<TaitIsotherm> Hlp32Oil::tait_isotherm(double T_C) const {
+  const double T_K = T_C + 273.15, B = kPaPerBar * (kA2 + kA3 * T_K);
+  return TaitIsotherm{kRhoS * (1.0 - kAlphaS * T_K), B, 1.0 / B, kA1, 1.0 / kA1};
+}
+
 // The three functions above from one Tait evaluation; exp(log_density) is the density itself.
 OilModel::State Hlp32Oil::state(double p_abs_Pa, double T_C) const {
-  const Tait t = tait(p_abs_Pa, T_C);
-  const double c = 1.0 - kA1 * t.x;
-  return {kPaPerBar * c * (t.B + p_abs_Pa / kPaPerBar) / kA1, 1.0 / kA1 - t.x - 1.0, t.rho_T / c};
+  const TaitIsotherm::Point t = tait_isotherm(T_C)->at(p_abs_Pa);
+  return {t.K, t.K_dp, t.rho};
 }
 
 // mu = mu0*exp(B*(50 - T)/(C + T) + alpha(T)*p), T in degC, p in Pa.

@@ -1,10 +1,25 @@
 #pragma once
 // Pure-oil property models and the entrained-air mixture of Sec. 3.7 (Eq. 3.21, 3.22).
 // Every model is const and cheap: it is evaluated in the ODE right-hand side for each volume.
+#include <cmath>
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace vdvp::engine {
+
+// The Tait form rho = rho_T / (1 - a1 ln(1 + p / B)) at one temperature (p absolute, Pa): K,
+// dK/dp and rho from one logarithm, inlined into the chamber right-hand side.
+struct TaitIsotherm {
+  double rho_T = 0, B = 0, inv_B = 0, a1 = 0, inv_a1 = 0;
+  struct Point {
+    double K, K_dp, rho;
+  };
+  Point at(double p_abs_Pa) const {
+    const double x = std::log1p(p_abs_Pa * inv_B), c = 1.0 - a1 * x;
+    return {c * (B + p_abs_Pa) * inv_a1, inv_a1 - x - 1.0, rho_T / c};
+  }
+};
 
 // A pure (air-free) oil. Pressures are absolute, in Pa; temperatures in degC.
 // Evaluation never throws and extrapolates smoothly outside the validity range (so that
@@ -28,6 +43,8 @@ class OilModel {
     double K, K_dp, rho_hat;
   };
   virtual State state(double p_abs_Pa, double T_C) const;
+  // The model as a Tait isotherm at T_C, when it is one (state() is then exactly its at()).
+  virtual std::optional<TaitIsotherm> tait_isotherm(double) const { return std::nullopt; }
   // Throws InputError(where, ...) when (p, T) lies outside the model's stated validity range.
   virtual void check_range(double p_abs_Pa, double T_C, const std::string& where) const = 0;
 };
@@ -51,6 +68,7 @@ class Hlp32Oil final : public OilModel {
   double viscosity(double p_abs_Pa, double T_C) const override;
   double log_density(double p_abs_Pa, double T_C) const override;
   State state(double p_abs_Pa, double T_C) const override;
+  std::optional<TaitIsotherm> tait_isotherm(double T_C) const override;
   void check_range(double p_abs_Pa, double T_C, const std::string& where) const override;
 };
 

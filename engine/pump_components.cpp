@@ -23,6 +23,7 @@ CaseFluid case_fluid(const Case& c) {
   f.orifice_c = p.flow.discharge_coefficient * std::sqrt(2.0 / f.rho);
   f.inv_ps = 1.0 / p.flow.tanh_scale;
   f.upstream_density = c.solver.orifice_density == OrificeDensity::kUpstream;
+  f.tait = p.oil->tait_isotherm(f.T_C);
   f.rho_hat_tank = f.point(p.lines.p_tank).rho_hat;
   return f;
 }
@@ -45,7 +46,13 @@ double CaseFluid::log_density(double p_abs) const {
 
 CaseFluid::Point CaseFluid::point(double p_abs) const {
   const double p = std::max(p_abs, 1e3);
-  const OilModel::State o = oil->state(p, T_C);
+  OilModel::State o;
+  if (tait) {
+    const TaitIsotherm::Point t = tait->at(p);
+    o = {t.K, t.K_dp, t.rho};
+  } else {
+    o = oil->state(p, T_C);
+  }
   Point r{mixture_bulk_modulus(o.K, p, air), 0.0, o.rho_hat};
   if (p_abs >= 1e3) r.K_dp = mixture_bulk_modulus_dp(o.K, o.K_dp, p, air);
   if (air > 0) r.rho_hat *= std::exp(air * std::log(p));  // p^r_air: the air's int dp / p

@@ -3,6 +3,7 @@
 // with their ports, the outlet load, the stator (locked or free), the control and spring
 // chambers, and time-table inputs. engine/pump_system.hpp wires them for a case.
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "engine/case.hpp"
@@ -29,7 +30,8 @@ struct CaseFluid {
     double K, K_dp, rho_hat;
   };
   Point point(double p_abs) const;
-  double rho_hat_tank = 0;  // point(p_tank).rho_hat, set by case_fluid()
+  double rho_hat_tank = 0;           // point(p_tank).rho_hat, set by case_fluid()
+  std::optional<TaitIsotherm> tait;  // the oil at T_C when it is a Tait isotherm (case_fluid())
   // Turbulent orifice (3.19-3.20): q = Cd A tanh(dp/ps) sqrt(2|dp|/rho), and dq/d(dp).
   void orifice(double area, double dp, double& q, double& dq) const;
 };

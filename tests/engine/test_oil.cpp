@@ -3,9 +3,9 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "engine/oil.hpp"
-#include "engine/io/pump_io.hpp"
 #include "common/error.hpp"
+#include "engine/io/pump_io.hpp"
+#include "engine/oil.hpp"
 
 namespace vdvp::engine {
 namespace {
@@ -43,6 +43,24 @@ TEST(Hlp32Oil, BulkModulusIsTangentOfDensity) {
           << "p=" << p << " T=" << T;
     }
   }
+}
+
+// The right-hand side's one-logarithm evaluation is the same model as the separate functions.
+TEST(Hlp32Oil, StateAndIsothermMatchTheSeparateFunctions) {
+  const Hlp32Oil oil;
+  for (double T : {0.0, 40.0, 130.0}) {
+    const TaitIsotherm iso = *oil.tait_isotherm(T);
+    for (double p : {0.9 * kBar, 5.0 * kBar, 200.0 * kBar, 1000.0 * kBar}) {
+      const OilModel::State s = oil.state(p, T);
+      const TaitIsotherm::Point t = iso.at(p);
+      EXPECT_NEAR(s.K, oil.bulk_modulus(p, T), 1e-13 * s.K);
+      EXPECT_NEAR(s.K_dp, oil.bulk_modulus_dp(p, T), 1e-12 * std::abs(s.K_dp));
+      EXPECT_NEAR(s.rho_hat, std::exp(oil.log_density(p, T)), 1e-13 * s.rho_hat);
+      EXPECT_EQ(t.K, s.K);
+      EXPECT_EQ(t.rho, s.rho_hat);
+    }
+  }
+  EXPECT_FALSE(ConstantOil(850, 1.5e9, 0.03).tait_isotherm(40.0).has_value());
 }
 
 TEST(Hlp32Oil, BulkModulusDpMatchesFiniteDifference) {
