@@ -48,6 +48,10 @@ void print_answer(const char* what, const nlohmann::json& a) {
             << " Hz at +-50 % (small-signal " << num(a["small_signal_bandwidth_hz"]) << " Hz, slew "
             << num(a["slew_limit_strokes_per_s"])
             << " strokes/s)\n  binding: " << binding_text(a["binding_constraint"]) << "\n";
+  // What sets the size (fails one tolerance below) against the answer's own largest constraint
+  // (with per-valve PI tuning: the phase margin the gains sit on).
+  if (a.contains("active_constraint") && a["active_constraint"] != a["binding_constraint"])
+    std::cout << "  active at the answer: " << binding_text(a["active_constraint"]) << "\n";
 }
 
 void print_text(const nlohmann::json& j) {
@@ -56,7 +60,8 @@ void print_text(const nlohmann::json& j) {
   if (j["robust"].contains("monte_carlo"))
     std::cout << "  Monte Carlo: the robust valve meets every constraint in "
               << j["robust"]["monte_carlo"]["robust"]["meets_all"] << " of "
-              << j["robust"]["monte_carlo"]["robust"]["samples"] << " samples (the nominal valve in "
+              << j["robust"]["monte_carlo"]["robust"]["samples"]
+              << " samples (the nominal valve in "
               << j["robust"]["monte_carlo"]["nominal"]["meets_all"] << ")\n";
   const auto& d = j["dissertation"];
   std::cout << "dissertation (Sec. 8.1): " << num(d["flow_gain_lpm_per_bar"]) << " (L/min)/bar ("

@@ -270,6 +270,10 @@ class CandidateEvaluator {
       f["plant"] = "full";
       full_windows_.push_back(f);
     }
+    // The ripple mode of the simplified runs only (the full model has its own ripple), so the
+    // verification's cases keep their keys.
+    if (!study.ripple.empty())
+      for (json& b : bases_) b["system"]["plant"]["ripple"] = study.ripple;
     full_ = resolve_duty_base(
         [&] {
           json b = study.base_duty;
@@ -420,17 +424,19 @@ class CandidateEvaluator {
     return cands;
   }
 
-  // The operating points the gains are tuned at: before and after each constrained reference
-  // step, the latter as margin_constraints takes it (speed and load at the step, the new
-  // reference).
+  // The operating points the gains are tuned at: before and after each of pi_tuning.events (by
+  // default each constrained reference step), the latter as margin_constraints takes it (speed and
+  // load at the step, the new reference).
   std::vector<control::TuningPoint> tuning_points() const {
     std::vector<control::TuningPoint> pts;
-    const SizingConstraints& k = study_.constraints;
+    const std::vector<int>& chosen = study_.pi_tuning && !study_.pi_tuning->events.empty()
+                                         ? study_.pi_tuning->events
+                                         : study_.constraints.events;
     for (std::size_t e = 0; e < cycle_.events.size(); ++e) {
       const control::CycleEvent& ev = cycle_.events[e];
       if (ev.kind != control::EventKind::kPRefStep) continue;
-      if (!k.events.empty() &&
-          std::find(k.events.begin(), k.events.end(), static_cast<int>(e)) == k.events.end())
+      if (!chosen.empty() &&
+          std::find(chosen.begin(), chosen.end(), static_cast<int>(e)) == chosen.end())
         continue;
       pts.push_back(
           control::cycle_tuning_point(cycle_, std::max(cycle_.t_begin(), ev.t_start_s - 1e-6)));
@@ -699,6 +705,50 @@ struct Run {
     a.bandwidth_hz_50 = spool_bw(sys.valve, 0.5);
     for (const json& j : sc) a.scenarios.push_back(j.is_null() ? "nominal" : j.value("name", "?"));
     return a;
+  }
+
+  // What sets the size of a feasible answer (SizingAnswer::flow_limit, bandwidth_limit): the
+  // worst violated constraint one tolerance below it on each axis. With "pi_tuning" the loop
+  // margins are held by the tuning (the gains sit on the phase margin for every valve), so they
+  // are the tuning's active bound, not a limit of the valve, and are left out here.
+  void limits(SizingAnswer& a, const std::vector<json>& sc, SearchBox b) {
+    if (!a.feasible || st.objective == SizingObjective::kCatalogue) return;
+    b.kp = a.valve.kp;
+    b.ki_per_s = a.valve.ki_per_s;
+    const double q = a.valve.rated_flow_lpm_at_5bar;
+    const double s = b.f.hi > b.f.lo ? (a.valve.bandwidth_hz - b.f.lo) / (b.f.hi - b.f.lo) : 1.0;
+    const double q_down = std::max(b.q.lo, q - b.q_tol);
+    const double s_down = std::max(0.0, s - bandwidth_s_tolerance(b));
+    std::vector<ValveCandidate> c;
+    if (q_down < q) c.push_back(candidate_at(b, q_down, s));
+    if (s_down < s) c.push_back(candidate_at(b, q, s_down));
+    const std::vector<CandidateEvaluation> e =
+        c.empty() ? std::vector<CandidateEvaluation>{} : ev.evaluate(c, sc, "limits");
+    auto worst = [&](const CandidateEvaluation& x) {
+      SizingAnswer::SizeLimit l;
+      l.below_valve = x.valve;
+      l.below.normalised = -1e300;
+      for (const ConstraintValue& k : x.constraints) {
+        if (st.pi_tuning && (k.name == "gain_margin" || k.name == "phase_margin")) continue;
+        if (k.normalised > l.below.normalised) l.below = k;
+      }
+      l.at_answer = l.below;  // a constraint the answer does not have (a failed run): as below
+      for (const ConstraintValue& k : a.evaluation.constraints)
+        if (k.name == l.below.name && k.event == l.below.event && k.scenario == l.below.scenario) {
+          l.at_answer = k;
+          break;
+        }
+      return l;
+    };
+    auto bound = [](const char* what) {
+      SizingAnswer::SizeLimit l;
+      l.at_answer.name = "box_lower_bound";
+      l.at_answer.message = std::string("the answer sits on the box's lower bound of ") + what;
+      return l;
+    };
+    std::size_t i = 0;
+    a.flow_limit = q_down < q ? worst(e[i++]) : bound("decision.rated_flow_lpm_at_5bar");
+    a.bandwidth_limit = s_down < s ? worst(e[i++]) : bound("decision.bandwidth_hz");
   }
 
   double cost(const ValveCandidate& c) {
@@ -1065,6 +1115,7 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
                 (st.bandwidth_hz.hi - st.bandwidth_hz.lo);
     }
     r.nominal = run.answer(nominal_best, run.nominal);
+    run.limits(r.nominal, run.nominal, run.box);
 
     // Robust: the worst case over the grid, from the nominal answer up (never smaller).
     if (o.robust && run.grid.size() > 1) {
@@ -1101,6 +1152,7 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
         rb = lex.best;
       }
       r.robust = run.answer(rb, run.grid);
+      run.limits(r.robust, run.grid, run.box);
     } else {
       r.robust = r.nominal;
     }
@@ -1215,6 +1267,21 @@ namespace {
 
 json answer_json(const SizingAnswer& a) {
   auto n = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  // The constraint that sets the valve's size: the one that fails first below the answer's
+  // flow; the largest constraint of the answer itself when that is not computed (infeasible:
+  // the one missed by most).
+  const bool limited = a.feasible && !a.flow_limit.at_answer.name.empty();
+  const ConstraintValue& binding = limited ? a.flow_limit.at_answer : a.evaluation.binding;
+  auto limit_json = [&](const SizingAnswer::SizeLimit& l) {
+    if (l.at_answer.name.empty()) return json(nullptr);
+    json j = constraint_json(l.at_answer);
+    if (!l.below.name.empty())
+      j["below_answer"] = {{"valve", valve_json(l.below_valve)},
+                           {"value", n(l.below.value)},
+                           {"normalised", n(l.below.normalised)},
+                           {"met", l.below.normalised <= 0}};
+    return j;
+  };
   json j = {{"feasible", a.feasible},
             {"flow_gain_lpm_per_bar", a.flow_gain_lpm_per_bar},
             {"flow_gain_both_ways_lpm_per_bar",
@@ -1226,8 +1293,12 @@ json answer_json(const SizingAnswer& a) {
             {"slew_limit_strokes_per_s", n(a.valve.slew_limit_strokes_per_s)},
             {"kp", n(a.valve.kp)},
             {"ki_per_s", n(a.valve.ki_per_s)},
-            {"binding_constraint", constraint_json(a.evaluation.binding)},
-            {"binding_scenario", a.evaluation.binding.scenario},
+            {"binding_constraint", limited ? limit_json(a.flow_limit) : constraint_json(binding)},
+            {"binding_scenario", binding.scenario},
+            // The answer's own largest constraint (with pi_tuning: the phase margin the tuned
+            // gains sit on), and what fails first when the bandwidth is reduced.
+            {"active_constraint", constraint_json(a.evaluation.binding)},
+            {"bandwidth_binding_constraint", limit_json(a.bandwidth_limit)},
             {"response_time_s", n(a.evaluation.response_time_s)},
             {"scenarios", a.scenarios}};
   if (!a.valve.label.empty()) j["label"] = a.valve.label;

@@ -65,6 +65,18 @@ struct SizingAnswer {
   double bandwidth_hz_100 = kSizingNaN, bandwidth_hz_50 = kSizingNaN;  // simulated sine, -3 dB
   CandidateEvaluation evaluation;  // worst over the scenarios it was sized against
   std::vector<std::string> scenarios;
+  // What limits the size (a feasible answer of the flow/bandwidth search): the worst violated
+  // constraint of the candidate one flow tolerance below the answer (same bandwidth), and of the
+  // one one bandwidth tolerance below it (same flow). evaluation.binding is the answer's largest
+  // constraint, which with "pi_tuning" is the phase margin the tuned gains sit on by
+  // construction, not what the size is set by.
+  struct SizeLimit {
+    ConstraintValue at_answer;  // that constraint at the answer (met); name "" when not computed,
+                                // "box_lower_bound" when the answer sits on the box's bound
+    ConstraintValue below;      // the same constraint at the smaller candidate (missed)
+    ValveCandidate below_valve;
+  };
+  SizeLimit flow_limit, bandwidth_limit;
 };
 
 struct SizingRunOptions {

@@ -77,7 +77,7 @@ SizingStudy parse_sizing_study(const json& j, const std::string& path) {
   const JsonReader r(j, path);
   r.only({"name", "description", "note", "system", "cycle", "plant", "windows", "decision",
           "pi_tuning", "objective", "constraints", "scenarios", "optimiser", "curves",
-          "verify_full_model"});
+          "verify_full_model", "ripple"});
   SizingStudy s;
   s.path = path;
   s.definition = j;
@@ -90,6 +90,10 @@ SizingStudy parse_sizing_study(const json& j, const std::string& path) {
   s.base_duty["plant"] = r.string("plant", "simplified");
   if (s.base_duty["plant"] != "simplified" && s.base_duty["plant"] != "full")
     throw InputError(r.path("plant"), "expected \"simplified\" or \"full\"");
+  s.ripple = r.string("ripple", "");
+  if (!s.ripple.empty() && s.ripple != "stepped" && s.ripple != "harmonic")
+    throw InputError(r.path("ripple"),
+                     "expected \"stepped\" or \"harmonic\", got \"" + s.ripple + "\"");
 
   // The cycle: it must have events with targets to size against.
   const std::string cycle_path = resolve_path(s.base_duty["cycle"].get<std::string>(), path);
@@ -123,9 +127,21 @@ SizingStudy parse_sizing_study(const json& j, const std::string& path) {
   if (d.has("ki_per_s")) s.ki_per_s = bounds(d, "ki_per_s", 0, 1e6);
   if (r.has("pi_tuning")) {
     const JsonReader t = r.object("pi_tuning");
-    t.only({"target_ms", "note"});
+    t.only({"target_ms", "events", "note"});
     SizingPiTuning pt;
     pt.target_ms = t.number_in("target_ms", 0, 1e4, pt.target_ms);
+    if (t.has("events")) {
+      for (double e : t.numbers("events")) {
+        if (e != std::floor(e) || e < 0 || e >= static_cast<double>(cycle.events.size()) ||
+            cycle.events[static_cast<std::size_t>(e)].kind != control::EventKind::kPRefStep)
+          throw InputError(t.path("events"),
+                           "event " + num(e) + " is not the index of a p_ref_step of the cycle's " +
+                               std::to_string(cycle.events.size()) + " events");
+        pt.events.push_back(static_cast<int>(e));
+      }
+      if (pt.events.empty())
+        throw InputError(t.path("events"), "empty: omit it for every constrained reference step");
+    }
     if (s.kp || s.ki_per_s)
       throw InputError(r.path("pi_tuning"),
                        "the PI gains are either tuned per candidate or decision variables "

@@ -76,11 +76,19 @@ struct SizingCurves {
 // Excludes "decision.kp" / "decision.ki_per_s".
 struct SizingPiTuning {
   double target_ms = 20;
+  // The reference steps (indices into the cycle's events, p_ref steps) whose points the gains
+  // are tuned at; empty: every constrained reference step. The margin constraints still hold at
+  // every constrained step, so a loop tuned at fewer points must keep its margins elsewhere too.
+  std::vector<int> events;
 };
 
 struct SizingStudy {
   std::string path, name, description;
   nlohmann::json base_duty;  // {"system", "cycle", "plant"} as the duty evaluator takes it
+  // The simplified plant's 7/rev ripple for the sizing runs (control/simplified_plant.hpp
+  // RippleMode): "stepped", "harmonic", or "" (the system file's own). The full-model
+  // verification does not read it.
+  std::string ripple;
   struct Window {
     double from_s = 0, to_s = 0;
   };

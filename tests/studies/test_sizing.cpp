@@ -173,6 +173,67 @@ TEST_F(Sizing, PiRetunedPerCandidateMeetsTheLoopMargins) {
   // A smaller valve than the system's 25 L/min: a larger proportional gain than pi-20hz's.
   EXPECT_LT(v.rated_flow_lpm_at_5bar, 25.0);
   EXPECT_GT(v.kp, sys.pi.kp);
+
+  // The reported binding constraint is what sets the size, not the phase margin the tuned gains
+  // sit on by construction: the constraint the valve one flow tolerance smaller misses (met at
+  // the answer), with the margin kept visible as the answer's active constraint.
+  const SizingAnswer::SizeLimit& fl = r.nominal.flow_limit;
+  ASSERT_FALSE(fl.at_answer.name.empty());
+  const json out = sizing_result_json(r);
+  if (fl.at_answer.name != "box_lower_bound") {
+    EXPECT_NE(fl.at_answer.name, "phase_margin");
+    EXPECT_NE(fl.at_answer.name, "gain_margin");
+    EXPECT_LE(fl.at_answer.normalised, 0);
+    EXPECT_GT(fl.below.normalised, 0) << fl.below.name;
+    EXPECT_EQ(fl.below.name, fl.at_answer.name);
+    // One flow tolerance (3 L/min) below, clamped to the box's 2 L/min.
+    EXPECT_NEAR(fl.below_valve.rated_flow_lpm_at_5bar, std::max(2.0, v.rated_flow_lpm_at_5bar - 3),
+                1e-9);
+    EXPECT_LT(fl.below_valve.rated_flow_lpm_at_5bar, v.rated_flow_lpm_at_5bar);
+    EXPECT_EQ(out["binding_constraint"]["name"], fl.at_answer.name);
+    EXPECT_FALSE(out["binding_constraint"]["below_answer"]["met"].get<bool>());
+  }
+  EXPECT_EQ(out["active_constraint"]["name"], r.nominal.evaluation.binding.name);
+  EXPECT_TRUE(out.contains("bandwidth_binding_constraint"));
+}
+
+// Several run windows: each is one duty case per candidate (run in parallel by the batch
+// engine, each starting from the plant's steady state at its start), an event is constrained in
+// the window that holds it, and the cycle-wide constraints are per window. With "ripple":
+// "harmonic" the cases carry the simplified plant's harmonic ripple (and so their own keys).
+TEST_F(Sizing, EveryWindowIsOneCasePerCandidateAndHoldsItsEvents) {
+  json j = study();
+  j["windows"] = json::array({{{"from_s", 0.0}, {"to_s", 0.15}}, {{"from_s", 0.1}, {"to_s", 1.2}}});
+  j["ripple"] = "harmonic";
+  const SizingStudy s = load(j);
+  ASSERT_EQ(s.windows.size(), 2u);
+  const SizingResult r = run_sizing(s, options("w.db", 2));
+  ASSERT_FALSE(r.interrupted);
+  ASSERT_TRUE(r.nominal.feasible) << constraint_json(r.nominal.evaluation.binding);
+  int rise = 0, band = 0;
+  for (const ConstraintValue& c : r.nominal.evaluation.constraints) {
+    if (c.name == "rise_time") {
+      ++rise;
+      EXPECT_EQ(c.event, 0);
+    }
+    if (c.name == "tracking_band") ++band;
+  }
+  EXPECT_EQ(rise, 1);  // the step lies in the second window only
+  EXPECT_EQ(band, 2);  // one per window
+  // Two cases per candidate, each with the harmonic ripple.
+  const results::Store store(dir_.file("w.db"), {.read_only = true});
+  int64_t cases = 0, harmonic = 0;
+  for (const std::string& n : store.study_names()) {
+    if (n.rfind("sizing:t:", 0) != 0) continue;
+    for (const results::CaseRow& row : store.list_cases(n)) {
+      ++cases;
+      const json p = json::parse(row.params);
+      if (p["system"]["plant"].value("ripple", "") == "harmonic") ++harmonic;
+    }
+  }
+  EXPECT_EQ(cases, r.evaluations);
+  EXPECT_EQ(cases % 2, 0);
+  EXPECT_EQ(harmonic, cases);
 }
 
 TEST_F(Sizing, InfeasibleBoxNamesTheBindingConstraintAndEvent) {

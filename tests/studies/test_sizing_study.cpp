@@ -105,6 +105,15 @@ TEST(SizingStudy, UnknownKeysAndBadValues) {
   j["windows"] = json::array({{{"from_s", 50}, {"to_s", 70}}});
   EXPECT_NE(message_of(j).find("windows[0]"), std::string::npos) << message_of(j);
   j = minimal();
+  j["pi_tuning"] = {{"target_ms", 20}, {"events", {0}}};  // a speed transient, no reference step
+  EXPECT_NE(message_of(j).find("pi_tuning.events"), std::string::npos) << message_of(j);
+  j = minimal();
+  j["ripple"] = "smooth";
+  EXPECT_NE(message_of(j).find("ripple"), std::string::npos) << message_of(j);
+  j = minimal();
+  j["ripple"] = "harmonic";
+  EXPECT_EQ(parse_sizing_study(j, "study.json").ripple, "harmonic");
+  j = minimal();
   j["constraints"]["events"] = {99};
   EXPECT_NE(message_of(j).find("constraints.events"), std::string::npos) << message_of(j);
   j = minimal();
