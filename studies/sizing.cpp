@@ -372,6 +372,24 @@ class CandidateEvaluator {
     return out;
   }
 
+  // The full-model verification's cases of one valve, the whole cycle and every run window, in
+  // one batch (the whole cycle first: the longest case starts first and the windows share the
+  // other threads); evaluate(..., true[, true]) then reads them from the cache.
+  void prefetch_full_model(const ValveCandidate& given, const std::string& stage) {
+    const ValveCandidate c = with_tuned_gains({given}).front();
+    std::vector<BatchJob> jobs;
+    std::vector<json> bases{full_};
+    bases.insert(bases.end(), full_windows_.begin(), full_windows_.end());
+    for (const json& b : bases) {
+      const json in = apply(b, c);
+      const std::string key = case_key(in, sizing_model_version());
+      if (cache_.count(key) || queued(jobs, key)) continue;
+      jobs.push_back(
+          make_job(static_cast<int64_t>(jobs.size()), in, factors(c), sizing_model_version()));
+    }
+    if (!jobs.empty()) run(jobs, stage);
+  }
+
   // Static constraints of a candidate (no simulation): the 8.1-8.4 bound and the loop margins.
   std::vector<ConstraintValue> static_constraints(const ValveCandidate& c) const {
     std::vector<ConstraintValue> out;
@@ -1241,6 +1259,7 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
     // events the study leaves out).
     if (st.verify_full_model) {
       const SizingAnswer& a = r.robust.feasible ? r.robust : r.nominal;
+      run.ev.prefetch_full_model(a.valve, "full-model");
       const CandidateEvaluation e =
           run.ev.evaluate({a.valve}, run.nominal, "full-model", true).front();
       r.verified_full_model = e.feasible;
