@@ -41,13 +41,17 @@ size_t sample_at(const std::vector<double>& t, double ts) {
   return it == t.begin() ? 0 : static_cast<size_t>(it - t.begin()) - 1;
 }
 
-double interpolate(const std::vector<double>& t, const std::vector<double>& v, Interpolation in,
-                   double ts) {
+double interpolate_at(const std::vector<double>& t, const std::vector<double>& v, Interpolation in,
+                      size_t i, double ts) {
   if (v.empty()) return 0.0;
-  const size_t i = sample_at(t, ts);
   if (in == Interpolation::kHold || ts <= t[i] || i + 1 >= t.size()) return v[i];
   const double w = (ts - t[i]) / (t[i + 1] - t[i]);
   return v[i] + w * (v[i + 1] - v[i]);
+}
+
+double interpolate(const std::vector<double>& t, const std::vector<double>& v, Interpolation in,
+                   double ts) {
+  return v.empty() ? 0.0 : interpolate_at(t, v, in, sample_at(t, ts), ts);
 }
 
 }  // namespace
@@ -126,6 +130,13 @@ double DutyCycle::value(Column c, double ts) const {
   return interpolate(t, values[i], interpolation[i], ts);
 }
 
+size_t DutyCycle::sample_index(double ts) const { return t.empty() ? 0 : sample_at(t, ts); }
+
+double DutyCycle::value_at(Column c, size_t i, double ts) const {
+  const int k = static_cast<int>(c);
+  return interpolate_at(t, values[k], interpolation[k], i, ts);
+}
+
 std::vector<double> DutyCycle::step_times(Column c) const {
   const int i = static_cast<int>(c);
   std::vector<double> s;
@@ -176,13 +187,14 @@ CycleSource::CycleSource(DutyCycle cycle, std::string name)
 }
 
 bool CycleSource::evaluate_outputs(const engine::Context& c, engine::Scratch*, double* y) const {
-  y[kOmega] = cycle_.value(Column::kSpeed, c.t);
-  y[kPRef] = cycle_.value(Column::kPRef, c.t);
+  const size_t i = cycle_.sample_index(c.t);
+  y[kOmega] = cycle_.value_at(Column::kSpeed, i, c.t);
+  y[kPRef] = cycle_.value_at(Column::kPRef, i, c.t);
   const bool demand = cycle_.flow_demand();
-  y[kLoadA] = demand ? 0.0 : cycle_.value(Column::kLoadA, c.t);
-  y[kLoadB] = demand ? 0.0 : cycle_.value(Column::kLoadB, c.t);
-  y[kQDemand] = demand ? cycle_.value(Column::kQDemand, c.t) : 0.0;
-  y[kCmd] = cycle_.value(Column::kCmd, c.t);
+  y[kLoadA] = demand ? 0.0 : cycle_.value_at(Column::kLoadA, i, c.t);
+  y[kLoadB] = demand ? 0.0 : cycle_.value_at(Column::kLoadB, i, c.t);
+  y[kQDemand] = demand ? cycle_.value_at(Column::kQDemand, i, c.t) : 0.0;
+  y[kCmd] = cycle_.value_at(Column::kCmd, i, c.t);
   return true;
 }
 

@@ -126,6 +126,10 @@ struct DutyCycle {
   // (v_i on [t_i, t_i+1)), linear interpolates; both hold the end values outside the samples.
   // 0 for an absent column.
   double value(Column c, double t_s) const;
+  // The sample at or before t_s (0 before the first), and value() at t_s given it: one search
+  // for every column of one time.
+  std::size_t sample_index(double t_s) const;
+  double value_at(Column c, std::size_t i, double t_s) const;
   // Sample times at which some hold column changes value (sorted, unique, after t_begin).
   std::vector<double> step_times() const;
   // Steps of one column only (empty if it is linear or absent).
@@ -154,6 +158,7 @@ class CycleSource final : public engine::Component {
   bool evaluate_outputs(const engine::Context& c, engine::Scratch* s, double* y) const override;
   bool jacobian(const engine::Context& c, engine::Scratch* s,
                 engine::JacobianBlocks& J) const override;
+  bool events_read_inputs() const override { return false; }  // t only
   bool event_functions(const engine::Context& c, engine::Scratch* s, double* g) const override;
   bool on_event(double t, int k, int direction, double* x) const override;
 

@@ -245,34 +245,42 @@ DutyRunResult run_duty(const DutySystem& sys, const DutyCycle& full_cycle,
     to.ode.max_step = units::deg_to_rad(full_case->solver.max_step_deg) / w_max;
     to.ode.rtol = std::max(o.rtol, full_case->solver.rtol);
   }
-  to.outputs = {"cycle.omega",   "cycle.p_ref", plant.p_a_gauge, plant.beta,
-                plant.p_d_gauge, q_d,           plant.q_a};
-  if (!x_v.empty()) to.outputs.push_back(x_v);
+  std::vector<std::string> outputs = {"cycle.omega",   "cycle.p_ref", plant.p_a_gauge, plant.beta,
+                                      plant.p_d_gauge, q_d,           plant.q_a};
+  if (!x_v.empty()) outputs.push_back(x_v);
+  std::vector<int> out_idx;
+  for (const std::string& s : outputs) out_idx.push_back(system->signal(s));
+  std::vector<std::vector<double>> values(outputs.size());
+  for (auto& v : values) v.reserve(static_cast<std::size_t>((t1 - t0) / o.dt_out) + 2);
 
-  // The plant's state against the surrogates' box at every sample: a transient may leave the
+  // One evaluation of the system per sample, read by the trace and the box check alike. The
+  // plant's state against the surrogates' box at every sample: a transient may leave the
   // fitted box by a little (the time is reported), beyond the wider box the surrogates
   // extrapolate too far to be believed and the run stops (exit 2 naming the time and state).
-  std::function<void(double, const double*)> check;
   std::unique_ptr<SurrogateBox> box, hard_box;
+  std::unique_ptr<PlantStateCheck> check;
   double outside_s = 0, last_t = t0;
   bool was_outside = false;
   if (o.plant == PlantKind::kSimplified && o.check_box) {
     box = std::make_unique<SurrogateBox>(sp.surrogates, sp.surrogate_source, 0.01);
     hard_box = std::make_unique<SurrogateBox>(sp.surrogates, sp.surrogate_source, o.box_margin);
-    const int i_w = system->signal(in.omega), i_p = system->signal(plant.p_a_gauge),
-              i_b = system->signal(plant.beta);
-    check = [&, i_w, i_p, i_b](double t, const double* y) {
-      if (!system->observe(t, y))
-        throw SolverError(sys.where + ": non-finite " + system->non_finite_signal() +
-                          " at t = " + std::to_string(t) + " s");
-      check_plant_state(*system, plant, in, sp, *hard_box, t);
-      if (was_outside) outside_s += t - last_t;
-      was_outside =
-          !box->violation(system->value(i_w), system->value(i_p), system->value(i_b)).empty();
-      last_t = t;
-    };
+    check = std::make_unique<PlantStateCheck>(*system, plant, in, sp, *hard_box);
   }
-  const engine::TransientResult tr = engine::run_transient(*system, to, {}, check);
+  auto on_sample = [&](double t, const double* y) {
+    if (!system->observe(t, y))
+      throw SolverError((check ? sys.where + ": non-finite " : "non-finite output ") +
+                        system->non_finite_signal() + " at t = " + std::to_string(t) + " s");
+    if (check) {
+      (*check)(t);
+      if (was_outside) outside_s += t - last_t;
+      was_outside = !box->inside(check->omega(), check->p_a_gauge(), check->beta());
+      last_t = t;
+    }
+    for (std::size_t k = 0; k < out_idx.size(); ++k) values[k].push_back(system->value(out_idx[k]));
+  };
+  engine::TransientResult tr = engine::run_transient(*system, to, {}, on_sample);
+  tr.names = outputs;
+  tr.values = std::move(values);
 
   DutyRunResult r;
   r.solver = tr.solver;

@@ -89,6 +89,7 @@ class EhValveSpool final : public engine::Component {
   bool derivatives(const engine::Context& c, engine::Scratch* s, double* xdot) const override;
   bool jacobian(const engine::Context& c, engine::Scratch* s,
                 engine::JacobianBlocks& J) const override;
+  bool events_read_inputs() const override { return false; }  // the spool position only
   bool event_functions(const engine::Context& c, engine::Scratch* s, double* g) const override;
   bool on_event(double t, int k, int direction, double* x) const override;
   // Starts at rest at this spool position (default 0).

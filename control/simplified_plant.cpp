@@ -196,8 +196,14 @@ class DeliveryLine final : public Component {
     add_output({"q_load", "m^3/s"});
   }
   // The last solution warms the next solve (converged below round-off: the start does not show).
+  // The last solution and its implicit-function derivatives: the next solve starts from the
+  // first-order prediction at the new (omega, beta, a, b), which the Newton test then accepts
+  // after one evaluation of Q_A* where the inputs moved little (converged below round-off: the
+  // start does not show in the result).
   struct Work final : Scratch {
     double p = std::numeric_limits<double>::quiet_NaN();
+    double omega = 0, beta = 0, a = 0, b = 0;
+    double dp_domega = 0, dp_dbeta = 0, dp_da = 0, dp_db = 0;
   };
   std::unique_ptr<Scratch> make_scratch() const override { return std::make_unique<Work>(); }
 
@@ -231,9 +237,25 @@ class DeliveryLine final : public Component {
     auto& w = *static_cast<Work*>(s);
     const bool cycle = law_.kind == PlantLoad::kCycle;
     const double a = cycle ? c.u[kA] : law_.a, b = cycle ? c.u[kB] : law_.b;
-    const double guess = std::isfinite(w.p) ? w.p : p_guess_;
-    DeliverySolution r = solve_delivery_pressure(s_, c.u[kOmega], c.u[kBeta], a, b, guess);
-    if (r.ok) w.p = r.p;
+    const double omega = c.u[kOmega], beta = c.u[kBeta];
+    double guess = p_guess_;
+    if (std::isfinite(w.p)) {
+      guess = w.p + w.dp_domega * (omega - w.omega) + w.dp_dbeta * (beta - w.beta) +
+              w.dp_da * (a - w.a) + w.dp_db * (b - w.b);
+      if (!std::isfinite(guess)) guess = w.p;
+    }
+    DeliverySolution r = solve_delivery_pressure(s_, omega, beta, a, b, guess);
+    if (r.ok) {
+      w.p = r.p;
+      w.omega = omega;
+      w.beta = beta;
+      w.a = a;
+      w.b = b;
+      w.dp_domega = r.dp_domega;
+      w.dp_dbeta = r.dp_dbeta;
+      w.dp_da = r.dp_da;
+      w.dp_db = r.dp_db;
+    }
     return r;
   }
 
@@ -340,10 +362,29 @@ struct RippleModel {
   bool grooved = false;
   int n_dc = 7;
 
+  using C = std::complex<double>;
+  // Complex amplitudes of beta, beta', p_D, p_A: x(t) = mean + Im(X e^(j 7 phi)).
+  struct Complex {
+    C beta, beta_dot, p_d, p_a;
+  };
+
   RippleAmplitudes operator()(double omega, double p_a, double beta, double p_d_abs, double la,
                               double lb, double q_demand) const {
-    using C = std::complex<double>;
+    const Complex x = complex(omega, p_a, beta, p_d_abs, la, lb, q_demand);
     RippleAmplitudes r;
+    r.beta = std::abs(x.beta);
+    r.beta_dot = std::abs(x.beta_dot);
+    r.p_d = std::abs(x.p_d);
+    r.p_a = std::abs(x.p_a);
+    r.phase_beta = std::arg(x.beta);
+    r.phase_beta_dot = std::arg(x.beta_dot);
+    r.phase_p_d = std::arg(x.p_d);
+    r.phase_p_a = std::arg(x.p_a);
+    return r;
+  }
+
+  Complex complex(double omega, double p_a, double beta, double p_d_abs, double la, double lb,
+                  double q_demand) const {
     const double Om = n_dc * omega;
     const C jw(0.0, Om);
     const double m1a = s.m1_amplitude(omega, p_a, beta);
@@ -371,20 +412,12 @@ struct RippleModel {
     const double G = grooved ? a.leakage.pivot_flow_ddp(p_d_abs - kAtmosphere, f.mu) : 0.0;
     const C r_pd = -(K_d / V) * a.dVD_dbeta * jw / (jw + K_d / V * G);
     // (6.1) linearised: spring, stops and damping of the mean's zone, M_1M's stiffness.
-    const engine::StatorMoment m = engine::stator_moment(
-        a, range, beta, 0.0, {s.m1_mean(omega, p_a, beta), p_d_abs - kAtmosphere, 0.0});
+    const engine::StatorMoment m =
+        engine::stator_moment(a, range, beta, 0.0, {gm.value, p_d_abs - kAtmosphere, 0.0});
     const C D = a.I_S * jw * jw - m.dM_dbeta_dot * jw - m.dM_dbeta - gm.d_beta - gm.d_p * r_pa -
                 m.dM_dp_d * r_pd;
-    const C B = m1a / D, Bd = jw * B, PD = r_pd * B, PA = r_pa * B;
-    r.beta = std::abs(B);
-    r.beta_dot = std::abs(Bd);
-    r.p_d = std::abs(PD);
-    r.p_a = std::abs(PA);
-    r.phase_beta = std::arg(B);
-    r.phase_beta_dot = std::arg(Bd);
-    r.phase_p_d = std::arg(PD);
-    r.phase_p_a = std::arg(PA);
-    return r;
+    const C B = m1a / D;
+    return {B, jw * B, r_pd * B, r_pa * B};
   }
 };
 
@@ -406,17 +439,19 @@ class RippleResponse final : public Component {
   }
   bool evaluate_outputs(const Context& c, Scratch*, double* y) const override {
     const bool cycle = m_.law.kind == PlantLoad::kCycle;
-    const RippleAmplitudes r =
-        m_(c.u[kOmega], c.u[kPa], c.u[kBeta], c.u[kPd] + kAtmosphere, cycle ? c.u[kA] : 0.0,
-           cycle ? c.u[kB] : 0.0, cycle ? c.u[kQdem] : 0.0);
-    const double th = m_.n_dc * c.u[kPhi];
-    y[kAmpBeta] = r.beta;
-    y[kAmpBetaDot] = r.beta_dot;
-    y[kAmpPd] = r.p_d;
-    y[kAmpPa] = r.p_a;
-    y[kBetaT] = c.u[kBeta] + r.beta * std::sin(th + r.phase_beta);
-    y[kPdT] = c.u[kPd] + r.p_d * std::sin(th + r.phase_p_d);
-    y[kPaT] = c.u[kPa] + r.p_a * std::sin(th + r.phase_p_a);
+    const RippleModel::Complex x =
+        m_.complex(c.u[kOmega], c.u[kPa], c.u[kBeta], c.u[kPd] + kAtmosphere, cycle ? c.u[kA] : 0.0,
+                   cycle ? c.u[kB] : 0.0, cycle ? c.u[kQdem] : 0.0);
+    // Im(X e^(j th)) = Re X sin th + Im X cos th: no phase angles needed.
+    const double th = m_.n_dc * c.u[kPhi], sn = std::sin(th), cs = std::cos(th);
+    auto im = [&](const RippleModel::C& v) { return v.real() * sn + v.imag() * cs; };
+    y[kAmpBeta] = std::abs(x.beta);
+    y[kAmpBetaDot] = std::abs(x.beta_dot);
+    y[kAmpPd] = std::abs(x.p_d);
+    y[kAmpPa] = std::abs(x.p_a);
+    y[kBetaT] = c.u[kBeta] + im(x.beta);
+    y[kPdT] = c.u[kPd] + im(x.p_d);
+    y[kPaT] = c.u[kPa] + im(x.p_a);
     for (int k = 0; k < 7; ++k)
       if (!std::isfinite(y[k])) return false;
     return true;
@@ -724,7 +759,10 @@ PlantSignals add_simplified_plant(engine::SystemBuilder& b, const SimplifiedPlan
     b.add(std::make_unique<ShaftAngle>(n_shaft, p.phi0, tol.phi));
     b.connect(in.omega, n_shaft + ".omega");
   }
-  b.add(std::make_unique<engine::SurrogateMaps>(n_maps, p.surrogates, pump.geometry.n_dc()));
+  // The stator sees the ripple only when it is stepped; else M_1^* = M_1M and 8.18 is not
+  // evaluated in the right-hand side (the harmonic response evaluates it where it is observed).
+  b.add(std::make_unique<engine::SurrogateMaps>(n_maps, p.surrogates, pump.geometry.n_dc(),
+                                                ripple && !harmonic));
   b.add(std::make_unique<engine::Stator>(n_stator, adj, range, p.beta0,
                                          engine::StatorTolerances{tol.beta, tol.beta_dot}));
   b.add(std::make_unique<ControlChamber>(n_chamber, adj, fluid,
@@ -763,8 +801,8 @@ PlantSignals add_simplified_plant(engine::SystemBuilder& b, const SimplifiedPlan
   b.connect(in.omega, n_maps + ".omega");
   b.connect(s.p_a_gauge, n_maps + ".p_out_gauge");
   b.connect(s.beta, n_maps + ".beta");
-  // Harmonic: the stator sees M_1M only (phi = 0 makes m1_star = M_1M); the ripple is superposed.
-  b.connect(ripple && !harmonic ? n_shaft + ".phi" : zero, n_maps + ".phi");
+  // Harmonic: the stator sees M_1M only; the ripple is superposed.
+  if (ripple && !harmonic) b.connect(n_shaft + ".phi", n_maps + ".phi");
   if (harmonic) {
     const std::string n_rip = p.prefix + "_ripple";
     b.add(std::make_unique<RippleResponse>(n_rip, ripple_model(p, fluid)));
@@ -821,6 +859,7 @@ std::string SurrogateBox::violation(double omega, double p_a_gauge, double beta)
 }
 
 void SurrogateBox::require_inside(double t, double omega, double p_a_gauge, double beta) const {
+  if (inside(omega, p_a_gauge, beta)) return;
   const std::string v = violation(omega, p_a_gauge, beta);
   if (v.empty()) return;
   throw InputError(source_, "at t = " + fmt(t, 6) + " s the plant left the box: " + v +
@@ -829,14 +868,22 @@ void SurrogateBox::require_inside(double t, double omega, double p_a_gauge, doub
                                 fmt(units::rad_to_deg(beta)) + " deg)");
 }
 
-void check_plant_state(const engine::System& sys, const PlantSignals& s, const PlantInputs& in,
-                       const SimplifiedPlantParams& p, const SurrogateBox& box, double t) {
-  const double omega = sys.value(sys.signal(in.omega));
-  const double p_a = sys.value(sys.signal(s.p_a_gauge));
-  const double beta = sys.value(sys.signal(s.beta));
+PlantStateCheck::PlantStateCheck(const engine::System& sys, const PlantSignals& s,
+                                 const PlantInputs& in, const SimplifiedPlantParams& p,
+                                 const SurrogateBox& box)
+    : sys_(sys),
+      box_(box),
+      i_w_(sys.signal(in.omega)),
+      i_p_(sys.signal(s.p_a_gauge)),
+      i_b_(sys.signal(s.beta)) {
   if (p.options.load == PlantLoad::kCycle && p.options.line_volume == 0 && !in.q_demand.empty() &&
-      sys.has_signal(in.q_demand)) {
-    const double q = sys.value(sys.signal(in.q_demand));
+      sys.has_signal(in.q_demand))
+    i_q_ = sys.signal(in.q_demand);
+}
+
+void PlantStateCheck::operator()(double t) const {
+  if (i_q_ >= 0) {
+    const double q = sys_.value(i_q_);
     if (q > 0)
       throw InputError("plant: line_volume_cc",
                        "at t = " + fmt(t, 6) + " s the cycle asks for a flow demand of " +
@@ -844,7 +891,12 @@ void check_plant_state(const engine::System& sys, const PlantSignals& s, const P
                            " L/min; a flow sink fixes no pressure by 8.15, give the line a "
                            "volume (line_volume_cc > 0)");
   }
-  box.require_inside(t, omega, p_a, beta);
+  box_.require_inside(t, omega(), p_a_gauge(), beta());
+}
+
+void check_plant_state(const engine::System& sys, const PlantSignals& s, const PlantInputs& in,
+                       const SimplifiedPlantParams& p, const SurrogateBox& box, double t) {
+  PlantStateCheck(sys, s, in, p, box)(t);
 }
 
 }  // namespace vdvp::control

@@ -168,6 +168,10 @@ PlantSteadyState plant_steady_state(const SimplifiedPlantParams& p, double omega
 class SurrogateBox {
  public:
   SurrogateBox(const engine::PlantSurrogates& s, std::string source, double margin = 0.01);
+  bool inside(double omega, double p_a_gauge, double beta) const {
+    return omega >= lo_[0] && omega <= hi_[0] && p_a_gauge >= lo_[1] && p_a_gauge <= hi_[1] &&
+           beta >= lo_[2] && beta <= hi_[2];
+  }
   // "" inside; else each variable outside, its value and the fitted range (engineering units).
   std::string violation(double omega, double p_a_gauge, double beta) const;
   // InputError (exit 2) naming the coefficient file, the time and the state when outside.
@@ -185,5 +189,21 @@ class SurrogateBox {
 // the coefficient file, time and state otherwise.
 void check_plant_state(const engine::System& sys, const PlantSignals& s, const PlantInputs& in,
                        const SimplifiedPlantParams& p, const SurrogateBox& box, double t);
+// The same with the signals looked up once, for a check at every sample; sys and box must
+// outlive it. omega(), p_a_gauge() and beta() read the last observation.
+class PlantStateCheck {
+ public:
+  PlantStateCheck(const engine::System& sys, const PlantSignals& s, const PlantInputs& in,
+                  const SimplifiedPlantParams& p, const SurrogateBox& box);
+  void operator()(double t) const;
+  double omega() const { return sys_.value(i_w_); }
+  double p_a_gauge() const { return sys_.value(i_p_); }
+  double beta() const { return sys_.value(i_b_); }
+
+ private:
+  const engine::System& sys_;
+  const SurrogateBox& box_;
+  int i_w_, i_p_, i_b_, i_q_ = -1;  // i_q_: the flow demand, when it must stay zero
+};
 
 }  // namespace vdvp::control

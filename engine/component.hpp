@@ -108,6 +108,9 @@ class Component {
     return false;
   }
   // Event functions g_k(t, x, u), one per declared event.
+  // False when they read only t and the component's states: when no event function reads an
+  // input, the composer evaluates no outputs for them (CVODE calls them at every step).
+  virtual bool events_read_inputs() const { return true; }
   virtual bool event_functions(const Context& /*c*/, Scratch* /*s*/, double* /*g*/) const {
     return true;
   }

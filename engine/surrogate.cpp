@@ -181,10 +181,55 @@ double PolynomialModel::horner(const double* z) const noexcept {
   return src[0];
 }
 
+namespace {
+
+// horner_gradient for three variables (the plant's 8.17-8.19), the same recurrences in the same
+// order with the partials in registers instead of a strided buffer.
+double horner_gradient_3(const double* c, const int* dims, const double* z, double* dz) noexcept {
+  const int d0 = dims[0], d1 = dims[1], d2 = dims[2];
+  double s0 = 0, g0 = 0, p1 = 0, p2 = 0;  // over i: value, d/dz0, d/dz1, d/dz2
+  for (int i = d0 - 1; i >= 0; --i) {
+    double s1 = 0, g1 = 0, q2 = 0;  // over j: value, d/dz1, d/dz2
+    for (int j = d1 - 1; j >= 0; --j) {
+      const double* e = c + (i * d1 + j) * d2;
+      double s = e[d2 - 1], ds = 0.0;
+      for (int k = d2 - 2; k >= 0; --k) {
+        ds = ds * z[2] + s;
+        s = s * z[2] + e[k];
+      }
+      if (j == d1 - 1) {
+        s1 = s;
+        q2 = ds;
+      } else {
+        g1 = g1 * z[1] + s1;
+        s1 = s1 * z[1] + s;
+        q2 = q2 * z[1] + ds;
+      }
+    }
+    if (i == d0 - 1) {
+      s0 = s1;
+      p1 = g1;
+      p2 = q2;
+    } else {
+      g0 = g0 * z[0] + s0;
+      s0 = s0 * z[0] + s1;
+      p1 = p1 * z[0] + g1;
+      p2 = p2 * z[0] + q2;
+    }
+  }
+  dz[0] = g0;
+  dz[1] = p1;
+  dz[2] = p2;
+  return s0;
+}
+
+}  // namespace
+
 // The same carrying, per entry, the partial derivatives by the variables already reduced.
 double PolynomialModel::horner_gradient(const double* z, double* dz) const noexcept {
   constexpr int W = PolynomialSpec::kMaxVariables + 1;  // value, then d/dz_w
   const int nv = num_variables();
+  if (nv == 3) return horner_gradient_3(dense_.data(), dims_.data(), z, dz);
   double buf[kMaxDense * W];
   int n = static_cast<int>(dense_.size());
   {

@@ -11,9 +11,12 @@ namespace vdvp::engine {
 // so the ripple keeps its phase when the speed varies); outputs m1_mean, m1_amplitude [N m],
 // q_a [m^3/s] and m1_star = M_1M + M_1A sin(n_dc phi) (8.16). M_1 is positive when it increases
 // beta, as everywhere in the engine (8.14 prints it with the opposite sign).
+// With ripple = false (a plant driven by the mean moment: the harmonic or mean-only ripple) the
+// component has no phi input and no m1_amplitude output, m1_star = M_1M, and the 8.18 polynomial
+// is not evaluated at all.
 class SurrogateMaps final : public Component {
  public:
-  SurrogateMaps(std::string name, PlantSurrogates maps, int n_dc);
+  SurrogateMaps(std::string name, PlantSurrogates maps, int n_dc, bool ripple = true);
   enum In { kOmega, kP, kBeta, kPhi };
   enum Out { kM1Mean, kM1Amplitude, kQa, kM1Star };
   bool evaluate_outputs(const Context& c, Scratch* s, double* y) const override;
@@ -22,6 +25,8 @@ class SurrogateMaps final : public Component {
  private:
   PlantSurrogates maps_;
   int n_dc_;
+  bool ripple_;
+  int out_qa_, out_star_;  // output indices (m1_amplitude is absent without the ripple)
 };
 
 }  // namespace vdvp::engine

@@ -216,6 +216,8 @@ std::unique_ptr<System> SystemBuilder::build() {
   // Events, named component.event.
   for (int c = 0; c < nc; ++c) {
     s->nodes_[c]->event_offset = static_cast<int>(s->event_specs_.size());
+    if (components_[c]->num_events() > 0 && components_[c]->events_read_inputs())
+      s->events_read_inputs_ = true;
     for (int k = 0; k < components_[c]->num_events(); ++k) {
       solvers::EventSpec e = components_[c]->events()[k];
       e.name = components_[c]->name() + "." + e.name;
@@ -438,11 +440,13 @@ bool System::jacobian(double t, const double* y, const double* /*fy*/,
 bool System::event_functions(double t, const double* y, double* g) {
   if (event_specs_.empty()) return true;
   Workspace& w = *ws_;
-  if (!evaluate(t, y, w, false, nullptr)) return false;
+  // Event functions of t and states only (valve edges, cycle steps) need no outputs.
+  if (events_read_inputs_ && !evaluate(t, y, w, false, nullptr)) return false;
   for (size_t c = 0; c < nodes_.size(); ++c) {
     const Node& nd = *nodes_[c];
     if (components_[c]->num_events() == 0) continue;
-    for (int k = 0; k < nd.nu; ++k) w.u[c][k] = w.values[nd.source[k]];
+    if (events_read_inputs_)
+      for (int k = 0; k < nd.nu; ++k) w.u[c][k] = w.values[nd.source[k]];
     const Context ctx{t, y + nd.x_offset, w.u[c].data()};
     if (!components_[c]->event_functions(ctx, w.scratch[c].get(), g + nd.event_offset))
       return false;

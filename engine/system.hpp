@@ -105,6 +105,7 @@ class System final : public solvers::OdeSystem {
   std::vector<double> quad_atol_;
   std::vector<solvers::EventSpec> event_specs_;
   std::vector<std::pair<int, int>> event_owner_;  // (component, local event)
+  bool events_read_inputs_ = false;  // some event function reads an input (else no evaluation)
   mutable std::unique_ptr<Workspace> ws_, obs_, fd_;
 };
 

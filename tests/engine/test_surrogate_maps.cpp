@@ -56,14 +56,14 @@ class Plant final : public Component {
   }
 };
 
-std::unique_ptr<System> closed_loop() {
+std::unique_ptr<System> closed_loop(bool ripple = true) {
   SystemBuilder b("surrogate loop");
   b.add(std::make_unique<Plant>());
-  b.add(std::make_unique<SurrogateMaps>("maps", maps(), 7));
+  b.add(std::make_unique<SurrogateMaps>("maps", maps(), 7, ripple));
   b.connect("plant.omega", "maps.omega");
   b.connect("plant.p_out_gauge", "maps.p_out_gauge");
   b.connect("plant.beta", "maps.beta");
-  b.connect("plant.phi", "maps.phi");
+  if (ripple) b.connect("plant.phi", "maps.phi");
   b.connect("maps.m1_star", "plant.m1_star");
   return b.build();
 }
@@ -85,8 +85,22 @@ TEST(SurrogateMaps, OutputsArePlantSurrogatesInSi) {
   EXPECT_NEAR(units::m3_per_s_to_lpm(m.q_a(wc, units::bar_to_pa(10.0), c[0])), 30.0, 1e-9);
 }
 
-TEST(SurrogateMaps, ChainRuleJacobianThroughTheSurrogates) {
-  auto sys = closed_loop();
+// Without the ripple (a plant driven by the mean moment): no phi input, no m1_amplitude output,
+// M_1^* = M_1M, the other outputs as with it.
+TEST(SurrogateMaps, MeanOnlyHasNoRippleSignals) {
+  auto sys = closed_loop(false);
+  const PlantSurrogates m = maps();
+  const double y[2] = {0.07, 1.3};
+  ASSERT_TRUE(sys->observe(0.0, y));
+  const double w = 200.0 + 10.0 * y[0];
+  EXPECT_FALSE(sys->has_signal("maps.m1_amplitude"));
+  EXPECT_EQ(sys->component("maps").input_index("phi"), -1);
+  EXPECT_DOUBLE_EQ(sys->value(sys->signal("maps.m1_mean")), m.m1_mean(w, 8e5, y[0]));
+  EXPECT_DOUBLE_EQ(sys->value(sys->signal("maps.q_a")), m.q_a(w, 8e5, y[0]));
+  EXPECT_DOUBLE_EQ(sys->value(sys->signal("maps.m1_star")), m.m1_mean(w, 8e5, y[0]));
+}
+
+void expect_jacobian_matches_differences(std::unique_ptr<System> sys) {
   const int n = sys->size();
   std::vector<double> y = {0.071, 0.9}, f(n), fp(n), fm(n);
   ASSERT_TRUE(sys->rhs(0.0, y.data(), f.data()));
@@ -103,6 +117,11 @@ TEST(SurrogateMaps, ChainRuleJacobianThroughTheSurrogates) {
       EXPECT_NEAR(J(i, j), (fp[i] - fm[i]) / (2 * h), 1e-6 * (1 + std::abs(J(i, j))))
           << "J(" << i << ", " << j << ")";
   }
+}
+
+TEST(SurrogateMaps, ChainRuleJacobianThroughTheSurrogates) {
+  expect_jacobian_matches_differences(closed_loop());
+  expect_jacobian_matches_differences(closed_loop(false));
 }
 
 }  // namespace

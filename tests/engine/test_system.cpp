@@ -180,6 +180,73 @@ TEST(System, MiswiringIsRefusedWithBothEnds) {
   expect([](SystemBuilder& b) { b.connect("massx", "spring.x"); }, "massx", "component.name");
 }
 
+// An event on x (a state) or on the spring's force (an input): g = x - 0.01 or g = F.
+class Trigger final : public Component {
+ public:
+  explicit Trigger(bool on_input) : Component("trigger"), on_input_(on_input) {
+    add_state({"z", "-", 1e-10, -1e9, 1e9, 1.0});
+    add_input({"F", "N", false, 1.0});
+    add_event({"crossing", 0, false});
+  }
+  bool evaluate_outputs(const Context&, Scratch*, double*) const override { return true; }
+  bool derivatives(const Context& c, Scratch*, double* xdot) const override {
+    xdot[0] = c.u[0];
+    return true;
+  }
+  bool events_read_inputs() const override { return on_input_; }
+  bool event_functions(const Context& c, Scratch*, double* g) const override {
+    g[0] = on_input_ ? c.u[0] : c.x[0] - 0.01;
+    return true;
+  }
+
+ private:
+  bool on_input_;
+};
+
+// Counts its evaluations: a spring whose outputs only the events might need.
+class CountingSpring final : public Component {
+ public:
+  explicit CountingSpring(int* n) : Component("spring"), n_(n) {
+    add_input({"x", "m", true, 1e-2});
+    add_output({"F", "N"});
+  }
+  bool evaluate_outputs(const Context& c, Scratch*, double* y) const override {
+    ++*n_;
+    y[0] = -100 * c.u[0];
+    return true;
+  }
+
+ private:
+  int* n_;
+};
+
+// Event functions of states only need no outputs: the composer evaluates none for them, and
+// their values are those of the states; one that reads an input sees its current value.
+TEST(System, EventsOfStatesOnlyEvaluateNoOutputs) {
+  for (const bool on_input : {false, true}) {
+    int n = 0;
+    SystemBuilder b("events");
+    b.add(std::make_unique<Mass>(2.0, 0.05));
+    b.add(std::make_unique<CountingSpring>(&n));
+    b.add(std::make_unique<Trigger>(on_input));
+    b.connect("mass.x", "spring.x");
+    b.connect("spring.F", "mass.F");
+    b.connect("spring.F", "trigger.F");
+    auto sys = b.build();
+    const double y[3] = {0.03, 0.0, 0.5};
+    double g = 0;
+    const int before = n;
+    ASSERT_TRUE(sys->event_functions(0.0, y, &g));
+    if (on_input) {
+      EXPECT_EQ(n, before + 1);
+      EXPECT_DOUBLE_EQ(g, -100 * 0.03);
+    } else {
+      EXPECT_EQ(n, before);
+      EXPECT_DOUBLE_EQ(g, 0.5 - 0.01);
+    }
+  }
+}
+
 TEST(System, DuplicateComponentNamesAreRefused) {
   SystemBuilder b("dup");
   b.add(std::make_unique<Gain>("g"));
