@@ -11,7 +11,7 @@ namespace vdvp::engine {
 struct FullPumpModel::Probes {
   const Scratch* dc = nullptr;  // the chambers' observer scratch: per-DC values
   int p_hp, p_lp, p_a, q_a, q_in, q_delivery, q_suction, q_floor, q_kin, m_dc, m_vo, m_1, m_p,
-      m_p_text, beta, beta_dot, p_d, p_sc = -1, q_se = -1, q_case = -1, q_d = -1;
+      m_p_text, beta, beta_dot, p_d, mass_stored, p_sc = -1, q_se = -1, q_case = -1, q_d = -1;
 };
 
 void add_pump(SystemBuilder& b, const Case& c, const CaseFluid& f,
@@ -117,6 +117,7 @@ FullPumpModel::FullPumpModel(const Case& c, std::shared_ptr<const GeometryTables
   p.beta = s.signal("stator.beta");
   p.beta_dot = s.signal("stator.beta_dot");
   p.p_d = s.signal(pd);
+  p.mass_stored = s.signal("dc.mass_stored");
   if (!locked) {
     p.p_sc = s.signal("chambers.p_sc_gauge");
     p.q_se = s.signal("chambers.q_se");
@@ -187,6 +188,7 @@ void FullPumpModel::observe(double t, const double* y, Observables& o) const {
   o.q_d = p.q_d >= 0 ? s.value(p.q_d) : 0.0;
   o.q_se_d = p.q_se >= 0 ? s.value(p.q_se) : 0.0;
   o.q_case = p.q_case >= 0 ? s.value(p.q_case) : 0.0;
+  o.mass_stored = s.value(p.mass_stored);
 }
 
 }  // namespace vdvp::engine

@@ -55,6 +55,7 @@ struct Observables {
   double p_d_gauge = 0;  // control pressure; with a locked stator the p_D that would hold it (8.2)
   double p_sc_gauge = 0;
   double q_d = 0, q_se_d = 0, q_case = 0;
+  double mass_stored = 0;  // mass in the DCs and ports over the tank density [m^3]
 };
 
 // Outputs integrated exactly as CVODES quadratures, so revolution means are not sampled.

@@ -147,8 +147,9 @@ DisplacementChambers::DisplacementChambers(const Case& c, const CaseFluid& f,
   add_input({"q_a", "m^3/s", false, 1e-4});
   add_input({"g_a", "m^3/(s Pa)", false, 1e-9});
   if (i_phi_ >= 0) add_input({"omega", "rad/s", true, 100.0});
-  for (const char* n : {"m_dc", "mvo0", "c_add", "q_delivery", "q_suction", "q_in", "q_floor",
-                        "q_kin", "m_p", "m_p_text", "mass_in", "mass_out", "mass_floor"})
+  for (const char* n :
+       {"m_dc", "mvo0", "c_add", "q_delivery", "q_suction", "q_in", "q_floor", "q_kin", "m_p",
+        "m_p_text", "mass_in", "mass_out", "mass_floor", "mass_stored"})
     add_output({n, ""});
 }
 
@@ -369,6 +370,11 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
   // text's form: a backflow arrives at the port's density, ~1e-3 off rho(p_A)).
   out[kMassOut] = ctx.u[kQa] * (R_hp / R_t);
   out[kMassFloor] = m_floor / R_t;
+  // The mass in the DCs and ports over the tank density [m^3]: what the flows above leave
+  // behind, so the balance closes over any window, steady or not.
+  double stored = R_hp * pump.lines.V_HP + R_lp * pump.lines.V_LP;
+  for (int i = 0; i < n_dc_; ++i) stored += w.R[i] * w.V[i];
+  out[kMassStored] = stored / R_t;
   out[kMdc] = m_dc;
   out[kMvo0] = w.mvo0;
   out[kCadd] = w.c_add;

@@ -68,6 +68,7 @@ class DisplacementChambers final : public Component {
     kMassIn,
     kMassOut,
     kMassFloor,
+    kMassStored,
     kOutCount
   };
   enum In { kBeta, kBetaDot, kQa, kGa, kOmega };

@@ -197,7 +197,8 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
   std::vector<Observables> rev(n_out);
   std::vector<double> q_now(kQuadCount, 0.0), means(kQuadCount, 0.0);
   std::vector<std::vector<double>> q_at(1, std::vector<double>(kQuadCount, 0.0));  // per step
-  std::vector<std::vector<double>> history;  // one-revolution window means at every step
+  std::vector<std::vector<double>> y_at(1, y);  // the state at every window step
+  std::vector<std::vector<double>> history;     // one-revolution window means at every step
   const double q_scale = 1e-3 * units::kM3sPerLpm;
   long s_end = 0;
   for (long s = 1; s <= max_samples; ++s) {
@@ -233,6 +234,7 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
     // Exact window means from the quadratures.
     cv.interpolate_quadrature(t, q_now.data());
     q_at.push_back(q_now);
+    y_at.emplace_back(ys, ys + n);
     const size_t k = q_at.size() - 1;
     if (k < static_cast<size_t>(checks_per_rev)) continue;
     std::vector<double> w(kQuadCount + 1);
@@ -246,8 +248,9 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
     const std::vector<double>& h = history.back();
     const double m_scale = std::max({std::abs(h[kQuadMdc]), std::abs(h[kQuadMvo]), kMomentFloor});
     // The stored mass is held to kStoredShare steady_tol of the mass drawn: a window that still
-    // fills or empties the volumes shows up in mass_balance_error (600 rpm, 20 %: 5e-4 at 1.25
-    // revolutions, where a periodic revolution gives 2e-6).
+    // fills or empties the volumes is not periodic yet (600 rpm, 20 %: out - in was 5e-4 of in
+    // at 1.25 revolutions, 2e-6 over a periodic revolution). mass_balance_error carries the
+    // storage term itself (mass_stored_rate), so it measures conservation either way.
     const double stored_scale = kStoredShare * std::abs(h[kQuadMassIn]);
     res.last_change =
         std::max({steady_error(history, kQuadQa, q_scale), steady_error(history, kQuadM1, m_scale),
@@ -267,6 +270,12 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
     const long b = std::max(1L, std::min<long>(c.run.average_revolutions, fit));
     for (int i = 0; i < kQuadCount; ++i)
       means[i] = (q_at[k][i] - q_at[k - b * checks_per_rev][i]) / (b * period);
+    // The storage term of the mass balance over the same window, from the states at its ends.
+    const long k0 = k - b * checks_per_rev;
+    Observables o0, o1;
+    model.observe(static_cast<double>(k0 * per_check) * dt_out, y_at[k0].data(), o0);
+    model.observe(static_cast<double>(k * per_check) * dt_out, y_at[k].data(), o1);
+    res.mass_stored_rate = (o1.mass_stored - o0.mass_stored) / (b * period);
   }
   if (free) res.steady = res.last_change < c.run.steady_tol;
   // The last revolution's samples in time order (the ring starts at the oldest).
@@ -401,7 +410,9 @@ std::vector<std::pair<std::string, double>> SimulationResult::scalars(const Case
       {"eta_m_text", eta_m_text},
       {"eta_t_text", eta_t_text},
       {"mass_balance_error",
-       mass_in_mean > 0 ? (mass_out_mean - mass_in_mean - mass_floor_mean) / mass_in_mean : 0.0},
+       mass_in_mean > 0
+           ? (mass_out_mean + mass_stored_rate - mass_in_mean - mass_floor_mean) / mass_in_mean
+           : 0.0},
       {"stator_natural_hz", stator_natural_hz},
       {"revolutions", static_cast<double>(revolutions)},
       {"steady", steady ? 1.0 : 0.0},

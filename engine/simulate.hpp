@@ -35,6 +35,9 @@ struct SimulationResult {
   double q_theoretical = 0;  // n V_p [m^3/s]
   // Mass flows over the density at tank pressure, from the tank, to the outlet, floor make-up.
   double mass_in_mean = 0, mass_out_mean = 0, mass_floor_mean = 0;
+  // Change of the mass stored in the DCs and ports over the averaging window, per second (over
+  // the tank density): the balance's storage term, ~0 once periodic.
+  double mass_stored_rate = 0;
   double eta_v = 0, eta_t = 0, eta_m = 0;  // (5.2)-(5.4) with m_p_mean
   double eta_t_text = 0, eta_m_text = 0;   // (5.3)-(5.4) with m_p_text_mean
   double stator_natural_hz = 0;            // with the vane and oil inertia (see scalars)

@@ -147,7 +147,7 @@ std::string summary_text(const engine::Case& c, const engine::SimulationResult& 
   s << "  as printed (3.41) torque " << get("torque_text_nm") << " N m, eta_M " << get("eta_m_text")
     << ", eta_T " << get("eta_t_text") << " (for Table 2)\n";
   s << "  mass balance      " << std::scientific << std::setprecision(1)
-    << get("mass_balance_error") << " (out - in - make-up) / in\n"
+    << get("mass_balance_error") << " (out + stored - in - make-up) / in\n"
     << std::fixed << std::setprecision(3);
   s << "  stator f_n        " << get("stator_natural_hz")
     << " Hz (Sec. 6.4 with the vane and oil inertia)\n";

@@ -202,6 +202,23 @@ TEST(Simulate, MassInEqualsMassOutWithUpstreamDensity) {
   EXPECT_NEAR(t.q_a.mean / r.q_a.mean, 1.0, 0.03);
 }
 
+// The balance with its storage term (the mass in the DCs and ports at the window's ends) closes
+// over any window: a one-revolution run that is still filling the volumes conserves mass too.
+TEST(Simulate, MassBalanceWithStorageClosesBeforeSteadyState) {
+  nlohmann::json j = table2_json();
+  j["model"]["run"]["max_revolutions"] = 1;
+  j["model"]["run"]["min_revolutions"] = 1;
+  const Case c = make_case(j);
+  const SimulationResult r = simulate(c);
+  double error = NAN;
+  for (const auto& [k, v] : r.scalars(c))
+    if (k == "mass_balance_error") error = v;
+  const double in = r.mass_in_mean;
+  EXPECT_NEAR(error, 0.0, 1e-4);
+  EXPECT_NEAR(error, (r.mass_out_mean + r.mass_stored_rate - in - r.mass_floor_mean) / in, 1e-15);
+  EXPECT_NE(r.mass_stored_rate, 0.0);
+}
+
 TEST(Simulate, OrificeDensityOptionIsChecked) {
   nlohmann::json j = table2_json();
   j["model"]["solver"] = {{"orifice_density", "downstream"}};
