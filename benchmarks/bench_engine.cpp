@@ -40,13 +40,35 @@ void BM_Revolution(benchmark::State& state) {
   }
   const double period = 60.0 / rpm;
   state.counters["revolutions"] = benchmark::Counter(revs);
-  state.counters["s_per_rev"] = benchmark::Counter(revs, benchmark::Counter::kIsRate |
-                                                             benchmark::Counter::kInvert);
+  state.counters["s_per_rev"] =
+      benchmark::Counter(revs, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["real_time_factor"] =
       benchmark::Counter(revs * period, benchmark::Counter::kIsRate);
   state.counters["steps_per_rev"] = steps / revs;
 }
 BENCHMARK(BM_Revolution)->Arg(1500)->Arg(5500)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The same case run for a fixed 7 revolutions (min = max), the run length of the steady test
+// before the sliding window: the integration cost per revolution on its own, with the start-up
+// spread as it was, so the figure compares with older builds' BM_Revolution.
+void BM_SevenRevolutions(benchmark::State& state) {
+  const double rpm = static_cast<double>(state.range(0));
+  Case c = reference_case(rpm, 1.0);
+  c.run.min_revolutions = c.run.max_revolutions = 7;
+  auto geo = build_geometry_tables(c);
+  auto areas = build_area_table(*c.pump, c.run.tables);
+  double revs = 0, steps = 0;
+  for (auto _ : state) {
+    const SimulationResult r = simulate(c, {}, geo, areas);
+    revs += r.revolutions;
+    steps += r.solver.steps;
+    benchmark::DoNotOptimize(r.q_a.mean);
+  }
+  state.counters["s_per_rev"] =
+      benchmark::Counter(revs, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["steps_per_rev"] = steps / revs;
+}
+BENCHMARK(BM_SevenRevolutions)->Arg(1500)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void report_accuracy() {
   auto rel = [](double a, double b) { return std::abs(a / b - 1); };
@@ -60,10 +82,11 @@ void report_accuracy() {
         b.m_1.mean, rel(a.m_1.mean, b.m_1.mean), std::abs(a.m_1.mean - b.m_1.mean),
         std::abs(a.m_1.mean - b.m_1.mean) / b.m_1.amplitude);
     // M_1 = M_DC + M_vo (3.82): where the two nearly cancel, the parts show the real accuracy.
-    std::printf("               parts: mean M_DC %.6f vs %.6f (rel %.2e), mean M_vo %.6f vs %.6f "
-                "(rel %.2e); %.3g and %.3g revolutions\n",
-                a.m_dc_mean, b.m_dc_mean, rel(a.m_dc_mean, b.m_dc_mean), a.m_vo_mean, b.m_vo_mean,
-                rel(a.m_vo_mean, b.m_vo_mean), a.revolutions, b.revolutions);
+    std::printf(
+        "               parts: mean M_DC %.6f vs %.6f (rel %.2e), mean M_vo %.6f vs %.6f "
+        "(rel %.2e); %.3g and %.3g revolutions\n",
+        a.m_dc_mean, b.m_dc_mean, rel(a.m_dc_mean, b.m_dc_mean), a.m_vo_mean, b.m_vo_mean,
+        rel(a.m_vo_mean, b.m_vo_mean), a.revolutions, b.revolutions);
   }
 }
 
