@@ -244,10 +244,10 @@ PiLoopPoint pi_loop_point(const DutySystem& sys, double speed_rpm, double p_ref_
   const double m1 = s.m1_mean(pt.omega, pt.p_a, pt.beta);
   pt.p_d = engine::holding_pressure(adj, engine::spring_moment(adj, pt.beta), m1);  // (8.2)
   if (!(pt.p_d > sys.valve.p_tank_gauge))
-    throw InputError(sys.where, "the stator is held" + at +
-                                    " by p_D = " + fmt(units::pa_to_bar(pt.p_d)) +
-                                    " bar gauge, not above the tank: no steady point the valve "
-                                    "can hold (8.2)");
+    throw NoSteadyPoint(sys.where, "the stator is held" + at +
+                                       " by p_D = " + fmt(units::pa_to_bar(pt.p_d)) +
+                                       " bar gauge, not above the tank: no steady point the valve "
+                                       "can hold (8.2)");
   pump.oil->check_range(pt.p_d + kAtmosphere, o.temperature_C, sys.where + ": p_D at the point");
   const engine::CaseFluid fl = plant_fluid(sys, o);
   pt.k_mix_d = fl.k_mix(pt.p_d + kAtmosphere);
@@ -262,8 +262,8 @@ PiLoopPoint pi_loop_point(const DutySystem& sys, double speed_rpm, double p_ref_
     };
     double u = 0.0, w = sg;  // g(0) = -q_se; g(w) must have the other sign
     if (!(g(w) * g(u) < 0))
-      throw InputError(sys.where, "the valve cannot supply the pivot leakage of " +
-                                      fmt(units::m3_per_s_to_lpm(pt.q_se)) + " L/min" + at);
+      throw NoSteadyPoint(sys.where, "the valve cannot supply the pivot leakage of " +
+                                         fmt(units::m3_per_s_to_lpm(pt.q_se)) + " L/min" + at);
     for (int it = 0; it < 200 && std::abs(w - u) > 1e-15; ++it) {
       const double m = 0.5 * (u + w);
       (g(m) * g(u) > 0 ? u : w) = m;

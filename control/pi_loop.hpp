@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "common/error.hpp"
 #include "control/duty_cycle.hpp"
 #include "control/duty_system.hpp"
 #include "solvers/transfer_function.hpp"
@@ -100,6 +101,14 @@ struct PiLoopEdge {
   double crossover_hz = std::numeric_limits<double>::quiet_NaN();        // |L| = 1
   double phase_crossover_hz = std::numeric_limits<double>::quiet_NaN();  // arg L = -180
   bool closed_loop_stable = false;
+};
+
+// The loop has no steady operating point to linearise at (the holding pressure at or below
+// tank, or a valve that cannot supply the pivot leakage there): a property of the point and the
+// valve, which the sizing reports as a violated requirement; elsewhere it is bad input.
+class NoSteadyPoint : public InputError {
+ public:
+  using InputError::InputError;
 };
 
 struct PiLoopMargins {

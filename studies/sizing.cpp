@@ -631,8 +631,18 @@ std::vector<ConstraintValue> CandidateEvaluator::margin_constraints(const ValveC
     // The loop after the step: at the new reference.
     const double p_after = cycle_.value(control::Column::kPRef, ev.t_end_s - 1e-6);
     (void)p;
-    const control::PiLoopMargins m =
-        control::pi_loop_margins(s, units::rad_per_s_to_rpm(w), p_after / units::kPaPerBar, po);
+    control::PiLoopMargins m;
+    try {
+      m = control::pi_loop_margins(s, units::rad_per_s_to_rpm(w), p_after / units::kPaPerBar, po);
+    } catch (const control::NoSteadyPoint& err) {
+      // No steady point to linearise at (e.g. the holding pressure at or below tank): no valve
+      // has margins there, a violated requirement of this event, not bad input (issue 10, 6).
+      ConstraintValue v =
+          make("no_steady_point", 1.0, 0.0, 1.0, "-", "nominal", static_cast<int>(e), ev.label);
+      v.message = err.what();
+      out.push_back(std::move(v));
+      continue;
+    }
     if (m.gain_margin_db < worst_gm) {
       worst_gm = m.gain_margin_db;
       at_gm = ev.label;

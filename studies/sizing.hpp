@@ -41,7 +41,8 @@ struct ValveCandidate {
 // share of the scale (the limit, or 50 ms for time-outside limits of 0).
 struct ConstraintValue {
   std::string name;  // rise_time, delay, overshoot, error_band, tracking_band, pressure_floor,
-                     // oscillation, gain_margin, phase_margin, static_flow_gain, run_failed
+                     // oscillation, gain_margin, phase_margin, static_flow_gain, run_failed,
+                     // no_steady_point (a constrained step whose loop has no steady point)
   int event = -1;    // index in the cycle's events table, -1 for cycle-wide constraints
   std::string event_label, scenario = "nominal", unit, message;
   double value = 0, limit = 0, normalised = 0;

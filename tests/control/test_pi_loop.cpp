@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 #include "common/error.hpp"
 #include "common/units.hpp"
@@ -248,6 +249,27 @@ TEST(PiLoop, Refusals) {
   // At the null there is no open edge to difference.
   EXPECT_THROW(pi_loop_finite_difference(s, 1000, 5), InputError);
   EXPECT_THROW(pi_loop_model(s, 1000, 5, MeteringEdge::kOpen), InputError);
+  // Bad input is not a missing operating point (the sizing reports only the latter as a result).
+  try {
+    pi_loop_margins(b, 1000, 5);
+  } catch (const NoSteadyPoint&) {
+    ADD_FAILURE() << "a baseline system is bad input, not a point without a steady state";
+  } catch (const InputError&) {
+  }
+}
+
+// The shipped cycle's 18 bar event (4500 rpm): 8.2 holds the stator there with p_D below tank,
+// so the loop has no steady point for any valve; the sizing names it as a violated requirement.
+TEST(PiLoop, NoSteadyPointAtThe18BarEvent) {
+  const DutySystem s = load_duty_system(kDir + "pi-20hz.json");
+  CycleReadOptions ro;
+  ro.range = range_from_surrogates(*s.surrogates, s.surrogate_source);
+  const DutyCycle c =
+      read_duty_cycle(std::string(VDVP_SOURCE_DIR) + "/studies/cycles/transmission.csv", ro);
+  const double t = 39.0;
+  const double rpm = c.value(Column::kSpeed, t) * 30 / std::numbers::pi;
+  const double bar = c.value(Column::kPRef, t) / 1e5;
+  EXPECT_THROW(pi_loop_margins(s, rpm, bar, pi_loop_options(c, t)), NoSteadyPoint);
 }
 
 }  // namespace
