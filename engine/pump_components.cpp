@@ -28,31 +28,26 @@ CaseFluid case_fluid(const Case& c) {
   return f;
 }
 
+OilModel::State CaseFluid::oil_at(double p_abs) const {
+  if (!tait) return oil->state(p_abs, T_C);
+  const TaitIsotherm::Point t = tait->at(p_abs);
+  return {t.K, t.K_dp, t.rho};
+}
+
 double CaseFluid::k_mix(double p_abs) const {
   const double p = std::max(p_abs, 1e3);  // Newton iterates may stray below the floor
-  return mixture_bulk_modulus(oil->bulk_modulus(p, T_C), p, air);
+  return mixture_bulk_modulus(oil_at(p).K, p, air);
 }
 
 double CaseFluid::k_mix_dp(double p_abs) const {
   if (p_abs < 1e3) return 0.0;
-  return mixture_bulk_modulus_dp(oil->bulk_modulus(p_abs, T_C), oil->bulk_modulus_dp(p_abs, T_C),
-                                 p_abs, air);
-}
-
-double CaseFluid::log_density(double p_abs) const {
-  const double p = std::max(p_abs, 1e3);
-  return air * std::log(p) + oil->log_density(p, T_C) + (p_abs - p) / k_mix(p);
+  const OilModel::State o = oil_at(p_abs);
+  return mixture_bulk_modulus_dp(o.K, o.K_dp, p_abs, air);
 }
 
 CaseFluid::Point CaseFluid::point(double p_abs) const {
   const double p = std::max(p_abs, 1e3);
-  OilModel::State o;
-  if (tait) {
-    const TaitIsotherm::Point t = tait->at(p);
-    o = {t.K, t.K_dp, t.rho};
-  } else {
-    o = oil->state(p, T_C);
-  }
+  const OilModel::State o = oil_at(p);
   Point r{mixture_bulk_modulus(o.K, p, air), 0.0, o.rho_hat};
   if (p_abs >= 1e3) r.K_dp = mixture_bulk_modulus_dp(o.K, o.K_dp, p, air);
   if (air > 0) r.rho_hat *= std::exp(air * std::log(p));  // p^r_air: the air's int dp / p

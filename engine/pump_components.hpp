@@ -21,17 +21,17 @@ struct CaseFluid {
   std::shared_ptr<const OilModel> oil;
   double k_mix(double p_abs) const;     // (3.21), floored at 1 kPa for Newton iterates
   double k_mix_dp(double p_abs) const;  // its derivative
-  // ln(rho_mix) of the density whose tangent modulus is k_mix: d/dp = 1 / k_mix(p) exactly
-  // (r_air ln p + the oil's int dp / K_oil, same 1 kPa floor).
-  double log_density(double p_abs) const;
-  // k_mix, k_mix_dp and exp(log_density) at one pressure, with one oil evaluation: the density
-  // ratios of the upstream-density orifices are quotients of rho_hat, with no exp per flow.
+  // k_mix, k_mix_dp and rho_hat = exp(ln rho_mix) at one pressure, with one oil evaluation;
+  // ln rho_mix is the density whose tangent modulus is k_mix (r_air ln p + the oil's
+  // int dp / K_oil, same 1 kPa floor). The density ratios of the upstream-density orifices are
+  // quotients of rho_hat, with no exp per flow.
   struct Point {
     double K, K_dp, rho_hat;
   };
   Point point(double p_abs) const;
   double rho_hat_tank = 0;           // point(p_tank).rho_hat, set by case_fluid()
   std::optional<TaitIsotherm> tait;  // the oil at T_C when it is a Tait isotherm (case_fluid())
+  OilModel::State oil_at(double p_abs) const;  // the oil at T_C: through tait when it is set
   // Turbulent orifice (3.19-3.20): q = Cd A tanh(dp/ps) sqrt(2|dp|/rho), and dq/d(dp).
   void orifice(double area, double dp, double& q, double& dq) const;
 };
