@@ -26,25 +26,30 @@ Case reference_case(double rpm, double rtol_scale) {
   return c;
 }
 
-void BM_Revolution(benchmark::State& state) {
-  const double rpm = static_cast<double>(state.range(0));
-  const Case c = reference_case(rpm, 1.0);
+// Simulates the case over and over on tables built once; counts revolutions and steps.
+void run_case(benchmark::State& state, const Case& c, double& revs, double& steps) {
   auto geo = build_geometry_tables(c);
   auto areas = build_area_table(*c.pump, c.run.tables);
-  double revs = 0, steps = 0;
+  revs = steps = 0;
   for (auto _ : state) {
     const SimulationResult r = simulate(c, {}, geo, areas);
     revs += r.revolutions;
     steps += r.solver.steps;
     benchmark::DoNotOptimize(r.q_a.mean);
   }
-  const double period = 60.0 / rpm;
-  state.counters["revolutions"] = benchmark::Counter(revs);
   state.counters["s_per_rev"] =
       benchmark::Counter(revs, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["steps_per_rev"] = steps / revs;
+}
+
+void BM_Revolution(benchmark::State& state) {
+  const double rpm = static_cast<double>(state.range(0));
+  double revs = 0, steps = 0;
+  run_case(state, reference_case(rpm, 1.0), revs, steps);
+  const double period = 60.0 / rpm;
+  state.counters["revolutions"] = benchmark::Counter(revs);
   state.counters["real_time_factor"] =
       benchmark::Counter(revs * period, benchmark::Counter::kIsRate);
-  state.counters["steps_per_rev"] = steps / revs;
 }
 BENCHMARK(BM_Revolution)->Arg(1500)->Arg(5500)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -52,21 +57,10 @@ BENCHMARK(BM_Revolution)->Arg(1500)->Arg(5500)->Unit(benchmark::kMillisecond)->U
 // before the sliding window: the integration cost per revolution on its own, with the start-up
 // spread as it was, so the figure compares with older builds' BM_Revolution.
 void BM_SevenRevolutions(benchmark::State& state) {
-  const double rpm = static_cast<double>(state.range(0));
-  Case c = reference_case(rpm, 1.0);
+  Case c = reference_case(static_cast<double>(state.range(0)), 1.0);
   c.run.min_revolutions = c.run.max_revolutions = 7;
-  auto geo = build_geometry_tables(c);
-  auto areas = build_area_table(*c.pump, c.run.tables);
   double revs = 0, steps = 0;
-  for (auto _ : state) {
-    const SimulationResult r = simulate(c, {}, geo, areas);
-    revs += r.revolutions;
-    steps += r.solver.steps;
-    benchmark::DoNotOptimize(r.q_a.mean);
-  }
-  state.counters["s_per_rev"] =
-      benchmark::Counter(revs, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["steps_per_rev"] = steps / revs;
+  run_case(state, c, revs, steps);
 }
 BENCHMARK(BM_SevenRevolutions)->Arg(1500)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -82,16 +82,24 @@ TEST(CvodeIntegrator, ErrorReferenceHoldsTheDifferenceNotTheOffset) {
   EXPECT_GT(ref_steps, plain_steps);
 }
 
-TEST(CvodeIntegrator, RobertsonMatchesReferenceAtT40) {
-  Robertson sys;
+// Robertson's problem integrated to t = 40 with the tolerances of the reference comparison.
+OdeOptions robertson_options() {
   OdeOptions o;
   o.rtol = 1e-8;
   o.atol = {1e-12, 1e-16, 1e-12};
-  CvodeIntegrator cv(sys, o);
+  return o;
+}
+void run_robertson_to_40(CvodeIntegrator& cv) {
   const double y0[3] = {1, 0, 0};
   cv.reset(0, y0);
   cv.set_stop_time(40.0);
   cv.step_to(40.0);
+}
+
+TEST(CvodeIntegrator, RobertsonMatchesReferenceAtT40) {
+  Robertson sys;
+  CvodeIntegrator cv(sys, robertson_options());
+  run_robertson_to_40(cv);
   // Reference values (Hairer & Wanner, Solving ODEs II) at t = 40.
   EXPECT_NEAR(cv.state()[0], 0.7158270687, 1e-6);
   EXPECT_NEAR(cv.state()[2], 0.2841637457, 1e-6);
@@ -178,18 +186,13 @@ TEST(CvodeIntegrator, QuadratureIntegratesOutput) {
 // solution: Robertson at t = 40 still matches its reference.
 TEST(CvodeIntegrator, NewtonReuseAndStabilityLimitSettingsKeepTheSolution) {
   Robertson sys;
-  OdeOptions o;
-  o.rtol = 1e-8;
-  o.atol = {1e-12, 1e-16, 1e-12};
+  OdeOptions o = robertson_options();
   o.jacobian_update_steps = 100;
   o.setup_update_steps = 40;
   o.gamma_change_limit = 0.5;
   o.stability_limit_detection = true;
   CvodeIntegrator cv(sys, o);
-  const double y0[3] = {1, 0, 0};
-  cv.reset(0, y0);
-  cv.set_stop_time(40.0);
-  cv.step_to(40.0);
+  run_robertson_to_40(cv);
   EXPECT_NEAR(cv.state()[0], 0.7158270687, 1e-6);
   EXPECT_NEAR(cv.state()[2], 0.2841637457, 1e-6);
   OdeOptions bad;
