@@ -82,7 +82,21 @@ std::vector<ValidityWarning> validity_warnings(const engine::Case& c,
   for (const auto& [k, v] : s)
     if (k.rfind("eta_", 0) == 0 && !(v > 0 && v <= 1))
       bad += (bad.empty() ? "" : ", ") + k + " = " + num(v, 4);
-  if (!bad.empty()) w.push_back({"efficiency_range", bad + " outside (0, 1]"});
+  if (!bad.empty()) {
+    // eta_M = eta_T / eta_V (5.2-5.4) rises above 1 without any energy gain when the volumetric
+    // loss is the compression of entrained air: compressing it takes less shaft work than
+    // delivering the same volume at p_HP, and the model has no friction. eta_T <= 1 is the check.
+    const double eta_t = scalar(s, "eta_t"), eta_v = scalar(s, "eta_v");
+    std::string why;
+    if (scalar(s, "eta_m") > 1 && eta_t > 0 && eta_t <= 1 && eta_v > 0 && eta_v <= 1 &&
+        c.op.air_fraction > 0)
+      why = " (eta_T " + num(eta_t, 4) +
+            " <= 1: no energy is created; the volumetric loss (eta_V " + num(eta_v, 4) +
+            ") includes compressing the " + num(100 * c.op.air_fraction) +
+            " % entrained air, which costs less torque than the displacement it takes, and the "
+            "model has no friction)";
+    w.push_back({"efficiency_range", bad + " outside (0, 1]" + why});
+  }
   for (const auto& [k, lim] : c.pump->operating_range.limits) {
     const double v = scalar(s, k);
     const double tol = 1e-9 * std::max({1.0, std::abs(lim[0]), std::abs(lim[1])});

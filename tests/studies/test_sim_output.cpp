@@ -114,6 +114,23 @@ TEST(ValidityWarnings, EfficiencyOutsideZeroOne) {
   EXPECT_NE(w->message.find("outside (0, 1]"), std::string::npos) << w->message;
 }
 
+TEST(ValidityWarnings, MechanicalEfficiencyAboveOneComesFromAirNotFromEnergy) {
+  // 600 rpm, 18 bar, 20 %: with 3 % air eta_M = eta_T / eta_V exceeds 1 while eta_T stays below
+  // 1 (shaft power covers the hydraulic power); without air eta_M is below 1 again.
+  nlohmann::json j = make_case(600, 18, 0.2, 0);
+  const SimRun air = run(j);
+  EXPECT_GT(air.r.eta_m, 1.0);
+  EXPECT_LE(air.r.eta_t, 1.0);
+  const ValidityWarning* w = find(air.w, "efficiency_range");
+  ASSERT_NE(w, nullptr);
+  EXPECT_NE(w->message.find("no energy is created"), std::string::npos) << w->message;
+  j["operating_point"]["air_fraction"] = 0.0;
+  const SimRun pure = run(j);
+  EXPECT_LE(pure.r.eta_m, 1.0);
+  EXPECT_LE(pure.r.eta_t, 1.0);
+  EXPECT_EQ(find(pure.w, "efficiency_range"), nullptr);
+}
+
 TEST(ValidityWarnings, OperatingPointOutsideThePumpsStatedRange) {
   nlohmann::json j = make_case(1500, 5.2, 1.0);
   j["pump"]["operating_range"] = {{"speed_rpm", {600, 1000}}, {"p_out_bar", {0, 20}}};
