@@ -113,6 +113,7 @@ std::shared_ptr<const GeometryRows> TableCache::rows(const PumpGeometry& g, cons
 
 std::shared_ptr<const GeometryTables> TableCache::geometry(const Case& c) {
   std::shared_ptr<const GeometryRows> rows;
+  std::shared_ptr<BlendSlot> slot;
   {
     std::lock_guard lock(mu_);
     ++counts_.geometry_requests;
@@ -122,9 +123,27 @@ std::shared_ptr<const GeometryTables> TableCache::geometry(const Case& c) {
       return e.full;
     }
     rows = e.rows;
+    std::string key = geometry_key(c.pump->geometry, c.run.tables);
+    put(key, c.op.beta);
+    auto it = blends_.find(key);
+    if (it == blends_.end()) {
+      if (blends_.size() >= kMaxBlends) {
+        auto victim = blends_.begin();
+        for (auto v = blends_.begin(); v != blends_.end(); ++v)
+          if (v->second.last_use < victim->second.last_use) victim = v;
+        blends_.erase(victim);
+      }
+      it = blends_.emplace(std::move(key), BlendEntry{std::make_shared<BlendSlot>(), 0}).first;
+    }
+    it->second.last_use = ++tick_;
+    slot = it->second.slot;
   }
-  // Outside the lock: the two rows around beta (built once, shared) and this case's blend.
-  return std::make_shared<const GeometryTables>(std::move(rows), c.op.beta, c.op.beta);
+  // Outside the lock, once per beta: the two rows around it (built once, shared) and the blend.
+  std::call_once(slot->once, [&] {
+    slot->table = std::make_shared<const GeometryTables>(std::move(rows), c.op.beta, c.op.beta);
+    blend_builds_.fetch_add(1);
+  });
+  return slot->table;
 }
 
 std::shared_ptr<const AreaTable> TableCache::areas(const Pump& p, const TableOptions& o) {
@@ -159,6 +178,7 @@ TableCacheStats TableCache::stats() const {
   std::lock_guard lock(mu_);
   TableCacheStats s = counts_;
   s.area_builds = area_builds_.load();
+  s.blends_built = blend_builds_.load();
   s.rows_built = evicted_rows_built_;
   s.rows_build_s = evicted_build_s_;
   for (const auto& [k, e] : rows_) {
@@ -173,8 +193,10 @@ void TableCache::clear() {
   std::lock_guard lock(mu_);
   rows_.clear();
   areas_.clear();
+  blends_.clear();
   counts_ = {};
   area_builds_.store(0);
+  blend_builds_.store(0);
   evicted_rows_built_ = 0;
   evicted_build_s_ = 0;
 }

@@ -32,13 +32,17 @@ struct TableCacheStats {
   int64_t geometry_requests = 0;
   int64_t area_requests = 0;
   int64_t evicted_row_sets = 0;
-  size_t bytes = 0;  // geometry rows held by the cache now
+  int64_t blends_built = 0;  // locked-stator rows blended at one beta (cached per beta)
+  size_t bytes = 0;          // geometry rows held by the cache now
 };
 
 class TableCache {
  public:
   static constexpr size_t kDefaultMaxBytes = size_t{1} << 30;  // 1 GiB: 13 full reference tables
   static constexpr size_t kMaxAreaTables = 64;
+  // A locked case's blended row at its beta (0.77 MB for the reference pump), kept for the
+  // cases of a DOE that share a displacement level.
+  static constexpr size_t kMaxBlends = 16;
 
   explicit TableCache(size_t max_bytes = kDefaultMaxBytes);
   TableCache(const TableCache&) = delete;
@@ -50,8 +54,9 @@ class TableCache {
   // The rows of a geometry with these options (created empty; rows are built on first use).
   std::shared_ptr<const GeometryRows> rows(const PumpGeometry& g, const TableOptions& o);
   // What build_geometry_tables(c) builds, on shared rows: for a locked stator the blended row at
-  // its beta (only the two rows around it are built), otherwise the whole stroke (rows built as
-  // the stator reaches them; one table object shared by every free case of the pump).
+  // its beta (only the two rows around it are built; one blend per beta, shared), otherwise the
+  // whole stroke (rows built as the stator reaches them; one table object shared by every free case
+  // of the pump).
   std::shared_ptr<const GeometryTables> geometry(const Case& c);
   // What build_area_table(p, o) builds, generated once per key; a pump with an area file (CSV)
   // returns that file.
@@ -74,6 +79,14 @@ class TableCache {
     std::shared_ptr<AreaSlot> slot;
     uint64_t last_use = 0;
   };
+  struct BlendSlot {
+    std::once_flag once;
+    std::shared_ptr<const GeometryTables> table;
+  };
+  struct BlendEntry {
+    std::shared_ptr<BlendSlot> slot;
+    uint64_t last_use = 0;
+  };
   RowEntry& row_entry(const PumpGeometry& g, const TableOptions& o);  // mu_ held
   void evict_rows(const std::string& keep);                           // mu_ held
 
@@ -81,9 +94,11 @@ class TableCache {
   mutable std::mutex mu_;
   std::map<std::string, RowEntry> rows_;
   std::map<std::string, AreaEntry> areas_;
+  std::map<std::string, BlendEntry> blends_;
   uint64_t tick_ = 0;
   TableCacheStats counts_;  // row_sets, requests, evictions
   std::atomic<int64_t> area_builds_{0};
+  std::atomic<int64_t> blend_builds_{0};
   int64_t evicted_rows_built_ = 0;
   double evicted_build_s_ = 0;
 };

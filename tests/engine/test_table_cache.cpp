@@ -60,12 +60,15 @@ TEST(TableCache, CasesOfOnePumpShareOneBuild) {
   EXPECT_EQ(s.area_requests, 2);
   EXPECT_EQ(aa, ab);
   EXPECT_EQ(ga->rows(), gb->rows());
+  EXPECT_EQ(ga, gb);  // one beta: one blend, shared
+  EXPECT_EQ(s.blends_built, 1);
   // Another beta between the same two rows (row width 0.056 deg) reuses them; a far one adds two.
   cache.geometry(locked_case(1500, 0.5 + 0.3 / 100));
   EXPECT_EQ(cache.stats().rows_built, 2);
   cache.geometry(locked_case(1500, 0.9));
   EXPECT_EQ(cache.stats().rows_built, 4);
   EXPECT_EQ(cache.stats().bytes, 4 * ga->rows()->row_bytes());
+  EXPECT_EQ(cache.stats().blends_built, 3);
 }
 
 // Through the cache or built for the case alone: the same result to the last bit.
@@ -117,8 +120,9 @@ TEST(TableCache, ParallelLookupsOfOneKeyBuildOnce) {
   EXPECT_EQ(s.row_sets, 1);
   EXPECT_EQ(s.rows_built, 2);
   EXPECT_EQ(s.area_builds, 1);
+  EXPECT_EQ(s.blends_built, 1);
   for (int i = 1; i < 8; ++i) {
-    EXPECT_EQ(geo[i]->rows(), geo[0]->rows());
+    EXPECT_EQ(geo[i], geo[0]);
     EXPECT_EQ(areas[i], areas[0]);
   }
 }
