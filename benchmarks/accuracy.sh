@@ -7,7 +7,8 @@
 #   bash benchmarks/accuracy.sh [build/cli/vdvp] [WORKDIR]
 # RTOL / ATOL_PA (environment) are the defaults the tight run divides by 100 (engine/case.hpp).
 # The tight run also simulates at least TIGHT_MIN_REVS revolutions (default 3), so an early stop
-# of the default run's steady test shows up as an error too.
+# of the default run's steady test shows up as an error too. REUSE_TIGHT=1 reuses WORKDIR's
+# tight.db from an earlier run of the same model version instead of recomputing it.
 # Exit 0 when every output is within 2 %, 1 otherwise.
 set -euo pipefail
 src=$(cd "$(dirname "$0")/.." && pwd)
@@ -33,6 +34,13 @@ for s in sys.argv[6:]:
         json.dump(st, open(f"{d}/{s}-{who}.json", "w"))
 EOF
 for who in default tight; do
+  # REUSE_TIGHT=1 keeps a tight.db already in WORKDIR (the slow half; same model version).
+  if [[ $who == tight && ${REUSE_TIGHT:-0} == 1 && -f $dir/tight.db ]]; then
+    for s in $studies; do
+      "$bin" cases --db "$dir/$who.db" --study "$s" --format json >"$dir/$who-$s.json"
+    done
+    continue
+  fi
   rm -f "$dir/$who.db"
   for s in $studies; do
     start=$(date +%s.%N)
