@@ -1152,7 +1152,9 @@ SizingResult run_sizing(const SizingStudy& st, const SizingRunOptions& o) {
         std::vector<ValveCandidate> rows;
         for (const CatalogueValve& v : st.catalogue) {
           const ValveCandidate c = catalogue_candidate(v);
-          if (!r.nominal.feasible || !Run::lex_less(CandidateEvaluation{c}, r.nominal.evaluation) ||
+          CandidateEvaluation as_row;
+          as_row.valve = c;
+          if (!r.nominal.feasible || !Run::lex_less(as_row, r.nominal.evaluation) ||
               c.rated_flow_lpm_at_5bar >= r.nominal.valve.rated_flow_lpm_at_5bar)
             rows.push_back(c);
         }

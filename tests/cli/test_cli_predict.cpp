@@ -20,8 +20,9 @@ namespace fs = std::filesystem;
 
 std::string reference_coeffs() { return source_path("studies/control/reference-surrogates.json"); }
 
-// The Table 2 point with a loose steady-state test (every case of the 3 x 3 settles; 55 degC /
-// 1 % air takes about 40 revolutions: its mean M_1 is near zero, 0.18 N m against a 12 N m ripple).
+// The Table 2 point with a loose steady-state test, so every case of the 3 x 3 settles (55 degC /
+// 1 % air has a mean M_1 near zero, 0.18 N m against a 12 N m ripple; the steady test measures
+// moment changes on M_DC and M_vo, so it settles in under 2 revolutions like the rest).
 json tiny_base() {
   json c = read_json(source_path("studies/cases/table2.json"));
   c["pump"] = source_path("studies/pumps/reference.json");
