@@ -5,6 +5,8 @@
 #include <limits>
 #include <numbers>
 
+#include "engine/fluid_table.hpp"
+
 namespace vdvp::engine {
 
 // --- fluid --------------------------------------------------------------------------------
@@ -123,7 +125,12 @@ struct DisplacementChambers::Work final : Scratch {
 DisplacementChambers::DisplacementChambers(const Case& c, const CaseFluid& f,
                                            std::shared_ptr<const GeometryTables> geo,
                                            std::shared_ptr<const AreaTable> areas, ShaftSpeed speed)
-    : Component("dc"), c_(c), f_(f), geo_(std::move(geo)), areas_(std::move(areas)) {
+    : Component("dc"),
+      c_(c),
+      f_(f),
+      fluid_(std::make_shared<const FluidTable>(f)),
+      geo_(std::move(geo)),
+      areas_(std::move(areas)) {
   n_dc_ = c_.pump->geometry.n_dc();
   const double atol = c_.solver.atol_pressure;
   for (int i = 0; i < n_dc_; ++i)
@@ -251,10 +258,11 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
     kinematics(w);
   double m_dc = 0, m_psi = 0, m_tip = 0, q_kin = 0, q_del = 0, q_suc = 0, q_fl = 0;
   const bool up = f_.upstream_density;
-  // Every volume's K, dK/dp and density once per evaluation: derivatives() and jacobian() at
-  // the same context reuse them.
-  w.f_hp = f_.point(w.p_hp);
-  w.f_lp = f_.point(w.p_lp);
+  // Every volume's K, dK/dp and density once per evaluation (tabulated: engine/fluid_table.hpp):
+  // derivatives() and jacobian() at the same context reuse them.
+  const FluidTable& fluid = *fluid_;
+  w.f_hp = fluid.at(w.p_hp);
+  w.f_lp = fluid.at(w.p_lp);
   const double iK_hp = 1 / w.f_hp.K, iK_lp = 1 / w.f_lp.K, R_hp = w.f_hp.rho_hat,
                R_lp = w.f_lp.rho_hat;
   double m_floor = 0;
@@ -262,7 +270,7 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
     const GeoRow& q = w.geo[i];
     const double p = y[i];
     w.p[i] = p;
-    const CaseFluid::Point fi = f_.point(p);
+    const CaseFluid::Point fi = fluid.at(p);
     w.K[i] = fi.K;
     w.Kdp[i] = fi.K_dp;
     w.R[i] = fi.rho_hat;

@@ -13,6 +13,8 @@
 
 namespace vdvp::engine {
 
+class FluidTable;  // engine/fluid_table.hpp
+
 // Fluid properties the orifices and volumes of one case share (Sec. 3.7).
 struct CaseFluid {
   double rho = 0, mu = 0, orifice_c = 0, inv_ps = 0;  // orifice_c = Cd sqrt(2/rho) (3.19)
@@ -92,6 +94,7 @@ class DisplacementChambers final : public Component {
   bool phi_column(const Context& ctx, Work& w, JacobianBlocks& J) const;
   Case c_;
   CaseFluid f_;
+  std::shared_ptr<const FluidTable> fluid_;  // f_.point() tabulated for the volumes
   std::shared_ptr<const GeometryTables> geo_;
   std::shared_ptr<const AreaTable> areas_;
   int n_dc_, i_phi_ = -1;

@@ -76,10 +76,12 @@ TEST(DisplacementChambers, SpeedInputAtTheCaseSpeedGivesTheConstantSpeedMeans) {
   FullPumpModel fixed(c, build_geometry_tables(c), build_area_table(*c.pump, c.run.tables));
   auto driven = speed_driven(c, constant_table(c.op.omega));
   EXPECT_EQ(driven->size(), fixed.size() + 1);  // the shaft angle
+  // At rtol 1e-5 two such runs differ by up to ~3e-4 in mean M_1 from their step sequences alone
+  // (a 1e-13 change of K moves it that much), so they are compared 100x tighter.
   for (const char* sig : {"outlet.q_a", "balance.m_1", "dc.m_p"}) {
-    const double a = last_rev_mean(fixed.system(), 3 * T, c.op.omega, sig);
-    const double b = last_rev_mean(*driven, 3 * T, c.op.omega, sig);
-    EXPECT_NEAR(b, a, 1e-4 * std::abs(a)) << sig;  // rtol 1e-5; measured <= 1.5e-5
+    const double a = last_rev_mean(fixed.system(), 3 * T, c.op.omega, sig, 1e-7);
+    const double b = last_rev_mean(*driven, 3 * T, c.op.omega, sig, 1e-7);
+    EXPECT_NEAR(b, a, 1e-4 * std::abs(a)) << sig;
   }
 }
 
