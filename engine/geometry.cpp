@@ -32,8 +32,8 @@ struct RayTerms {
   double c_b, s_b, c_bb, s_bb;
 };
 
-RayTerms ray_terms(const PumpGeometry& g, const Offset& o, double psi) {
-  const double cp = std::cos(psi), sp = std::sin(psi);
+// The terms of the ray with cos psi = cp, sin psi = sp.
+RayTerms ray_terms(const PumpGeometry& g, const Offset& o, double cp, double sp) {
   RayTerms t;
   t.c = o.X * cp + o.Y * sp;
   t.s = o.Y * cp - o.X * sp;
@@ -43,6 +43,10 @@ RayTerms ray_terms(const PumpGeometry& g, const Offset& o, double psi) {
   t.c_bb = o.d2X * cp + o.d2Y * sp;
   t.s_bb = o.d2Y * cp - o.d2X * sp;
   return t;
+}
+
+RayTerms ray_terms(const PumpGeometry& g, const Offset& o, double psi) {
+  return ray_terms(g, o, std::cos(psi), std::sin(psi));
 }
 
 // lambda = c + S (3.6) and derivatives; d/dpsi of c is s and of s is -c.
@@ -101,6 +105,16 @@ void gauss_legendre(int n, std::vector<double>& x, std::vector<double>& wts) {
     x[i] = z;
     wts[i] = 2.0 / ((1 - z * z) * dp * dp);
   }
+}
+
+// The 8 Gauss-Legendre nodes and weights of the oil moment gamma_o.
+const std::pair<std::vector<double>, std::vector<double>>& gl8() {
+  static const auto gl = [] {
+    std::pair<std::vector<double>, std::vector<double>> n;
+    gauss_legendre(8, n.first, n.second);
+    return n;
+  }();
+  return gl;
 }
 
 }  // namespace
@@ -227,11 +241,7 @@ DcGeometry dc_geometry(const PumpGeometry& g, double alpha, double phi, double b
   // (sector minus the half vanes), by Gauss-Legendre over the arc. Stored as the arm of the
   // lumped centrifugal force rho V_s r_o w^2 (V_s: the swept volume, without dead volume).
   {
-    static const auto gl = [] {
-      std::pair<std::vector<double>, std::vector<double>> n;
-      gauss_legendre(8, n.first, n.second);
-      return n;
-    }();
+    const auto& gl = gl8();
     double dT = 0;  // int lambda^3 lambda_beta dpsi over the sector
     for (size_t k = 0; k < gl.first.size(); ++k) {
       const Ray ray = ray_from_terms(ray_terms(g, o, phi + gl.first[k] * alpha));
@@ -246,6 +256,90 @@ DcGeometry dc_geometry(const PumpGeometry& g, double alpha, double phi, double b
   // O3 x n m a_r / (n.u) = m a_r d lambda / d beta (differentiate |O2 + lambda u - O3| = R).
   d.gamma_v = r2.d_beta;
   return d;
+}
+
+void dc_geometry_row(const PumpGeometry& g, double alpha, double beta, int n, const double* cos_phi,
+                     const double* sin_phi, DcGeometry* out) {
+  const Offset o = offset_vector(g, beta);
+  const double H = g.H, w = g.w, R2 = g.R * g.R;
+  const double ca = std::cos(alpha), sa = std::sin(alpha), s2a = std::sin(2 * alpha);
+  const double cb = std::cos(beta), sb = std::sin(beta);
+  const auto& gl = gl8();
+  constexpr int kGl = 8;
+  double ck[kGl], sk[kGl], wk[kGl];
+  for (int k = 0; k < kGl; ++k) {
+    ck[k] = std::cos(gl.first[k] * alpha);
+    sk[k] = std::sin(gl.first[k] * alpha);
+    wk[k] = gl.second[k] * alpha;
+  }
+  // asin(s2/R) - asin(s1/R) as one asin of sin(A - B) = (s2 S1 - s1 S2) / R^2: exact while both
+  // angles are within +-pi/4, i.e. |s| <= e < R / sqrt(2); else the two asin of G.
+  const bool one_asin = std::hypot(o.X, o.Y) < 0.7 * g.R;
+  const double XY2 = 0.5 * (o.X * o.X - o.Y * o.Y), XY = o.X * o.Y;
+  const double XY2_b = o.X * o.dX - o.Y * o.dY, XY_b = o.dX * o.Y + o.X * o.dY;
+  // lambda (3.6) and derivatives as ray_from_terms, with one division per ray.
+  auto ray = [](const RayTerms& t) {
+    const double c = t.c, s = t.s, iS = 1.0 / t.S, iS3 = iS * iS * iS;
+    Ray r;
+    r.lam = c + t.S;
+    r.d_phi = s + s * c * iS;
+    r.d_phiphi = -c + (s * s - c * c) * iS - s * s * c * c * iS3;
+    r.d_beta = t.c_b - s * t.s_b * iS;
+    r.d_betabeta = t.c_bb - (t.s_b * t.s_b + s * t.s_bb) * iS - s * s * t.s_b * t.s_b * iS3;
+    r.d_phibeta = t.s_b + (t.s_b * c + s * t.c_b) * iS + s * s * c * t.s_b * iS3;
+    return r;
+  };
+  for (int i = 0; i < n; ++i) {
+    const double cp = cos_phi[i], sp = sin_phi[i];
+    // Rays at phi - alpha (trailing vane), phi + alpha (leading vane) and phi by angle addition.
+    const double cp1 = cp * ca + sp * sa, sp1 = sp * ca - cp * sa;
+    const double cp2 = cp * ca - sp * sa, sp2 = sp * ca + cp * sa;
+    const RayTerms t1 = ray_terms(g, o, cp1, sp1), t2 = ray_terms(g, o, cp2, sp2),
+                   t0 = ray_terms(g, o, cp, sp);
+    const Ray r1 = ray(t1), r2 = ray(t2), r0 = ray(t0);
+    // sin 2p2 - sin 2p1 = 2 cos 2phi sin 2alpha, cos 2p2 - cos 2p1 = -2 sin 2phi sin 2alpha.
+    const double dsin2 = 2 * (cp - sp) * (cp + sp) * s2a, dcos2 = -4 * sp * cp * s2a;
+    const double dasin = one_asin ? std::asin((t2.s * t1.S - t1.s * t2.S) / R2)
+                                  : std::asin(t2.s / g.R) - std::asin(t1.s / g.R);
+    // G(p2) - G(p1) (3.9 in closed form, as G in dc_geometry) and its beta derivative.
+    const double dG =
+        R2 * 2 * alpha + XY2 * dsin2 - XY * dcos2 - (t2.s * t2.S - t1.s * t1.S) - R2 * dasin;
+    const double dG_b = XY2_b * dsin2 - XY_b * dcos2 - 2.0 * (t2.S * t2.s_b - t1.S * t1.s_b);
+    DcGeometry& d = out[i];
+    d.V = 0.5 * H * (dG - g.r * g.r * 2 * alpha) - 0.5 * w * H * (r1.lam + r2.lam - 2 * g.r) +
+          g.dead_volume;
+    d.V_phi = 0.5 * H * (r2.lam * r2.lam - r1.lam * r1.lam) - 0.5 * w * H * (r1.d_phi + r2.d_phi);
+    d.V_beta = 0.5 * H * dG_b - 0.5 * w * H * (r1.d_beta + r2.d_beta);
+    // (3.53): the chord between the stator points (l - lam cos psi, lam sin psi) of the two rays.
+    const double Dx = r2.lam * cp2 - r1.lam * cp1, Dy = r1.lam * sp1 - r2.lam * sp2;
+    d.tau = -H * g.L * (cb * Dx + sb * Dy);
+    d.psi_t = 0.5 * H * (r1.lam * r1.lam - r2.lam * r2.lam);
+    d.ro = 0.5 * (r0.lam + g.r);
+    d.ro_phi = 0.5 * r0.d_phi;
+    d.ro_beta = 0.5 * r0.d_beta;
+    d.ro_phiphi = 0.5 * r0.d_phiphi;
+    d.ro_phibeta = 0.5 * r0.d_phibeta;
+    d.ro_betabeta = 0.5 * r0.d_betabeta;
+    d.rv = r2.lam - 0.5 * g.l_v;
+    d.rv_phi = r2.d_phi;
+    d.rv_beta = r2.d_beta;
+    d.rv_phiphi = r2.d_phiphi;
+    d.rv_phibeta = r2.d_phibeta;
+    d.rv_betabeta = r2.d_betabeta;
+    // gamma_o as in dc_geometry: only lambda and d lambda / d beta of the 8 node rays.
+    double dT = 0;
+    for (int k = 0; k < kGl; ++k) {
+      const double c = cp * ck[k] - sp * sk[k], s = sp * ck[k] + cp * sk[k];
+      const double tc = o.X * c + o.Y * s, ts = o.Y * c - o.X * s;
+      const double S = std::sqrt(R2 - ts * ts);
+      const double lam = tc + S, lam_b = (o.dX * c + o.dY * s) - ts * (o.dY * c - o.dX * s) / S;
+      dT += wk[k] * lam * lam * lam * lam_b;
+    }
+    dT -= 0.5 * w * (r1.lam * r1.lam * r1.d_beta + r2.lam * r2.lam * r2.d_beta);
+    const double Vs = d.V - g.dead_volume;
+    d.gamma_o = Vs > 0 ? 0.5 * H * dT / (Vs * d.ro) : 0.0;
+    d.gamma_v = r2.d_beta;
+  }
 }
 
 double dc_volume_quadrature(const PumpGeometry& g, double alpha, double phi, double beta, int n) {

@@ -76,6 +76,14 @@ struct DcGeometry {
 };
 DcGeometry dc_geometry(const PumpGeometry& g, double alpha, double phi, double beta);
 
+// dc_geometry(g, alpha, phi_i, beta) at n angles phi_i of one beta, given cos phi_i and sin phi_i:
+// the table row builder (engine/geometry_tables.hpp). The same closed forms, equal to round-off
+// (tested to 1e-12 of each quantity's size), without a sin/cos per ray: every ray is at phi_i
+// plus a constant (+-alpha, the Gauss-Legendre nodes of gamma_o), so its cos/sin follow by angle
+// addition, and the offset vector is formed once. Entry i depends on cos/sin phi_i only.
+void dc_geometry_row(const PumpGeometry& g, double alpha, double beta, int n, const double* cos_phi,
+                     const double* sin_phi, DcGeometry* out);
+
 // The same volume by n-point Gauss-Legendre quadrature of (3.9) as printed: the reference the
 // closed form is tested against.
 double dc_volume_quadrature(const PumpGeometry& g, double alpha, double phi, double beta, int n);

@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "engine/geometry.hpp"
 #include "tests/engine/fixtures.hpp"
@@ -207,6 +209,77 @@ TEST(Geometry, TauSumsToZeroOverAFullRing) {
     for (int i = 0; i < g.n_dc(); ++i) sum += dc_geometry(g, g.alpha[i], 0.3 + g.offset[i], b).tau;
     EXPECT_NEAR(sum, 0.0, 1e-15);
   }
+}
+
+// A large stator offset (e > 0.7 R: small rotor, long vanes) takes the row builder's two-asin
+// branch of the volume.
+PumpGeometry large_offset_geometry() {
+  PumpGeometry g = reference_geometry();
+  g.r = 0.006;
+  g.l_v = 0.05;
+  g.beta_max = 29 * kDeg;  // e = 2 L sin(14.5 deg) = 20.5 mm = 0.71 R
+  return g;
+}
+
+// The row builder against dc_geometry at every 0.5 deg grid angle of each DC: each quantity to
+// 1e-12 of its largest magnitude over the row.
+void expect_row_matches_dc_geometry(const PumpGeometry& g, double beta) {
+  const int n = 720;
+  std::vector<double> c(n), s(n);
+  for (int i = 0; i < n; ++i) {
+    c[i] = std::cos(i * 2 * std::numbers::pi / n);
+    s[i] = std::sin(i * 2 * std::numbers::pi / n);
+  }
+  auto cols = [](const DcGeometry& d) {
+    return std::vector<double>{d.V,           d.V_phi,       d.V_beta,  d.tau,       d.psi_t,
+                               d.ro,          d.ro_phi,      d.ro_beta, d.ro_phiphi, d.ro_phibeta,
+                               d.ro_betabeta, d.rv,          d.rv_phi,  d.rv_beta,   d.rv_phiphi,
+                               d.rv_phibeta,  d.rv_betabeta, d.gamma_o, d.gamma_v};
+  };
+  for (int dc = 0; dc < g.n_dc(); ++dc) {
+    std::vector<DcGeometry> row(n);
+    dc_geometry_row(g, g.alpha[dc], beta, n, c.data(), s.data(), row.data());
+    std::vector<std::vector<double>> fast, ref;
+    std::vector<double> scale(19, 0.0), scale_max(19, 0.0);
+    for (int i = 0; i < n; ++i) {
+      const double phi = i * 2 * std::numbers::pi / n;
+      fast.push_back(cols(row[i]));
+      ref.push_back(cols(dc_geometry(g, g.alpha[dc], phi, beta)));
+      const std::vector<double> at_max = cols(dc_geometry(g, g.alpha[dc], phi, g.beta_max));
+      for (int q = 0; q < 19; ++q) {
+        scale[q] = std::max(scale[q], std::abs(ref[i][q]));
+        scale_max[q] = std::max(scale_max[q], std::abs(at_max[q]));
+      }
+    }
+    // A quantity that vanishes over the whole row (the phi derivatives at e = 0) is held to its
+    // size at beta_max instead.
+    for (int q = 0; q < 19; ++q)
+      if (scale[q] == 0) scale[q] = scale_max[q];
+    double worst = 0;
+    for (int i = 0; i < n; ++i)
+      for (int q = 0; q < 19; ++q) {
+        ASSERT_GT(scale[q], 0) << "q " << q;
+        const double rel = std::abs(fast[i][q] - ref[i][q]) / scale[q];
+        worst = std::max(worst, rel);
+        EXPECT_LE(rel, 1e-12) << "beta " << beta << " dc " << dc << " phi index " << i << " q "
+                              << q;
+      }
+    EXPECT_GT(worst, 0.0);  // round-off differs somewhere: the test compares two computations
+  }
+}
+
+TEST(Geometry, RowBuilderMatchesDcGeometry) {
+  const PumpGeometry ref = reference_geometry();  // unequal spans, l = L (e = 0 at beta = 0)
+  for (double b : {ref.beta_min, 0.37 * ref.beta_max, 0.81 * ref.beta_max, ref.beta_max})
+    expect_row_matches_dc_geometry(ref, b);
+  PumpGeometry off = offset_pivot_geometry();  // l != L: e > 0 everywhere
+  off.beta_max = 0.07;                         // 0.33 mm tip gap
+  ASSERT_EQ(off.IsValid(), "");
+  for (double b : {off.beta_min, 0.04, off.beta_max}) expect_row_matches_dc_geometry(off, b);
+  const PumpGeometry big = large_offset_geometry();
+  ASSERT_EQ(big.IsValid(), "");
+  ASSERT_GT(eccentricity(big, big.beta_max).e, 0.7 * big.R);
+  expect_row_matches_dc_geometry(big, big.beta_max);
 }
 
 }  // namespace
