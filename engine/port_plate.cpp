@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "common/error.hpp"
 
@@ -39,18 +40,40 @@ Arc groove_arc(const ReliefGroove& g, const Kidney& k, const StatorFrame& f, dou
   return forward ? Arc{k.start_rad - d, k.start_rad} : Arc{k.end_rad, k.end_rad + d};
 }
 
-double port_area(const PortPlate& p, const StatorFrame& f, bool delivery, double open0,
-                 double open1, double beta) {
+// The arcs of every groove at beta (p.grooves order): they depend on beta only, so a table
+// computes them once per level, not per chamber and angle.
+std::vector<Arc> groove_arcs(const PortPlate& p, const StatorFrame& f, double beta) {
+  std::vector<Arc> arcs;
+  for (const ReliefGroove& g : p.grooves)
+    arcs.push_back(groove_arc(g, g.delivery ? p.delivery : p.suction, f, beta));
+  return arcs;
+}
+
+double port_area(const PortPlate& p, const std::vector<Arc>& arcs, bool delivery, double open0,
+                 double open1) {
   const Kidney& k = delivery ? p.delivery : p.suction;
   double a = face_area(k, open0, open1);
-  for (const ReliefGroove& g : p.grooves) {
+  for (size_t i = 0; i < p.grooves.size(); ++i) {
+    const ReliefGroove& g = p.grooves[i];
     if (g.delivery != delivery) continue;
-    const Arc arc = groove_arc(g, k, f, beta);
+    const Arc arc = arcs[i];
     if (arc.end <= arc.start) continue;
     const double o = circular_overlap(open0, open1, arc.start, arc.end);
     a = std::max(a, g.area_m2 * std::min(1.0, o / g.ramp_rad));
   }
   return a;
+}
+
+void port_areas(const PortPlate& plate, const std::vector<Arc>& arcs, double phi_rad,
+                double alpha_rad, double& a_hp, double& a_lp) {
+  const double open0 = phi_rad - alpha_rad + plate.vane_half_angle_rad;
+  const double open1 = phi_rad + alpha_rad - plate.vane_half_angle_rad;
+  if (open1 <= open0) {  // vanes thicker than the chamber: nothing open
+    a_hp = a_lp = 0.0;
+    return;
+  }
+  a_hp = port_area(plate, arcs, true, open0, open1);
+  a_lp = port_area(plate, arcs, false, open0, open1);
 }
 
 std::string kidney_error(const Kidney& k, const std::string& name) {
@@ -101,14 +124,7 @@ double circular_overlap(double a0, double a1, double b0, double b1) {
 
 void port_areas(const PortPlate& plate, const StatorFrame& frame, double phi_rad, double alpha_rad,
                 double beta_rad, double& a_hp, double& a_lp) {
-  const double open0 = phi_rad - alpha_rad + plate.vane_half_angle_rad;
-  const double open1 = phi_rad + alpha_rad - plate.vane_half_angle_rad;
-  if (open1 <= open0) {  // vanes thicker than the chamber: nothing open
-    a_hp = a_lp = 0.0;
-    return;
-  }
-  a_hp = port_area(plate, frame, true, open0, open1, beta_rad);
-  a_lp = port_area(plate, frame, false, open0, open1, beta_rad);
+  port_areas(plate, groove_arcs(plate, frame, beta_rad), phi_rad, alpha_rad, a_hp, a_lp);
 }
 
 AreaTable generate_areas(const PortPlate& plate, const StatorFrame& frame,
@@ -116,11 +132,12 @@ AreaTable generate_areas(const PortPlate& plate, const StatorFrame& frame,
                          const std::vector<double>& beta_levels_rad) {
   assert(plate.IsValid().empty());
   AreaTable t(static_cast<int>(alpha_rad.size()), n_phi, beta_levels_rad);
-  for (int dc = 0; dc < t.n_dc(); ++dc)
-    for (int lv = 0; lv < t.n_levels(); ++lv)
+  for (int lv = 0; lv < t.n_levels(); ++lv) {
+    const std::vector<Arc> arcs = groove_arcs(plate, frame, beta_levels_rad[lv]);
+    for (int dc = 0; dc < t.n_dc(); ++dc)
       for (int i = 0; i < n_phi; ++i)
-        port_areas(plate, frame, i * t.phi_step(), alpha_rad[dc], beta_levels_rad[lv],
-                   t.hp(dc, lv, i), t.lp(dc, lv, i));
+        port_areas(plate, arcs, i * t.phi_step(), alpha_rad[dc], t.hp(dc, lv, i), t.lp(dc, lv, i));
+  }
   return t;
 }
 
