@@ -1,7 +1,7 @@
 // Lookup-table cost (engine/table_cache.hpp): the area table, the two rows of a locked case, the
 // free stator's whole (phi, beta) table built eagerly, and a 0.3 s free-stator run (the control-
-// pressure step of the stator-dynamics test) with a fresh cache (rows built on demand while the
-// stator moves: the first build in a process) and again with the tables cached.
+// pressure step of the stator-dynamics test) with a fresh cache (blocks of rows built on demand
+// while the stator moves: the first build in a process) and again with the tables cached.
 // Run: ./build/benchmarks/bench_tables
 #include <chrono>
 #include <cstdio>
@@ -32,17 +32,21 @@ void free_run(TableCache& cache, const Case& c, const char* label) {
   const TableCacheStats s0 = cache.stats();
   const auto t0 = std::chrono::steady_clock::now();
   auto geo = cache.geometry(c);
+  const double blocks_per_row = static_cast<double>(geo->n_dc()) * geo->rows()->n_blocks();
   auto areas = cache.areas(*c.pump, c.run.tables);
   const double acquire = seconds_since(t0);
   const SimulationResult r = simulate(c, {}, geo, areas);
   const double total = seconds_since(t0);
   const TableCacheStats s1 = cache.stats();
   const double build = acquire + (s1.rows_build_s - s0.rows_build_s);
+  const long long blocks = s1.blocks_built - s0.blocks_built;
   std::printf(
       "free stator 0.3 s, %s: run %.3f s; tables %.4f s = %.1f %% of the run (acquisition %.4f s, "
-      "%lld rows built during the run in %.4f s, %lld area builds); beta %.2f -> %.2f deg\n",
-      label, total, build, 100 * build / total, acquire,
+      "%lld blocks of %d phi cells in %lld rows built during the run in %.4f s = %.1f full rows' "
+      "worth, %lld area builds); beta %.2f -> %.2f deg\n",
+      label, total, build, 100 * build / total, acquire, blocks, GeometryRows::kBlock,
       static_cast<long long>(s1.rows_built - s0.rows_built), s1.rows_build_s - s0.rows_build_s,
+      static_cast<double>(blocks) / blocks_per_row,
       static_cast<long long>(s1.area_builds - s0.area_builds),
       c.pump->geometry.beta_max * 180 / 3.141592653589793, r.beta_final * 180 / 3.141592653589793);
 }
@@ -73,11 +77,13 @@ int main() {
 
   t0 = std::chrono::steady_clock::now();
   const GeometryTables full(locked.pump->geometry, locked.run.tables);
-  for (int ib = 0; ib <= full.n_beta(); ++ib) full.entry(0, ib, 0);
+  for (int ib = 0; ib <= full.n_beta(); ++ib) full.rows()->build_row(ib);
   const double full_s = seconds_since(t0);
   std::printf(
-      "whole (phi, beta) table built eagerly: %d rows in %.4f s (%.2f ms per row, %.1f MB)\n",
-      full.n_beta() + 1, full_s, 1e3 * full_s / (full.n_beta() + 1), full.rows()->bytes() / 1e6);
+      "whole (phi, beta) table built eagerly: %d rows in %.4f s (%.2f ms per row of %d DCs x %d "
+      "phi, %.1f MB)\n",
+      full.n_beta() + 1, full_s, 1e3 * full_s / (full.n_beta() + 1), full.n_dc(), full.n_phi(),
+      full.rows()->bytes() / 1e6);
 
   nlohmann::json jf = j;
   jf["model"]["stator"] = {{"mode", "free"},

@@ -258,20 +258,26 @@ DcGeometry dc_geometry(const PumpGeometry& g, double alpha, double phi, double b
   return d;
 }
 
-void dc_geometry_row(const PumpGeometry& g, double alpha, double beta, int n, const double* cos_phi,
-                     const double* sin_phi, DcGeometry* out) {
+DcRowBuilder::DcRowBuilder(const PumpGeometry& g, double alpha)
+    : g_(g), alpha_(alpha), ca_(std::cos(alpha)), sa_(std::sin(alpha)), s2a_(std::sin(2 * alpha)) {
+  const auto& gl = gl8();
+  for (int k = 0; k < kGl; ++k) {
+    ck_[k] = std::cos(gl.first[k] * alpha);
+    sk_[k] = std::sin(gl.first[k] * alpha);
+    wk_[k] = gl.second[k] * alpha;
+  }
+}
+
+void DcRowBuilder::build(double beta, int n, const double* cos_phi, const double* sin_phi,
+                         DcGeometry* out) const {
+  const PumpGeometry& g = g_;
+  const double alpha = alpha_, ca = ca_, sa = sa_, s2a = s2a_;
+  const double* ck = ck_.data();
+  const double* sk = sk_.data();
+  const double* wk = wk_.data();
   const Offset o = offset_vector(g, beta);
   const double H = g.H, w = g.w, R2 = g.R * g.R;
-  const double ca = std::cos(alpha), sa = std::sin(alpha), s2a = std::sin(2 * alpha);
   const double cb = std::cos(beta), sb = std::sin(beta);
-  const auto& gl = gl8();
-  constexpr int kGl = 8;
-  double ck[kGl], sk[kGl], wk[kGl];
-  for (int k = 0; k < kGl; ++k) {
-    ck[k] = std::cos(gl.first[k] * alpha);
-    sk[k] = std::sin(gl.first[k] * alpha);
-    wk[k] = gl.second[k] * alpha;
-  }
   // asin(s2/R) - asin(s1/R) as one asin of sin(A - B) = (s2 S1 - s1 S2) / R^2: exact while both
   // angles are within +-pi/4, i.e. |s| <= e < R / sqrt(2); else the two asin of G.
   const bool one_asin = std::hypot(o.X, o.Y) < 0.7 * g.R;

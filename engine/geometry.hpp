@@ -10,6 +10,7 @@
 // Everything here is evaluated in closed form. In particular the volume integral (3.9) has an exact
 // antiderivative, so no quadrature error enters the tables; tests check it against Gauss-Legendre
 // quadrature of (3.9) itself and every derivative against central finite differences.
+#include <array>
 #include <string>
 #include <vector>
 
@@ -80,9 +81,20 @@ DcGeometry dc_geometry(const PumpGeometry& g, double alpha, double phi, double b
 // the table row builder (engine/geometry_tables.hpp). The same closed forms, equal to round-off
 // (tested to 1e-12 of each quantity's size), without a sin/cos per ray: every ray is at phi_i
 // plus a constant (+-alpha, the Gauss-Legendre nodes of gamma_o), so its cos/sin follow by angle
-// addition, and the offset vector is formed once. Entry i depends on cos/sin phi_i only.
-void dc_geometry_row(const PumpGeometry& g, double alpha, double beta, int n, const double* cos_phi,
-                     const double* sin_phi, DcGeometry* out);
+// addition from those of phi_i and of the constants (computed once per DC here), and the offset
+// vector is formed once per call. Entry i depends on (beta, cos phi_i, sin phi_i) only.
+class DcRowBuilder {
+ public:
+  DcRowBuilder(const PumpGeometry& g, double alpha);
+  void build(double beta, int n, const double* cos_phi, const double* sin_phi,
+             DcGeometry* out) const;
+
+ private:
+  static constexpr int kGl = 8;  // the Gauss-Legendre nodes of gamma_o in dc_geometry
+  PumpGeometry g_;
+  double alpha_, ca_, sa_, s2a_;          // alpha, cos alpha, sin alpha, sin 2 alpha
+  std::array<double, kGl> ck_, sk_, wk_;  // cos and sin of x_k alpha, weights w_k alpha
+};
 
 // The same volume by n-point Gauss-Legendre quadrature of (3.9) as printed: the reference the
 // closed form is tested against.

@@ -3,9 +3,17 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstddef>
+#include <cstdlib>
+#include <cstring>
+#include <new>
 #include <numbers>
 
 #include "common/error.hpp"
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 namespace vdvp::engine {
 
@@ -17,6 +25,30 @@ std::string TableOptions::IsValid() const {
   return "";
 }
 
+// The tables copy DcGeometry as it is: its fields must be the GeoRow columns in order.
+#define VDVP_COLUMN(field, q) static_assert(offsetof(DcGeometry, field) == q * sizeof(double));
+VDVP_COLUMN(V, kV)
+VDVP_COLUMN(V_phi, kVphi)
+VDVP_COLUMN(V_beta, kVbeta)
+VDVP_COLUMN(tau, kTau)
+VDVP_COLUMN(psi_t, kPsi)
+VDVP_COLUMN(ro, kRo)
+VDVP_COLUMN(ro_phi, kRoPhi)
+VDVP_COLUMN(ro_beta, kRoBeta)
+VDVP_COLUMN(ro_phiphi, kRoPhiPhi)
+VDVP_COLUMN(ro_phibeta, kRoPhiBeta)
+VDVP_COLUMN(ro_betabeta, kRoBetaBeta)
+VDVP_COLUMN(rv, kRv)
+VDVP_COLUMN(rv_phi, kRvPhi)
+VDVP_COLUMN(rv_beta, kRvBeta)
+VDVP_COLUMN(rv_phiphi, kRvPhiPhi)
+VDVP_COLUMN(rv_phibeta, kRvPhiBeta)
+VDVP_COLUMN(rv_betabeta, kRvBetaBeta)
+VDVP_COLUMN(gamma_o, kGammaO)
+VDVP_COLUMN(gamma_v, kGammaV)
+#undef VDVP_COLUMN
+static_assert(sizeof(DcGeometry) == kGeoCount * sizeof(double));
+
 // clang-format off
 GeoRow to_row(const DcGeometry& d) {
   return {d.V,         d.V_phi,      d.V_beta,      d.tau,      d.psi_t,
@@ -26,42 +58,102 @@ GeoRow to_row(const DcGeometry& d) {
 }
 // clang-format on
 
+GeometryRows::Row::Row(size_t n) : ptr(new std::atomic<const double*>[n]) {
+  for (size_t i = 0; i < n; ++i) ptr[i].store(nullptr, std::memory_order_relaxed);
+}
+
 GeometryRows::GeometryRows(const PumpGeometry& g, const TableOptions& o) : g_(g), o_(o) {
   if (const std::string e = o.IsValid(); !e.empty()) throw InputError("tables", e);
   if (const std::string e = g.IsValid(); !e.empty()) throw InputError("geometry", e);
   n_dc_ = g.n_dc();
   n_phi_ = static_cast<int>(std::lround(360.0 / o.dphi_deg));
+  n_blk_ = (n_phi_ + kBlock - 1) / kBlock;
   n_beta_ = o.n_beta;
   dphi_ = 2 * std::numbers::pi / n_phi_;
   beta0_ = g.beta_min;
   dbeta_ = (g.beta_max - g.beta_min) / n_beta_;
-  row_size_ = static_cast<size_t>(n_dc_) * n_phi_ * kGeoCount;
-  ptr_ = std::make_unique<std::atomic<const double*>[]>(n_beta_ + 1);
-  once_ = std::make_unique<std::once_flag[]>(n_beta_ + 1);
-  data_ = std::make_unique<std::unique_ptr<double[]>[]>(n_beta_ + 1);
-  for (int ib = 0; ib <= n_beta_; ++ib) ptr_[ib].store(nullptr, std::memory_order_relaxed);
+  cos_.resize(n_phi_ + 1);
+  sin_.resize(n_phi_ + 1);
+  for (int ip = 0; ip < n_phi_; ++ip) {
+    cos_[ip] = std::cos(ip * dphi_);
+    sin_[ip] = std::sin(ip * dphi_);
+  }
+  for (int dc = 0; dc < n_dc_; ++dc) builders_.emplace_back(g_, g_.alpha[dc]);
+  cos_[n_phi_] = cos_[0];  // the last block's closing entry is index 0, bit for bit
+  sin_[n_phi_] = sin_[0];
+  index_ = std::make_unique<std::atomic<const std::atomic<const double*>*>[]>(n_beta_ + 1);
+  row_once_ = std::make_unique<std::once_flag[]>(n_beta_ + 1);
+  rows_ = std::make_unique<std::unique_ptr<Row>[]>(n_beta_ + 1);
+  for (int ib = 0; ib <= n_beta_; ++ib) index_[ib].store(nullptr, std::memory_order_relaxed);
 }
 
-const double* GeometryRows::build(int ib) const {
-  std::call_once(once_[ib], [&] {
-    const auto t0 = std::chrono::steady_clock::now();
-    // Uninitialised storage: every value is written below (no zero-fill of the whole table).
-    std::unique_ptr<double[]> buf(new double[row_size_]);
-    const double beta = beta_at(ib);
-    for (int dc = 0; dc < n_dc_; ++dc)
-      for (int ip = 0; ip < n_phi_; ++ip) {
-        const GeoRow r = to_row(dc_geometry(g_, g_.alpha[dc], ip * dphi_, beta));
-        std::copy(r.begin(), r.end(), &buf[(static_cast<size_t>(dc) * n_phi_ + ip) * kGeoCount]);
-      }
-    // The once_flag makes this the only writer of slot ib; data_ owns what ptr_ publishes.
-    data_[ib] = std::move(buf);
-    ptr_[ib].store(data_[ib].get(), std::memory_order_release);
-    built_.fetch_add(1);
-    build_ns_.fetch_add(
-        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0)
-            .count());
+GeometryRows::Row& GeometryRows::row_blocks(int ib) const {
+  std::call_once(row_once_[ib], [&] {
+    // The row_once_ flag makes this the only writer of slot ib; rows_ owns what index_ publishes.
+    rows_[ib] = std::make_unique<Row>(static_cast<size_t>(n_dc_) * n_blk_);
+    index_[ib].store(rows_[ib]->ptr.get(), std::memory_order_release);
   });
-  return ptr_[ib].load(std::memory_order_acquire);
+  return *rows_[ib];
+}
+
+const double* GeometryRows::build(int ib, int dc, int k) const {
+  Row& row = row_blocks(ib);
+  const size_t slot = static_cast<size_t>(dc) * n_blk_ + k;
+  std::lock_guard lock(row.mu);
+  if (const double* p = row.ptr[slot].load(std::memory_order_acquire)) return p;  // built meanwhile
+  const auto t0 = std::chrono::steady_clock::now();
+  const int first = k * kBlock, n = std::min(kBlock, n_phi_ - first) + 1;
+  DcGeometry d[kBlock + 1];
+  builders_[dc].build(beta_at(ib), n, &cos_[first], &sin_[first], d);
+  // Uninitialised storage: the n entries are written here, the rest (a short last block) is never
+  // read. DcGeometry is the GeoRow layout (static_asserts above).
+  double* buf = allocate_block();
+  std::memcpy(buf, d, n * sizeof(DcGeometry));
+  // The mutex makes this the only writer of the slot; chunks_ owns what ptr publishes.
+  row.ptr[slot].store(buf, std::memory_order_release);
+  if (row.built++ == 0) rows_built_.fetch_add(1);
+  blocks_built_.fetch_add(1);
+  build_ns_.fetch_add(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0)
+          .count());
+  return buf;
+}
+
+void GeometryRows::Free::operator()(double* p) const { std::free(p); }
+
+double* GeometryRows::allocate_block() const {
+  constexpr size_t kChunkBytes = size_t{2} << 20, kChunk = kChunkBytes / sizeof(double);
+  const size_t n = static_cast<size_t>(kBlock + 1) * kGeoCount;
+  static_assert(kChunk >= (kBlock + 1) * kGeoCount);
+  std::lock_guard lock(chunk_mu_);
+  if (chunks_.empty() || chunk_used_ + n > kChunk) {
+    void* p = std::aligned_alloc(kChunkBytes, kChunkBytes);
+    if (p == nullptr) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+    madvise(p, kChunkBytes, MADV_HUGEPAGE);  // a hint: without it, 4 KB pages as before
+#endif
+    chunks_.emplace_back(static_cast<double*>(p));
+    chunk_used_ = 0;
+  }
+  double* b = chunks_.back().get() + chunk_used_;
+  chunk_used_ += n;
+  return b;
+}
+
+void GeometryRows::build_row(int ib) const {
+  for (int dc = 0; dc < n_dc_; ++dc)
+    for (int k = 0; k < n_blk_; ++k) block(ib, dc, k);
+}
+
+bool GeometryRows::has_block(int ib, int dc, int k) const {
+  const std::atomic<const double*>* r = index_[ib].load(std::memory_order_acquire);
+  return r != nullptr && r[dc * n_blk_ + k].load(std::memory_order_acquire) != nullptr;
+}
+
+bool GeometryRows::has_row(int ib) const {
+  if (index_[ib].load(std::memory_order_acquire) == nullptr) return false;
+  std::lock_guard lock(rows_[ib]->mu);
+  return rows_[ib]->built > 0;
 }
 
 GeometryTables::GeometryTables(const PumpGeometry& g, const TableOptions& o, double beta_lo,
@@ -105,12 +197,10 @@ void GeometryTables::lookup(int dc, double phi, double beta, double* out) const 
   int i0 = static_cast<int>(x);
   if (i0 >= n_phi_) i0 = 0;  // x rounded up to exactly n_phi
   const double fx = x - i0;
-  const int i1 = (i0 + 1 == n_phi_) ? 0 : i0 + 1;
-  const size_t o0 = (static_cast<size_t>(dc) * n_phi_ + i0) * kGeoCount;
-  const size_t o1 = (static_cast<size_t>(dc) * n_phi_ + i1) * kGeoCount;
   if (fixed_) {  // one blended row: interpolate in phi only
-    const double* a = &fixed_row_[o0];
-    const double* b = &fixed_row_[o1];
+    const int i1 = (i0 + 1 == n_phi_) ? 0 : i0 + 1;
+    const double* a = &fixed_row_[(static_cast<size_t>(dc) * n_phi_ + i0) * kGeoCount];
+    const double* b = &fixed_row_[(static_cast<size_t>(dc) * n_phi_ + i1) * kGeoCount];
     for (int q = 0; q < kGeoCount; ++q) out[q] = a[q] + fx * (b[q] - a[q]);
     return;
   }
@@ -120,12 +210,12 @@ void GeometryTables::lookup(int dc, double phi, double beta, double* out) const 
   int j0 = static_cast<int>(y);
   if (j0 >= j_hi_) j0 = j_hi_ - 1;
   const double fy = y - j0;
-  const double* r0 = rows_->row(j0);
-  const double* r1 = rows_->row(j0 + 1);
-  const double* a = r0 + o0;
-  const double* b = r0 + o1;
-  const double* c = r1 + o0;
-  const double* d = r1 + o1;
+  // Both cell corners i0, i0 + 1 are in i0's block (it holds the next block's first entry too).
+  const int k = i0 / GeometryRows::kBlock, o = (i0 - k * GeometryRows::kBlock) * kGeoCount;
+  const double* a = rows_->block(j0, dc, k) + o;
+  const double* b = a + kGeoCount;
+  const double* c = rows_->block(j0 + 1, dc, k) + o;
+  const double* d = c + kGeoCount;
   const double w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
   for (int q = 0; q < kGeoCount; ++q) out[q] = w00 * a[q] + w10 * b[q] + w01 * c[q] + w11 * d[q];
 }

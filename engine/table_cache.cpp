@@ -100,6 +100,7 @@ void TableCache::evict_rows(const std::string& keep) {
         victim = it;
     if (victim == rows_.end()) return;
     evicted_rows_built_ += victim->second.rows->rows_built();
+    evicted_blocks_built_ += victim->second.rows->blocks_built();
     evicted_build_s_ += victim->second.rows->build_s();
     ++counts_.evicted_row_sets;
     rows_.erase(victim);
@@ -160,9 +161,11 @@ TableCacheStats TableCache::stats() const {
   TableCacheStats s = counts_;
   s.area_builds = area_builds_.load();
   s.rows_built = evicted_rows_built_;
+  s.blocks_built = evicted_blocks_built_;
   s.rows_build_s = evicted_build_s_;
   for (const auto& [k, e] : rows_) {
     s.rows_built += e.rows->rows_built();
+    s.blocks_built += e.rows->blocks_built();
     s.rows_build_s += e.rows->build_s();
     s.bytes += e.rows->bytes();
   }
@@ -176,6 +179,7 @@ void TableCache::clear() {
   counts_ = {};
   area_builds_.store(0);
   evicted_rows_built_ = 0;
+  evicted_blocks_built_ = 0;
   evicted_build_s_ = 0;
 }
 

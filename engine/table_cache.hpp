@@ -6,10 +6,10 @@
 // everything a table is computed from, so a hit is bit-identical to building the table for the
 // case; thread-safe (a key asked for by several threads at once is built once).
 //
-// Memory is bounded: geometry rows are at most max_bytes in the cache (least recently used row
-// sets are dropped when an acquisition finds more; a dropped set lives on while a running case
-// holds it) and at most kMaxAreaTables area tables are kept. One full table of the reference pump
-// (7 DCs, 0.5 deg, 100 beta intervals) is 77 MB; an area table 0.24 MB.
+// Memory is bounded: geometry rows are at most max_bytes in the cache (built blocks counted; least
+// recently used row sets are dropped when an acquisition finds more; a dropped set lives on while a
+// running case holds it) and at most kMaxAreaTables area tables are kept. One full table of the
+// reference pump (7 DCs, 0.5 deg, 100 beta intervals) is 77 MB; an area table 0.24 MB.
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
@@ -25,10 +25,11 @@
 namespace vdvp::engine {
 
 struct TableCacheStats {
-  int64_t row_sets = 0;     // GeometryRows created: distinct (geometry, table options)
-  int64_t rows_built = 0;   // beta rows computed in them (also in sets dropped since)
-  double rows_build_s = 0;  // time spent computing those rows
-  int64_t area_builds = 0;  // area tables generated
+  int64_t row_sets = 0;      // GeometryRows created: distinct (geometry, table options)
+  int64_t rows_built = 0;    // beta rows with some block computed (also in sets dropped since)
+  int64_t blocks_built = 0;  // blocks computed in those rows (GeometryRows::kBlock phi cells)
+  double rows_build_s = 0;   // time spent computing those blocks
+  int64_t area_builds = 0;   // area tables generated
   int64_t geometry_requests = 0;
   int64_t area_requests = 0;
   int64_t evicted_row_sets = 0;
@@ -85,6 +86,7 @@ class TableCache {
   TableCacheStats counts_;  // row_sets, requests, evictions
   std::atomic<int64_t> area_builds_{0};
   int64_t evicted_rows_built_ = 0;
+  int64_t evicted_blocks_built_ = 0;
   double evicted_build_s_ = 0;
 };
 

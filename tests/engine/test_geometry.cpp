@@ -238,7 +238,7 @@ void expect_row_matches_dc_geometry(const PumpGeometry& g, double beta) {
   };
   for (int dc = 0; dc < g.n_dc(); ++dc) {
     std::vector<DcGeometry> row(n);
-    dc_geometry_row(g, g.alpha[dc], beta, n, c.data(), s.data(), row.data());
+    DcRowBuilder(g, g.alpha[dc]).build(beta, n, c.data(), s.data(), row.data());
     std::vector<std::vector<double>> fast, ref;
     std::vector<double> scale(19, 0.0), scale_max(19, 0.0);
     for (int i = 0; i < n; ++i) {

@@ -90,11 +90,15 @@ TEST(TableCache, FreeStatorTableCachedAcrossCases) {
   const int built = cache.stats().rows_built;
   EXPECT_GT(built, 2);                    // the stator moved through several rows
   EXPECT_LT(built, c.run.tables.n_beta);  // but not the whole stroke: rows are built on demand
+  // and of most rows only the blocks the stator read while crossing them
+  const int64_t blocks = cache.stats().blocks_built;
+  EXPECT_LT(blocks, built * g1->n_dc() * g1->rows()->n_blocks() / 2);
   EXPECT_LT(first.beta_final, c.pump->geometry.beta_max - 0.1 * kDeg);
   auto g2 = cache.geometry(c);
   EXPECT_EQ(g1, g2);
   const SimulationResult second = simulate(c, {}, g2, cache.areas(*c.pump, c.run.tables));
   EXPECT_EQ(cache.stats().rows_built, built);
+  EXPECT_EQ(cache.stats().blocks_built, blocks);
   EXPECT_EQ(cache.stats().row_sets, 1);
   expect_identical(c, first, second);
   expect_identical(c, simulate(c), second);
@@ -153,13 +157,14 @@ TEST(TableCache, MemoryIsBounded) {
   TableOptions other = c.run.tables;
   other.n_beta = 50;
   auto rows2 = cache.rows(c.pump->geometry, other);
-  rows2->row(0);
-  rows2->row(1);  // 4 rows held: over budget from the next acquisition on
+  rows2->build_row(0);
+  rows2->build_row(1);  // 4 rows held: over budget from the next acquisition on
   cache.rows(c.pump->geometry, other);
   const TableCacheStats s = cache.stats();
   EXPECT_EQ(s.evicted_row_sets, 1);
   EXPECT_EQ(s.bytes, 2 * probe->row_bytes());
   EXPECT_EQ(s.rows_built, 4);  // counted also for the dropped set
+  EXPECT_EQ(s.blocks_built, 4 * probe->n_dc() * probe->n_blocks());
   double out[kGeoCount];
   first->lookup(0, 0.1, c.op.beta, out);  // still valid
   EXPECT_GT(out[kV], 0);
