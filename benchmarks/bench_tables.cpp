@@ -75,15 +75,17 @@ int main() {
   std::printf("locked geometry (2 rows + blend): first %.4f s, rows cached %.4f s\n", locked_first,
               locked_cached);
 
-  t0 = std::chrono::steady_clock::now();
-  const GeometryTables full(locked.pump->geometry, locked.run.tables);
-  for (int ib = 0; ib <= full.n_beta(); ++ib) full.rows()->build_row(ib);
-  const double full_s = seconds_since(t0);
-  std::printf(
-      "whole (phi, beta) table built eagerly: %d rows in %.4f s (%.2f ms per row of %d DCs x %d "
-      "phi, %.1f MB)\n",
-      full.n_beta() + 1, full_s, 1e3 * full_s / (full.n_beta() + 1), full.n_dc(), full.n_phi(),
-      full.rows()->bytes() / 1e6);
+  {  // freed before the runs below, which then start from a process without tables
+    t0 = std::chrono::steady_clock::now();
+    const GeometryTables full(locked.pump->geometry, locked.run.tables);
+    for (int ib = 0; ib <= full.n_beta(); ++ib) full.rows()->build_row(ib);
+    const double full_s = seconds_since(t0);
+    std::printf(
+        "whole (phi, beta) table built eagerly: %d rows in %.4f s (%.2f ms per row of %d DCs x %d "
+        "phi, %.1f MB)\n",
+        full.n_beta() + 1, full_s, 1e3 * full_s / (full.n_beta() + 1), full.n_dc(), full.n_phi(),
+        full.rows()->bytes() / 1e6);
+  }
 
   nlohmann::json jf = j;
   jf["model"]["stator"] = {{"mode", "free"},

@@ -8,6 +8,10 @@
 #include <sstream>
 #include <utility>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace vdvp::engine {
 
 namespace {
@@ -268,19 +272,29 @@ DcRowBuilder::DcRowBuilder(const PumpGeometry& g, double alpha)
   }
 }
 
+DcRowBuilder::AtBeta DcRowBuilder::at_beta(const PumpGeometry& g, double beta) {
+  const Offset o = offset_vector(g, beta);
+  return {o.X, o.Y, o.dX, o.dY, o.d2X, o.d2Y, std::cos(beta), std::sin(beta)};
+}
+
 void DcRowBuilder::build(double beta, int n, const double* cos_phi, const double* sin_phi,
+                         DcGeometry* out) const {
+  build(at_beta(g_, beta), n, cos_phi, sin_phi, out);
+}
+
+void DcRowBuilder::build(const AtBeta& b, int n, const double* cos_phi, const double* sin_phi,
                          DcGeometry* out) const {
   const PumpGeometry& g = g_;
   const double alpha = alpha_, ca = ca_, sa = sa_, s2a = s2a_;
   const double* ck = ck_.data();
   const double* sk = sk_.data();
   const double* wk = wk_.data();
-  const Offset o = offset_vector(g, beta);
+  const Offset o{b.X, b.Y, b.dX, b.dY, b.d2X, b.d2Y};
   const double H = g.H, w = g.w, R2 = g.R * g.R;
-  const double cb = std::cos(beta), sb = std::sin(beta);
+  const double cb = b.cb, sb = b.sb;
   // asin(s2/R) - asin(s1/R) as one asin of sin(A - B) = (s2 S1 - s1 S2) / R^2: exact while both
   // angles are within +-pi/4, i.e. |s| <= e < R / sqrt(2); else the two asin of G.
-  const bool one_asin = std::hypot(o.X, o.Y) < 0.7 * g.R;
+  const bool one_asin = o.X * o.X + o.Y * o.Y < 0.49 * R2;
   const double XY2 = 0.5 * (o.X * o.X - o.Y * o.Y), XY = o.X * o.Y;
   const double XY2_b = o.X * o.dX - o.Y * o.dY, XY_b = o.dX * o.Y + o.X * o.dY;
   // lambda (3.6) and derivatives as ray_from_terms, with one division per ray.
@@ -332,15 +346,45 @@ void DcRowBuilder::build(double beta, int n, const double* cos_phi, const double
     d.rv_phiphi = r2.d_phiphi;
     d.rv_phibeta = r2.d_phibeta;
     d.rv_betabeta = r2.d_betabeta;
-    // gamma_o as in dc_geometry: only lambda and d lambda / d beta of the 8 node rays.
-    double dT = 0;
-    for (int k = 0; k < kGl; ++k) {
-      const double c = cp * ck[k] - sp * sk[k], s = sp * ck[k] + cp * sk[k];
-      const double tc = o.X * c + o.Y * s, ts = o.Y * c - o.X * s;
-      const double S = std::sqrt(R2 - ts * ts);
-      const double lam = tc + S, lam_b = (o.dX * c + o.dY * s) - ts * (o.dY * c - o.dX * s) / S;
-      dT += wk[k] * lam * lam * lam * lam_b;
+    // gamma_o as in dc_geometry: only lambda and d lambda / d beta of the 8 node rays, two at a
+    // time (even and odd nodes summed apart, then added: both branches give the same bits).
+    double dT;
+#if defined(__SSE2__)
+    {
+      const __m128d vcp = _mm_set1_pd(cp), vsp = _mm_set1_pd(sp), X = _mm_set1_pd(o.X),
+                    Y = _mm_set1_pd(o.Y), dX = _mm_set1_pd(o.dX), dY = _mm_set1_pd(o.dY),
+                    vR2 = _mm_set1_pd(R2);
+      __m128d acc = _mm_setzero_pd();
+      for (int k = 0; k < kGl; k += 2) {
+        const __m128d vck = _mm_loadu_pd(ck + k), vsk = _mm_loadu_pd(sk + k);
+        const __m128d c = _mm_sub_pd(_mm_mul_pd(vcp, vck), _mm_mul_pd(vsp, vsk));
+        const __m128d s = _mm_add_pd(_mm_mul_pd(vsp, vck), _mm_mul_pd(vcp, vsk));
+        const __m128d tc = _mm_add_pd(_mm_mul_pd(X, c), _mm_mul_pd(Y, s));
+        const __m128d ts = _mm_sub_pd(_mm_mul_pd(Y, c), _mm_mul_pd(X, s));
+        const __m128d S = _mm_sqrt_pd(_mm_sub_pd(vR2, _mm_mul_pd(ts, ts)));
+        const __m128d lam = _mm_add_pd(tc, S);
+        const __m128d lam_b = _mm_sub_pd(
+            _mm_add_pd(_mm_mul_pd(dX, c), _mm_mul_pd(dY, s)),
+            _mm_div_pd(_mm_mul_pd(ts, _mm_sub_pd(_mm_mul_pd(dY, c), _mm_mul_pd(dX, s))), S));
+        const __m128d t = _mm_mul_pd(
+            _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(_mm_loadu_pd(wk + k), lam), lam), lam), lam_b);
+        acc = _mm_add_pd(acc, t);
+      }
+      dT = _mm_cvtsd_f64(acc) + _mm_cvtsd_f64(_mm_unpackhi_pd(acc, acc));
     }
+#else
+    {
+      double acc[2] = {0, 0};
+      for (int k = 0; k < kGl; ++k) {
+        const double c = cp * ck[k] - sp * sk[k], s = sp * ck[k] + cp * sk[k];
+        const double tc = o.X * c + o.Y * s, ts = o.Y * c - o.X * s;
+        const double S = std::sqrt(R2 - ts * ts);
+        const double lam = tc + S, lam_b = (o.dX * c + o.dY * s) - ts * (o.dY * c - o.dX * s) / S;
+        acc[k % 2] += wk[k] * lam * lam * lam * lam_b;
+      }
+      dT = acc[0] + acc[1];
+    }
+#endif
     dT -= 0.5 * w * (r1.lam * r1.lam * r1.d_beta + r2.lam * r2.lam * r2.d_beta);
     const double Vs = d.V - g.dead_volume;
     d.gamma_o = Vs > 0 ? 0.5 * H * dT / (Vs * d.ro) : 0.0;

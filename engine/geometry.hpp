@@ -86,6 +86,14 @@ DcGeometry dc_geometry(const PumpGeometry& g, double alpha, double phi, double b
 class DcRowBuilder {
  public:
   DcRowBuilder(const PumpGeometry& g, double alpha);
+  // What every DC and angle of a row shares: the O2->O3 vector (X, Y) with its first and second
+  // beta derivatives, cos beta and sin beta.
+  struct AtBeta {
+    double X, Y, dX, dY, d2X, d2Y, cb, sb;
+  };
+  static AtBeta at_beta(const PumpGeometry& g, double beta);
+  void build(const AtBeta& b, int n, const double* cos_phi, const double* sin_phi,
+             DcGeometry* out) const;
   void build(double beta, int n, const double* cos_phi, const double* sin_phi,
              DcGeometry* out) const;
 

@@ -58,7 +58,8 @@ GeoRow to_row(const DcGeometry& d) {
 }
 // clang-format on
 
-GeometryRows::Row::Row(size_t n) : ptr(new std::atomic<const double*>[n]) {
+GeometryRows::Row::Row(size_t n, const DcRowBuilder::AtBeta& b)
+    : at(b), ptr(new std::atomic<const double*>[n]) {
   for (size_t i = 0; i < n; ++i) ptr[i].store(nullptr, std::memory_order_relaxed);
 }
 
@@ -90,7 +91,8 @@ GeometryRows::GeometryRows(const PumpGeometry& g, const TableOptions& o) : g_(g)
 GeometryRows::Row& GeometryRows::row_blocks(int ib) const {
   std::call_once(row_once_[ib], [&] {
     // The row_once_ flag makes this the only writer of slot ib; rows_ owns what index_ publishes.
-    rows_[ib] = std::make_unique<Row>(static_cast<size_t>(n_dc_) * n_blk_);
+    rows_[ib] = std::make_unique<Row>(static_cast<size_t>(n_dc_) * n_blk_,
+                                      DcRowBuilder::at_beta(g_, beta_at(ib)));
     index_[ib].store(rows_[ib]->ptr.get(), std::memory_order_release);
   });
   return *rows_[ib];
@@ -104,7 +106,7 @@ const double* GeometryRows::build(int ib, int dc, int k) const {
   const auto t0 = std::chrono::steady_clock::now();
   const int first = k * kBlock, n = std::min(kBlock, n_phi_ - first) + 1;
   DcGeometry d[kBlock + 1];
-  builders_[dc].build(beta_at(ib), n, &cos_[first], &sin_[first], d);
+  builders_[dc].build(row.at, n, &cos_[first], &sin_[first], d);
   // Uninitialised storage: the n entries are written here, the rest (a short last block) is never
   // read. DcGeometry is the GeoRow layout (static_asserts above).
   double* buf = allocate_block();

@@ -48,7 +48,7 @@ GeoRow to_row(const DcGeometry& d);
 // Memory: block_bytes() per built block, row_bytes() per fully built row.
 class GeometryRows {
  public:
-  static constexpr int kBlock = 32;  // phi cells per block (16 deg at 0.5 deg)
+  static constexpr int kBlock = 16;  // phi cells per block (8 deg at 0.5 deg)
 
   // Throws InputError("tables"/"geometry", ...) for invalid options or geometry.
   GeometryRows(const PumpGeometry& g, const TableOptions& o);
@@ -96,7 +96,8 @@ class GeometryRows {
  private:
   // The blocks of one row, allocated when its first block is built.
   struct Row {
-    explicit Row(size_t n);
+    Row(size_t n, const DcRowBuilder::AtBeta& b);
+    DcRowBuilder::AtBeta at;                            // the row's beta terms, formed once
     std::unique_ptr<std::atomic<const double*>[]> ptr;  // into chunks_, set once, under mu
     // Not a once_flag per block: glibc's pthread_once makes a futex syscall on every completion.
     std::mutex mu;

@@ -121,7 +121,9 @@ TEST(GeometryTables, BlocksAreBuiltOnFirstUseFromTheClosedForm) {
             << "dc " << dc << " q " << q;
       }
     }
-  EXPECT_EQ(rows->blocks_built(), 2 + 4);  // blocks 0 and the last of DCs 0 and 6 in row k
+  // The blocks of phi indices 0, 17 and the last, of DCs 0 and 6 in row k.
+  const int read = 0 == 17 / GeometryRows::kBlock ? 2 : 3;
+  EXPECT_EQ(rows->blocks_built(), 2 + 2 * read);
   t.lookup(3, 4.0, rows->beta_at(k) + 0.75 * rows->beta_step(), out);
   EXPECT_EQ(rows->rows_built(), 2);  // same rows again: nothing new
   rows->build_row(k);
