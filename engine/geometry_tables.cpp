@@ -75,7 +75,10 @@ GeometryRows::GeometryRows(const PumpGeometry& g, const TableOptions& o) : g_(g)
   index_ = std::make_unique<std::atomic<const std::atomic<const double*>*>[]>(n_beta_ + 1);
   row_once_ = std::make_unique<std::once_flag[]>(n_beta_ + 1);
   rows_ = std::make_unique<std::unique_ptr<Row>[]>(n_beta_ + 1);
-  for (int ib = 0; ib <= n_beta_; ++ib) index_[ib].store(nullptr, std::memory_order_relaxed);
+  const size_t slots = static_cast<size_t>(n_dc_) * n_blk_;
+  none_ = std::make_unique<std::atomic<const double*>[]>(slots);
+  for (size_t i = 0; i < slots; ++i) none_[i].store(nullptr, std::memory_order_relaxed);
+  for (int ib = 0; ib <= n_beta_; ++ib) index_[ib].store(none_.get(), std::memory_order_relaxed);
 }
 
 GeometryRows::Row& GeometryRows::row_blocks(int ib) const {
@@ -143,12 +146,12 @@ void GeometryRows::build_row(int ib) const {
 }
 
 bool GeometryRows::has_block(int ib, int dc, int k) const {
-  const std::atomic<const double*>* r = index_[ib].load(std::memory_order_acquire);
-  return r != nullptr && r[dc * n_blk_ + k].load(std::memory_order_acquire) != nullptr;
+  return index_[ib].load(std::memory_order_acquire)[dc * n_blk_ + k].load(
+             std::memory_order_acquire) != nullptr;
 }
 
 bool GeometryRows::has_row(int ib) const {
-  if (index_[ib].load(std::memory_order_acquire) == nullptr) return false;
+  if (index_[ib].load(std::memory_order_acquire) == none_.get()) return false;
   std::lock_guard lock(rows_[ib]->mu);
   return rows_[ib]->built > 0;
 }

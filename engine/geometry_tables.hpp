@@ -58,12 +58,9 @@ class GeometryRows {
   // Block k in [0, n_blocks()) of DC dc in row ib in [0, n_beta]: up to kBlock + 1 entries of
   // kGeoCount values. Lock-free once built.
   const double* block(int ib, int dc, int k) const {
-    const std::atomic<const double*>* r = index_[ib].load(std::memory_order_acquire);
-    if (r != nullptr) {
-      const double* p = r[dc * n_blk_ + k].load(std::memory_order_acquire);
-      if (p != nullptr) return p;
-    }
-    return build(ib, dc, k);
+    const double* p =
+        index_[ib].load(std::memory_order_acquire)[dc * n_blk_ + k].load(std::memory_order_acquire);
+    return p != nullptr ? p : build(ib, dc, k);
   }
   // Entry (dc, ib, iphi), building its block if needed.
   const double* entry(int dc, int ib, int iphi) const {
@@ -113,7 +110,9 @@ class GeometryRows {
   TableOptions o_;
   int n_dc_, n_phi_, n_beta_, n_blk_;
   double dphi_, beta0_, dbeta_;
-  std::unique_ptr<std::atomic<const std::atomic<const double*>*>[]> index_;  // Row::ptr, published
+  // Row::ptr once published, before that none_ (all null): one test on the hot path, not two.
+  std::unique_ptr<std::atomic<const std::atomic<const double*>*>[]> index_;
+  std::unique_ptr<std::atomic<const double*>[]> none_;
   std::unique_ptr<std::once_flag[]> row_once_;
   std::unique_ptr<std::unique_ptr<Row>[]> rows_;  // written once per row, under row_once_
   // Block storage: 2 MB chunks asked for as transparent huge pages where the system offers them
