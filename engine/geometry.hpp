@@ -78,12 +78,11 @@ struct DcGeometry {
 DcGeometry dc_geometry(const PumpGeometry& g, double alpha, double phi, double beta);
 
 // dc_geometry(g, alpha, phi_i, beta) at n angles phi_i of one beta, given cos phi_i and sin phi_i:
-// a row builder for the tables, ~4x faster per point (engine/geometry_tables.cpp still fills rows
-// with dc_geometry: full-model regression files pin its bits). The same closed forms, equal to
-// round-off (tested to 1e-12 of each quantity's size), without a sin/cos per ray: every ray is at
-// phi_i plus a constant (+-alpha, the Gauss-Legendre nodes of gamma_o), so its cos/sin follow by
-// angle addition from those of phi_i and of the constants (computed once per DC here), and the
-// offset vector is formed once per call. Entry i depends on (beta, cos phi_i, sin phi_i) only.
+// the table row builder (engine/geometry_tables.hpp). The same closed forms, equal to round-off
+// (tested to 1e-12 of each quantity's size), without a sin/cos per ray: every ray is at phi_i
+// plus a constant (+-alpha, the Gauss-Legendre nodes of gamma_o), so its cos/sin follow by angle
+// addition from those of phi_i and of the constants (computed once per DC here), and the offset
+// vector is formed once per call. Entry i depends on (beta, cos phi_i, sin phi_i) only.
 class DcRowBuilder {
  public:
   DcRowBuilder(const PumpGeometry& g, double alpha);

@@ -58,7 +58,8 @@ GeoRow to_row(const DcGeometry& d) {
 }
 // clang-format on
 
-GeometryRows::Row::Row(size_t n) : ptr(new std::atomic<const double*>[n]) {
+GeometryRows::Row::Row(size_t n, const DcRowBuilder::AtBeta& b)
+    : at(b), ptr(new std::atomic<const double*>[n]) {
   for (size_t i = 0; i < n; ++i) ptr[i].store(nullptr, std::memory_order_relaxed);
 }
 
@@ -72,6 +73,15 @@ GeometryRows::GeometryRows(const PumpGeometry& g, const TableOptions& o) : g_(g)
   dphi_ = 2 * std::numbers::pi / n_phi_;
   beta0_ = g.beta_min;
   dbeta_ = (g.beta_max - g.beta_min) / n_beta_;
+  cos_.resize(n_phi_ + 1);
+  sin_.resize(n_phi_ + 1);
+  for (int ip = 0; ip < n_phi_; ++ip) {
+    cos_[ip] = std::cos(ip * dphi_);
+    sin_[ip] = std::sin(ip * dphi_);
+  }
+  for (int dc = 0; dc < n_dc_; ++dc) builders_.emplace_back(g_, g_.alpha[dc]);
+  cos_[n_phi_] = cos_[0];  // the last block's closing entry is index 0, bit for bit
+  sin_[n_phi_] = sin_[0];
   index_ = std::make_unique<std::atomic<const std::atomic<const double*>*>[]>(n_beta_ + 1);
   row_once_ = std::make_unique<std::once_flag[]>(n_beta_ + 1);
   rows_ = std::make_unique<std::unique_ptr<Row>[]>(n_beta_ + 1);
@@ -84,7 +94,8 @@ GeometryRows::GeometryRows(const PumpGeometry& g, const TableOptions& o) : g_(g)
 GeometryRows::Row& GeometryRows::row_blocks(int ib) const {
   std::call_once(row_once_[ib], [&] {
     // The row_once_ flag makes this the only writer of slot ib; rows_ owns what index_ publishes.
-    rows_[ib] = std::make_unique<Row>(static_cast<size_t>(n_dc_) * n_blk_);
+    rows_[ib] = std::make_unique<Row>(static_cast<size_t>(n_dc_) * n_blk_,
+                                      DcRowBuilder::at_beta(g_, beta_at(ib)));
     index_[ib].store(rows_[ib]->ptr.get(), std::memory_order_release);
   });
   return *rows_[ib];
@@ -98,13 +109,7 @@ const double* GeometryRows::build(int ib, int dc, int k) const {
   const auto t0 = std::chrono::steady_clock::now();
   const int first = k * kBlock, n = std::min(kBlock, n_phi_ - first) + 1;
   DcGeometry d[kBlock + 1];
-  // dc_geometry itself, not DcRowBuilder (4x faster, equal to round-off only): the full-model
-  // regression files (studies/control/reference-surrogates.json) and
-  // DisplacementChambers.SpeedInputAtTheCaseSpeedGivesTheConstantSpeedMeans pin today's values to
-  // the last bit. The last block's closing entry is index 0 again, the same bits.
-  const double beta = beta_at(ib);
-  for (int j = 0; j < n; ++j)
-    d[j] = dc_geometry(g_, g_.alpha[dc], ((first + j) % n_phi_) * dphi_, beta);
+  builders_[dc].build(row.at, n, &cos_[first], &sin_[first], d);
   // Uninitialised storage: the n entries are written here, the rest (a short last block) is never
   // read. DcGeometry is the GeoRow layout (static_asserts above).
   double* buf = allocate_block();

@@ -38,7 +38,7 @@ using GeoRow = std::array<double, kGeoCount>;
 GeoRow to_row(const DcGeometry& d);
 
 // The n_beta + 1 beta rows of one pump geometry and table options. Row ib holds, for every DC and
-// phi grid point, the closed-form values at beta_at(ib) (dc_geometry). A row is stored in
+// phi grid point, the closed-form values at beta_at(ib) (DcRowBuilder). A row is stored in
 // blocks of kBlock phi cells per DC, each computed on its first block() call, exactly once even
 // when threads ask for it together, and never changed after: an entry depends only on (geometry,
 // options, ib, dc, phi index), so sharing blocks is bit-identical to building them per case, and a
@@ -93,7 +93,8 @@ class GeometryRows {
  private:
   // The blocks of one row, allocated when its first block is built.
   struct Row {
-    explicit Row(size_t n);
+    Row(size_t n, const DcRowBuilder::AtBeta& b);
+    DcRowBuilder::AtBeta at;                            // the row's beta terms, formed once
     std::unique_ptr<std::atomic<const double*>[]> ptr;  // into chunks_, set once, under mu
     // Not a once_flag per block: glibc's pthread_once makes a futex syscall on every completion.
     std::mutex mu;
@@ -110,6 +111,8 @@ class GeometryRows {
   TableOptions o_;
   int n_dc_, n_phi_, n_beta_, n_blk_;
   double dphi_, beta0_, dbeta_;
+  std::vector<double> cos_, sin_;       // of the phi grid, n_phi + 1 (the last is index 0 again)
+  std::vector<DcRowBuilder> builders_;  // one per DC
   // Row::ptr once published, before that none_ (all null): one test on the hot path, not two.
   std::unique_ptr<std::atomic<const std::atomic<const double*>*>[]> index_;
   std::unique_ptr<std::atomic<const double*>[]> none_;

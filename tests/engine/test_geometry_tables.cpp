@@ -66,7 +66,17 @@ TEST(GeometryTables, PeriodicInPhi) {
   for (int q = 0; q < kGeoCount; ++q) EXPECT_NEAR(a[q], b[q], 1e-12 * (std::abs(a[q]) + 1e-9));
 }
 
-// Blocks are computed on first use only, and hold the closed form at the grid points exactly.
+// Each DC's quantity q over the whole phi row at beta, largest magnitude (the scale of the row
+// builder's round-off, tests/engine/test_geometry.cpp).
+double row_scale(const PumpGeometry& g, int dc, double beta, int q) {
+  double m = 0;
+  for (int ip = 0; ip < 720; ++ip)
+    m = std::max(m, std::abs(to_row(dc_geometry(g, g.alpha[dc], ip * 0.5 * kDeg, beta))[q]));
+  return m;
+}
+
+// Blocks are computed on first use only, and hold the row builder's values at the grid points:
+// bit for bit what DcRowBuilder gives, the closed form of dc_geometry to round-off.
 TEST(GeometryTables, BlocksAreBuiltOnFirstUseFromTheClosedForm) {
   const PumpGeometry g = reference_geometry();
   const TableOptions o;
@@ -92,12 +102,24 @@ TEST(GeometryTables, BlocksAreBuiltOnFirstUseFromTheClosedForm) {
   EXPECT_FALSE(rows->has_block(k, 2, blk));
   EXPECT_EQ(rows->bytes(), 2 * rows->block_bytes());
   EXPECT_EQ(rows->row_bytes(), rows->n_dc() * rows->n_blocks() * rows->block_bytes());
+  std::vector<double> c(rows->n_phi()), s(rows->n_phi());
+  for (int ip = 0; ip < rows->n_phi(); ++ip) {
+    c[ip] = std::cos(ip * rows->phi_step());
+    s[ip] = std::sin(ip * rows->phi_step());
+  }
   for (int dc : {0, 6})
     for (int ip : {0, 17, rows->n_phi() - 1}) {
+      DcGeometry d;
+      DcRowBuilder(g, g.alpha[dc]).build(rows->beta_at(k), 1, &c[ip], &s[ip], &d);
+      const GeoRow built = to_row(d);
       const GeoRow ex =
           to_row(dc_geometry(g, g.alpha[dc], ip * rows->phi_step(), rows->beta_at(k)));
       const double* e = t.entry(dc, k, ip);
-      for (int q = 0; q < kGeoCount; ++q) EXPECT_EQ(e[q], ex[q]) << "dc " << dc << " q " << q;
+      for (int q = 0; q < kGeoCount; ++q) {
+        EXPECT_EQ(e[q], built[q]) << "dc " << dc << " q " << q;
+        EXPECT_NEAR(e[q], ex[q], 1e-12 * row_scale(g, dc, rows->beta_at(k), q))
+            << "dc " << dc << " q " << q;
+      }
     }
   // The blocks of phi indices 0, 17 and the last, of DCs 0 and 6 in row k.
   const int read = 0 == 17 / GeometryRows::kBlock ? 2 : 3;
