@@ -54,11 +54,11 @@ std::unique_ptr<System> speed_driven(const Case& c, TimeTable omega) {
 // Mean of `signal` over the last revolution (at speed omega_end) of a run to t_end, from samples
 // at 1/720 of that revolution (trapezoid).
 double last_rev_mean(System& s, double t_end, double omega_end, const std::string& signal,
-                     double rtol = 1e-5) {
+                     double rtol = 1e-5, int per_rev = 720) {
   const double T = 2 * units::kPi / omega_end;
   TransientOptions o;
   o.t_end = t_end;
-  o.dt_out = T / 720;
+  o.dt_out = T / per_rev;
   o.outputs = {signal};
   o.ode.rtol = rtol;
   o.ode.max_step = 2.0 / 360 * T;
@@ -66,7 +66,7 @@ double last_rev_mean(System& s, double t_end, double omega_end, const std::strin
   const auto& v = r.values[0];
   const size_t n = v.size();
   double m = 0;
-  for (size_t i = n - 721; i + 1 < n; ++i) m += 0.5 * (v[i] + v[i + 1]) / 720;
+  for (size_t i = n - per_rev - 1; i + 1 < n; ++i) m += 0.5 * (v[i] + v[i + 1]) / per_rev;
   return m;
 }
 
@@ -76,12 +76,13 @@ TEST(DisplacementChambers, SpeedInputAtTheCaseSpeedGivesTheConstantSpeedMeans) {
   FullPumpModel fixed(c, build_geometry_tables(c), build_area_table(*c.pump, c.run.tables));
   auto driven = speed_driven(c, constant_table(c.op.omega));
   EXPECT_EQ(driven->size(), fixed.size() + 1);  // the shaft angle
-  // At rtol 1e-5 two such runs differ by up to ~3e-4 in mean M_1 from their step sequences alone
-  // (a 1e-13 change of K moves it that much), so they are compared 100x tighter.
+  // M_1's port-opening spikes are narrower than 0.5 deg: a 720-sample trapezoid of it moves by
+  // ~3e-4 with the last bits of the step sequence (a 1e-13 change of K), so it is sampled at
+  // 0.05 deg here.
   for (const char* sig : {"outlet.q_a", "balance.m_1", "dc.m_p"}) {
-    const double a = last_rev_mean(fixed.system(), 3 * T, c.op.omega, sig, 1e-7);
-    const double b = last_rev_mean(*driven, 3 * T, c.op.omega, sig, 1e-7);
-    EXPECT_NEAR(b, a, 1e-4 * std::abs(a)) << sig;
+    const double a = last_rev_mean(fixed.system(), 3 * T, c.op.omega, sig, 1e-5, 7200);
+    const double b = last_rev_mean(*driven, 3 * T, c.op.omega, sig, 1e-5, 7200);
+    EXPECT_NEAR(b, a, 1e-4 * std::abs(a)) << sig;  // measured <= 3.1e-5 (m_1)
   }
 }
 

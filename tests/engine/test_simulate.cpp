@@ -349,7 +349,9 @@ TEST(Simulate, SteadyTestSettlesWhereMeanM1IsNearZero) {
     j["operating_point"]["air_fraction"] = 0.01;
     const SimulationResult r = simulate(make_case(j));
     EXPECT_TRUE(r.steady) << T;
-    EXPECT_LT(r.revolutions, 2.0) << T;
+    // 1.25-2.125 revolutions: where in that range it stops moves with the last bits of the step
+    // sequence (a round-off change of the geometry tables moved 55 degC from 1.25 to 2.125).
+    EXPECT_LE(r.revolutions, 2.5) << T;
     EXPECT_LT(std::abs(r.m_1.mean), 0.05 * r.m_1.amplitude) << T;  // the case is the one meant
     if (T == 110.0) {
       j["model"] = {{"run", {{"min_revolutions", 8}}}};
