@@ -72,8 +72,9 @@ int main() {
   t0 = std::chrono::steady_clock::now();
   cache.geometry(locked);
   const double locked_cached = seconds_since(t0);
-  std::printf("locked geometry (2 rows + blend): first %.4f s, rows cached %.4f s\n", locked_first,
-              locked_cached);
+  std::printf(
+      "locked geometry (2 rows + blend): first %.4f s, again at that beta (blend cached) %.4f s\n",
+      locked_first, locked_cached);
 
   {  // freed before the runs below, which then start from a process without tables
     t0 = std::chrono::steady_clock::now();
