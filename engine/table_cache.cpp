@@ -112,9 +112,25 @@ std::shared_ptr<const GeometryRows> TableCache::rows(const PumpGeometry& g, cons
   return row_entry(g, o).rows;
 }
 
+template <class T>
+std::shared_ptr<TableCache::Slot<T>> TableCache::slot(SlotMap<T>& m, std::string key, size_t max) {
+  auto it = m.find(key);
+  if (it == m.end()) {
+    if (m.size() >= max) {
+      auto victim = m.begin();
+      for (auto v = m.begin(); v != m.end(); ++v)
+        if (v->second.last_use < victim->second.last_use) victim = v;
+      m.erase(victim);
+    }
+    it = m.emplace(std::move(key), SlotEntry<T>{std::make_shared<Slot<T>>(), 0}).first;
+  }
+  it->second.last_use = ++tick_;
+  return it->second.slot;
+}
+
 std::shared_ptr<const GeometryTables> TableCache::geometry(const Case& c) {
   std::shared_ptr<const GeometryRows> rows;
-  std::shared_ptr<BlendSlot> slot;
+  std::shared_ptr<Slot<GeometryTables>> s;
   {
     std::lock_guard lock(mu_);
     ++counts_.geometry_requests;
@@ -126,53 +142,30 @@ std::shared_ptr<const GeometryTables> TableCache::geometry(const Case& c) {
     rows = e.rows;
     std::string key = geometry_key(c.pump->geometry, c.run.tables);
     put(key, c.op.beta);
-    auto it = blends_.find(key);
-    if (it == blends_.end()) {
-      if (blends_.size() >= kMaxBlends) {
-        auto victim = blends_.begin();
-        for (auto v = blends_.begin(); v != blends_.end(); ++v)
-          if (v->second.last_use < victim->second.last_use) victim = v;
-        blends_.erase(victim);
-      }
-      it = blends_.emplace(std::move(key), BlendEntry{std::make_shared<BlendSlot>(), 0}).first;
-    }
-    it->second.last_use = ++tick_;
-    slot = it->second.slot;
+    s = slot(blends_, std::move(key), kMaxBlends);
   }
   // Outside the lock, once per beta: the two rows around it (built once, shared) and the blend.
-  std::call_once(slot->once, [&] {
-    slot->table = std::make_shared<const GeometryTables>(std::move(rows), c.op.beta, c.op.beta);
+  std::call_once(s->once, [&] {
+    s->table = std::make_shared<const GeometryTables>(std::move(rows), c.op.beta, c.op.beta);
     blend_builds_.fetch_add(1);
   });
-  return slot->table;
+  return s->table;
 }
 
 std::shared_ptr<const AreaTable> TableCache::areas(const Pump& p, const TableOptions& o) {
   if (!p.has_port_plate) return build_area_table(p, o);  // the pump's own area file
-  std::shared_ptr<AreaSlot> slot;
+  std::shared_ptr<Slot<AreaTable>> s;
   {
     std::lock_guard lock(mu_);
     ++counts_.area_requests;
-    const std::string key = area_key(p, o);
-    auto it = areas_.find(key);
-    if (it == areas_.end()) {
-      if (areas_.size() >= kMaxAreaTables) {
-        auto victim = areas_.begin();
-        for (auto v = areas_.begin(); v != areas_.end(); ++v)
-          if (v->second.last_use < victim->second.last_use) victim = v;
-        areas_.erase(victim);
-      }
-      it = areas_.emplace(key, AreaEntry{std::make_shared<AreaSlot>(), 0}).first;
-    }
-    it->second.last_use = ++tick_;
-    slot = it->second.slot;
+    s = slot(areas_, area_key(p, o), kMaxAreaTables);
   }
   // Built outside the lock, once per key; a build that throws leaves the slot to the next caller.
-  std::call_once(slot->once, [&] {
-    slot->table = build_area_table(p, o);
+  std::call_once(s->once, [&] {
+    s->table = build_area_table(p, o);
     area_builds_.fetch_add(1);
   });
-  return slot->table;
+  return s->table;
 }
 
 TableCacheStats TableCache::stats() const {

@@ -72,30 +72,30 @@ class TableCache {
     std::shared_ptr<const GeometryTables> full;  // the whole-stroke view, made on first use
     uint64_t last_use = 0;
   };
-  struct AreaSlot {
+  // A table built once per key, outside the lock, by whoever asks first.
+  template <class T>
+  struct Slot {
     std::once_flag once;
-    std::shared_ptr<const AreaTable> table;
+    std::shared_ptr<const T> table;
   };
-  struct AreaEntry {
-    std::shared_ptr<AreaSlot> slot;
+  template <class T>
+  struct SlotEntry {
+    std::shared_ptr<Slot<T>> slot;
     uint64_t last_use = 0;
   };
-  struct BlendSlot {
-    std::once_flag once;
-    std::shared_ptr<const GeometryTables> table;
-  };
-  struct BlendEntry {
-    std::shared_ptr<BlendSlot> slot;
-    uint64_t last_use = 0;
-  };
-  RowEntry& row_entry(const PumpGeometry& g, const TableOptions& o);  // mu_ held
-  void evict_rows(const std::string& keep);                           // mu_ held
+  template <class T>
+  using SlotMap = std::map<std::string, SlotEntry<T>>;
+  // The slot of key in m, created (dropping the least recently used one beyond max) if new.
+  template <class T>
+  std::shared_ptr<Slot<T>> slot(SlotMap<T>& m, std::string key, size_t max);  // mu_ held
+  RowEntry& row_entry(const PumpGeometry& g, const TableOptions& o);          // mu_ held
+  void evict_rows(const std::string& keep);                                   // mu_ held
 
   size_t max_bytes_;
   mutable std::mutex mu_;
   std::map<std::string, RowEntry> rows_;
-  std::map<std::string, AreaEntry> areas_;
-  std::map<std::string, BlendEntry> blends_;
+  SlotMap<AreaTable> areas_;
+  SlotMap<GeometryTables> blends_;
   uint64_t tick_ = 0;
   TableCacheStats counts_;  // row_sets, requests, evictions
   std::atomic<int64_t> area_builds_{0};
