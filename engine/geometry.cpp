@@ -86,6 +86,23 @@ std::array<double, 2> stator_point(const PumpGeometry& g, double lam, double psi
   return {g.l - lam * std::cos(psi), lam * std::sin(psi)};
 }
 
+// (3.29) and (3.30): the oil's radius from the mid ray r0, the vane's from the leading ray r2,
+// with the derivatives of lambda.
+void set_radii(const PumpGeometry& g, const Ray& r0, const Ray& r2, DcGeometry& d) {
+  d.ro = 0.5 * (r0.lam + g.r);
+  d.ro_phi = 0.5 * r0.d_phi;
+  d.ro_beta = 0.5 * r0.d_beta;
+  d.ro_phiphi = 0.5 * r0.d_phiphi;
+  d.ro_phibeta = 0.5 * r0.d_phibeta;
+  d.ro_betabeta = 0.5 * r0.d_betabeta;
+  d.rv = r2.lam - 0.5 * g.l_v;
+  d.rv_phi = r2.d_phi;
+  d.rv_beta = r2.d_beta;
+  d.rv_phiphi = r2.d_phiphi;
+  d.rv_phibeta = r2.d_phibeta;
+  d.rv_betabeta = r2.d_betabeta;
+}
+
 // Gauss-Legendre nodes and weights on [-1, 1] by Newton iteration on P_n.
 void gauss_legendre(int n, std::vector<double>& x, std::vector<double>& wts) {
   x.assign(n, 0.0);
@@ -226,19 +243,7 @@ DcGeometry dc_geometry(const PumpGeometry& g, double alpha, double phi, double b
   d.tau = -H * g.L * (std::cos(beta) * Dx + std::sin(beta) * Dy);
   // (3.28)
   d.psi_t = 0.5 * H * (r1.lam * r1.lam - r2.lam * r2.lam);
-  // (3.29) and (3.30); derivatives follow from those of lambda.
-  d.ro = 0.5 * (r0.lam + g.r);
-  d.ro_phi = 0.5 * r0.d_phi;
-  d.ro_beta = 0.5 * r0.d_beta;
-  d.ro_phiphi = 0.5 * r0.d_phiphi;
-  d.ro_phibeta = 0.5 * r0.d_phibeta;
-  d.ro_betabeta = 0.5 * r0.d_betabeta;
-  d.rv = r2.lam - 0.5 * g.l_v;
-  d.rv_phi = r2.d_phi;
-  d.rv_beta = r2.d_beta;
-  d.rv_phiphi = r2.d_phiphi;
-  d.rv_phibeta = r2.d_phibeta;
-  d.rv_betabeta = r2.d_betabeta;
+  set_radii(g, r0, r2, d);
   // Oil (corrects 3.79): the oil turning with the rotor carries the centrifugal pressure
   // p = rho w^2 rho'^2 / 2 (rho' from O2); its work on the stator and on the vane tips in a
   // virtual beta-rotation is d/dbeta of the oil's kinetic energy T = w^2/2 rho int rho'^2 dV
@@ -334,18 +339,7 @@ void DcRowBuilder::build(const AtBeta& b, int n, const double* cos_phi, const do
     const double Dx = r2.lam * cp2 - r1.lam * cp1, Dy = r1.lam * sp1 - r2.lam * sp2;
     d.tau = -H * g.L * (cb * Dx + sb * Dy);
     d.psi_t = 0.5 * H * (r1.lam * r1.lam - r2.lam * r2.lam);
-    d.ro = 0.5 * (r0.lam + g.r);
-    d.ro_phi = 0.5 * r0.d_phi;
-    d.ro_beta = 0.5 * r0.d_beta;
-    d.ro_phiphi = 0.5 * r0.d_phiphi;
-    d.ro_phibeta = 0.5 * r0.d_phibeta;
-    d.ro_betabeta = 0.5 * r0.d_betabeta;
-    d.rv = r2.lam - 0.5 * g.l_v;
-    d.rv_phi = r2.d_phi;
-    d.rv_beta = r2.d_beta;
-    d.rv_phiphi = r2.d_phiphi;
-    d.rv_phibeta = r2.d_phibeta;
-    d.rv_betabeta = r2.d_betabeta;
+    set_radii(g, r0, r2, d);
     // gamma_o as in dc_geometry: only lambda and d lambda / d beta of the 8 node rays, two at a
     // time (even and odd nodes summed apart, then added: both branches give the same bits).
     double dT;
