@@ -115,6 +115,6 @@ struct Case {
 // Reading a case file: engine/io/case_io.hpp.
 
 // Model version: part of every result key; bump when results of the same input change.
-inline constexpr const char* kModelVersion = "vdvp-full-2";
+inline constexpr const char* kModelVersion = "vdvp-full-3";
 
 }  // namespace vdvp::engine

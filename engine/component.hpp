@@ -107,6 +107,13 @@ class Component {
   virtual bool jacobian(const Context& /*c*/, Scratch* /*s*/, JacobianBlocks& /*J*/) const {
     return false;
   }
+  // Error weights of the states (solvers::OdeSystem::error_reference): the local error of state i
+  // is held to s_i (rtol |v_i| + atol_i). Called after evaluate_outputs() at the same (t, x) on
+  // the same scratch, with v = x and s = 1 on entry. A state that is a function y(p) of a
+  // pressure (a mass) sets v_i = p and s_i = dy/dp: it is held to the error of its pressure.
+  virtual bool has_error_reference() const { return false; }
+  virtual void error_reference(const Scratch* /*s*/, const double* /*x*/, double* /*v*/,
+                               double* /*scale*/) const {}
   // Event functions g_k(t, x, u), one per declared event.
   // False when they read only t and the component's states: when no event function reads an
   // input, the composer evaluates no outputs for them (CVODE calls them at every step).

@@ -24,14 +24,33 @@ class FluidTable {
 
   CaseFluid::Point at(double p_abs) const;  // inline below: the right-hand side's hot path
 
+  // The inverse of at(): the pressure whose rho_hat is R (the chambers' states are masses, their
+  // pressures follow from mass over volume), with K and K_dp there; point.rho_hat is R itself.
+  // hint is where the search for the cell starts (the last cell of the same volume) and is
+  // updated; the result does not depend on it. Outside the table it inverts point() by Newton's
+  // method; p is NaN for R <= 0 or not finite (no pressure has that density).
+  struct Inverse {
+    double p, K;
+  };
+  Inverse from_density(double R, int& hint) const;  // inline below
+
  private:
   static constexpr int kMantissaBits = 52, kCellBits = 7;  // 2^kCellBits cells per octave
   static_assert((1 << kCellBits) == kCellsPerOctave);
   struct Node {
     double K, dK, R, dR;  // values and d/dp at the node
+    double p;             // the node's pressure
   };
+  // A cell's cubics in power form, R(t) = R0 + t (R1 + t (R2 + t R3)) and K(t) likewise, t in
+  // [0, 1) over [p0, p0 + h): the same Hermite interpolants as at(), fewer operations to invert.
+  struct Cell {
+    double R0, R1, R2, R3, K0, K1, K2, K3, p0, h;
+  };
+  Inverse invert_point(double R) const;  // from_density() outside the table
+  int bisect(double R) const;            // the cell k with R in [cells_[k].R0, cells_[k + 1].R0)
   CaseFluid f_;
   std::vector<Node> nodes_;  // (kEndOctave - kFirstOctave) * kCellsPerOctave + 1
+  std::vector<Cell> cells_;  // one per node but the last; cells_.back().R0 is the last node's R
 };
 
 inline CaseFluid::Point FluidTable::at(double p) const {
@@ -60,6 +79,32 @@ inline CaseFluid::Point FluidTable::at(double p) const {
                                              << kMantissaBits);  // exact: a power of two
   r.K_dp = d00 * (a.K - b.K) * inv_h + d10 * a.dK + d11 * b.dK;
   return r;
+}
+
+inline FluidTable::Inverse FluidTable::from_density(double R, int& hint) const {
+  const int last = static_cast<int>(cells_.size()) - 1;  // the closing entry: R0 only
+  if (!(R >= cells_[0].R0 && R < cells_[last].R0)) return invert_point(R);
+  // rho_hat rises with p (d rho_hat/dp = rho_hat / K > 0): the hint's cell or a neighbour (a
+  // step of the integrator moves a pressure by a cell or two), else bisection.
+  int k = hint < 0 ? 0 : (hint >= last ? last - 1 : hint);
+  if (R < cells_[k].R0) {
+    k = (k > 0 && R >= cells_[k - 1].R0) ? k - 1 : bisect(R);
+  } else if (R >= cells_[k + 1].R0) {
+    k = (k + 2 <= last && R < cells_[k + 2].R0) ? k + 1 : bisect(R);
+  }
+  hint = k;
+  const Cell& c = cells_[k];
+  // Newton's method on the cell's cubic from the chord. The cubic departs from the chord by
+  // e ~ h/p < 1 % of the cell, and each step squares the error times e: 2e-3, 3e-8, 1e-17, so
+  // two steps reach round-off (tests/engine/test_fluid_table.cpp).
+  const double r = R - c.R0;
+  double t = r / (c.R1 + c.R2 + c.R3);
+  for (int it = 0; it < 2; ++it) {
+    const double f = t * (c.R1 + t * (c.R2 + t * c.R3)) - r;
+    const double df = c.R1 + t * (2 * c.R2 + t * 3 * c.R3);
+    t -= f / df;
+  }
+  return {c.p0 + t * c.h, c.K0 + t * (c.K1 + t * (c.K2 + t * c.K3))};
 }
 
 }  // namespace vdvp::engine

@@ -65,6 +65,7 @@ FullPumpModel::FullPumpModel(const Case& c, std::shared_ptr<const GeometryTables
   sys_ = b.build();
 
   n_dc_ = c_.pump->geometry.n_dc();
+  dc_ = &static_cast<const DisplacementChambers&>(sys_->component("dc"));
   i_beta_ = sys_->state_offset("stator");
   if (!locked && c_.stator.kind == StatorMode::Kind::kFreeFlow)
     i_pd_ = sys_->signal("chambers.p_d");
@@ -74,14 +75,13 @@ FullPumpModel::FullPumpModel(const Case& c, std::shared_ptr<const GeometryTables
   sys_->set_quadratures(
       {"outlet.q_a", "dc.q_in", "dc.q_delivery", "dc.q_suction", "dc.q_floor", "dc.q_kin",
        bal + ".m_1", "dc.m_dc", bal + ".m_vo", "dc.m_p", "dc.m_p_text", "dc.p_hp", "dc.p_lp",
-       "outlet.p_a", pd, "stator.beta", "dc.mass_in", "dc.mass_out", "dc.mass_floor"},
+       "outlet.p_a", pd, "stator.beta"},
       [&] {
         // Scaled to one revolution's integral: flows ~1e-4 m^3/s, moments ~1 N m, pressures
         // ~1e5 Pa.
         const double T = 2 * std::numbers::pi / c_.op.omega;
-        std::vector<double> a(kQuadCount, 1e-6 * T);
-        for (int i : {kQuadQa, kQuadQin, kQuadQdelivery, kQuadQsuction, kQuadQfloor, kQuadQkin,
-                      kQuadMassIn, kQuadMassOut, kQuadMassFloor})
+        std::vector<double> a(kQuadMassIn, 1e-6 * T);
+        for (int i : {kQuadQa, kQuadQin, kQuadQdelivery, kQuadQsuction, kQuadQfloor, kQuadQkin})
           a[i] = 1e-10 * T;
         for (int i : {kQuadPhp, kQuadPlp, kQuadPa, kQuadPd}) a[i] = 1.0 * T;
         a[kQuadBeta] = 1e-9 * T;
@@ -135,16 +135,14 @@ FullPumpModel::~FullPumpModel() = default;
 // rtol min(|p_HP|, kDropWeight |p_HP - p_A|) + atol: the error test of integrating the drop as
 // the state, scaled so that Q_A ~ sqrt(drop) is held to ~kDropWeight rtol / 2 relative (5e-4 at
 // the defaults; rtol itself would hold it to 5e-6 and cost 40 % more steps), never looser than
-// before. p_LP is held relative to its filter drop. The DC pressures keep CVODE's weight: their
-// port drops are large except in the open windows, where the port pressures above follow them
-// (the 64 + 32 DOE and Table 3 meet a 100x tighter run within 0.9 % so, and weighing the
-// DCs against their nearer port costs 13 % more steps).
-// The reference r_i encodes the weight: rtol |y_i - r_i| + atol.
-void FullPumpModel::error_reference(const double* y, double* r) const {
+// before. p_LP is held relative to its filter drop. The DC pressures keep the weight rtol |p| +
+// atol: their port drops are large except in the open windows, where the port pressures above
+// follow them (weighing the DCs against their nearer port cost 13 % more steps). The states are
+// masses; System::error_reference scales each pressure's tolerance to its mass (dm/dp).
+void FullPumpModel::error_reference(double t, const double* y, double* v, double* s) const {
   constexpr double kDropWeight = 100;
-  const int n = size();
-  for (int i = 0; i < n; ++i) r[i] = 0.0;
-  const double p_hp = y[i_hp()];
+  sys_->error_reference(t, y, v, s);
+  const double p_hp = v[i_hp()];
   double p_a = 0;
   if (i_line_ >= 0) {
     p_a = y[i_line_];
@@ -152,8 +150,23 @@ void FullPumpModel::error_reference(const double* y, double* r) const {
     double q = 0, dq = 0, dpa = 0;
     load_->flow(p_hp, q, dq, p_a, dpa);
   }
-  r[i_hp()] = p_hp - std::min(std::abs(p_hp), kDropWeight * std::abs(p_hp - p_a));
-  r[i_lp()] = p_tank_;
+  v[i_hp()] = std::min(std::abs(p_hp), kDropWeight * std::abs(p_hp - p_a));
+  v[i_lp()] -= p_tank_;
+}
+
+void FullPumpModel::pressures(double t, const double* y, double* p) const {
+  hints_.resize(n_dc_ + 2);
+  dc_->to_pressures(c_.op.omega * t, free_stator() ? y[i_beta_] : c_.op.beta, y, p, hints_.data());
+}
+
+void FullPumpModel::integrals(const double* y, double* q) const {
+  q[kQuadMassIn] = y[dc_->i_mass_in()];  // the chambers are the first component: offset 0
+  q[kQuadMassOut] = y[dc_->i_mass_out()];
+  q[kQuadMassFloor] = y[dc_->i_mass_floor()];
+}
+
+void FullPumpModel::set_pressures(double t, const double* p, double* y) const {
+  dc_->to_state(c_.op.omega * t, free_stator() ? y[i_beta_] : c_.op.beta, p, y);
 }
 
 void FullPumpModel::observe(double t, const double* y, Observables& o) const {

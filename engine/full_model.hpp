@@ -76,7 +76,10 @@ enum Quadrature : int {
   kQuadPa,
   kQuadPd,
   kQuadBeta,
-  kQuadMassIn,  // mass flows / rho(p_tank): from the tank, to the outlet, floor make-up
+  // Mass flows / rho(p_tank): from the tank, to the outlet, floor make-up. Integrated as states
+  // of the chambers (DisplacementChambers), not by the quadratures: quadrature_size() stops here
+  // and integrals() fills them from the state.
+  kQuadMassIn,
   kQuadMassOut,
   kQuadMassFloor,
   kQuadCount
@@ -95,7 +98,7 @@ class FullPumpModel final : public solvers::OdeSystem {
                 Eigen::Ref<Eigen::MatrixXd> J) override {
     return sys_->jacobian(t, y, fy, J);
   }
-  int quadrature_size() const override { return kQuadCount; }
+  int quadrature_size() const override { return kQuadMassIn; }
   bool quadrature_rhs(double t, const double* y, double* q) override {
     return sys_->quadrature_rhs(t, y, q);
   }
@@ -109,13 +112,22 @@ class FullPumpModel final : public solvers::OdeSystem {
   }
 
   bool has_error_reference() const override { return true; }
-  void error_reference(const double* y, double* r) const override;
+  void error_reference(double t, const double* y, double* v, double* s) const override;
 
   void initial_state(double* y) const { sys_->initial_state(y); }
   std::vector<double> abs_tolerances() const { return sys_->abs_tolerances(); }
   void observe(double t, const double* y, Observables& o) const;
 
+  // The pressures of the DCs and ports (n_dc() + 2: DCs, p_hp, p_lp [Pa abs]) of a state at t,
+  // and the other way (the DC and port masses of y; its other states are left alone).
+  void pressures(double t, const double* y, double* p) const;
+  // q[0, kQuadCount): the quadratures (q[0, kQuadMassIn), the integrator's) completed with the
+  // integrated mass flows of the state y at the same time.
+  void integrals(const double* y, double* q) const;
+  void set_pressures(double t, const double* p, double* y) const;
+
   int n_dc() const { return n_dc_; }
+  // The masses of the ports (DisplacementChambers: states 0 .. n_dc() - 1 are the DCs').
   int i_hp() const { return n_dc_; }
   int i_lp() const { return n_dc_ + 1; }
   int i_beta() const { return i_beta_; }
@@ -129,6 +141,8 @@ class FullPumpModel final : public solvers::OdeSystem {
  private:
   Case c_;
   std::unique_ptr<System> sys_;
+  const DisplacementChambers* dc_ = nullptr;
+  mutable std::vector<int> hints_;  // pressures()' fluid-table cells (speed only)
   int n_dc_, i_beta_ = -1, i_pd_ = -1;
   // Error references (error_reference): the load-side pressure of the load orifice, a line
   // state (i_line_ >= 0) or the outlet evaluated at p_HP, and the tank pressure behind the filter.

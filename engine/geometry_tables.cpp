@@ -196,6 +196,18 @@ void GeometryTables::init(double beta_lo, double beta_hi) {
   }
 }
 
+namespace {
+// V across a phi cell from its values and slopes dV/dphi at both ends (cubic Hermite): C1 in phi,
+// where the linear interpolant's slope jumps at every node. The pressures follow from mass over
+// V (DisplacementChambers), so a kink in V every 0.5 deg is a kink in every flow, and CVODE
+// took five times the steps to cross them.
+double hermite_volume(const double* a, const double* b, double t, double h) {
+  const double t2 = t * t, t3 = t2 * t;
+  return (2 * t3 - 3 * t2 + 1) * a[kV] + (3 * t2 - 2 * t3) * b[kV] +
+         h * ((t3 - 2 * t2 + t) * a[kVphi] + (t3 - t2) * b[kVphi]);
+}
+}  // namespace
+
 void GeometryTables::lookup(int dc, double phi, double beta, double* out) const {
   double x = phi * inv_dphi_;
   x -= n_phi_ * std::floor(x / n_phi_);
@@ -207,6 +219,7 @@ void GeometryTables::lookup(int dc, double phi, double beta, double* out) const 
     const double* a = &fixed_row_[(static_cast<size_t>(dc) * n_phi_ + i0) * kGeoCount];
     const double* b = &fixed_row_[(static_cast<size_t>(dc) * n_phi_ + i1) * kGeoCount];
     for (int q = 0; q < kGeoCount; ++q) out[q] = a[q] + fx * (b[q] - a[q]);
+    out[kV] = hermite_volume(a, b, fx, rows_->phi_step());
     return;
   }
   double y = (beta - beta0_) * inv_dbeta_;
@@ -223,6 +236,33 @@ void GeometryTables::lookup(int dc, double phi, double beta, double* out) const 
   const double* d = c + kGeoCount;
   const double w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
   for (int q = 0; q < kGeoCount; ++q) out[q] = w00 * a[q] + w10 * b[q] + w01 * c[q] + w11 * d[q];
+  out[kV] = (1 - fy) * hermite_volume(a, b, fx, rows_->phi_step()) +
+            fy * hermite_volume(c, d, fx, rows_->phi_step());
+}
+
+double GeometryTables::volume(int dc, double phi, double beta) const {
+  double x = phi * inv_dphi_;
+  x -= n_phi_ * std::floor(x / n_phi_);
+  int i0 = static_cast<int>(x);
+  if (i0 >= n_phi_) i0 = 0;
+  const double fx = x - i0;
+  const double h = rows_->phi_step();
+  if (fixed_) {
+    const int i1 = (i0 + 1 == n_phi_) ? 0 : i0 + 1;
+    return hermite_volume(&fixed_row_[(static_cast<size_t>(dc) * n_phi_ + i0) * kGeoCount],
+                          &fixed_row_[(static_cast<size_t>(dc) * n_phi_ + i1) * kGeoCount], fx, h);
+  }
+  double y = (beta - beta0_) * inv_dbeta_;
+  if (y < j_lo_) y = j_lo_;
+  if (y > j_hi_) y = j_hi_;
+  int j0 = static_cast<int>(y);
+  if (j0 >= j_hi_) j0 = j_hi_ - 1;
+  const double fy = y - j0;
+  const int k = i0 / GeometryRows::kBlock, o = (i0 - k * GeometryRows::kBlock) * kGeoCount;
+  const double* a = rows_->block(j0, dc, k) + o;
+  const double* c = rows_->block(j0 + 1, dc, k) + o;
+  return (1 - fy) * hermite_volume(a, a + kGeoCount, fx, h) +
+         fy * hermite_volume(c, c + kGeoCount, fx, h);
 }
 
 GeoRow GeometryTables::exact(int dc, double phi, double beta) const {

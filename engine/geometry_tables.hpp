@@ -142,6 +142,8 @@ class GeometryTables {
   // Bilinear in (phi, beta); phi periodic, beta clamped to [beta_min, beta_max]. A block not
   // built yet is built here (thread-safe).
   void lookup(int dc, double phi, double beta, double* out) const;
+  // lookup()'s V alone.
+  double volume(int dc, double phi, double beta) const;
   // Exact (closed-form) values, for checks.
   GeoRow exact(int dc, double phi, double beta) const;
 

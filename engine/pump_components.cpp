@@ -90,7 +90,6 @@ struct DisplacementChambers::Work final : Scratch {
         V(n),
         p(n),
         vdot(n),
-        Kdp(n),
         R(n),
         dn_dp(n),
         dn_dhp(n),
@@ -98,19 +97,24 @@ struct DisplacementChambers::Work final : Scratch {
         dqd_dp(n),
         dqd_dhp(n),
         dqs_dp(n),
-        dqs_dlp(n) {}
+        dqs_dlp(n),
+        inflow(n),
+        hint(n + 2, 0) {}
   std::vector<GeoRow> geo;
   std::vector<double> a_hp, a_lp, q_hp, q_lp, g_hp, g_lp, net, q_fl, dqfl_dp, dqfl_dhp, dqfl_dlp, K,
       V, p, vdot;
-  // Per DC: dK/dp and R = rho_hat (exp ln rho, CaseFluid::point); the DC's net inflow and the
+  // Per DC: R = rho_hat (mass over volume); the DC's net inflow and the
   // ports' flows with their derivatives (d net / d p_i, p_hp, p_lp; delivery flow out of /
   // suction flow into the DC by p_i and the port pressure). With the text's orifice form they
   // are the volume flows and +-g.
-  std::vector<double> Kdp, R, dn_dp, dn_dhp, dn_dlp, dqd_dp, dqd_dhp, dqs_dp, dqs_dlp;
+  std::vector<double> R, dn_dp, dn_dhp, dn_dlp, dqd_dp, dqd_dhp, dqs_dp, dqs_dlp;
+  std::vector<double> inflow;  // the port flows into each DC at its density (net + vdot)
+  std::vector<int> hint;       // per volume: the fluid-table cell of its last pressure
   double phi = 0, omega = 0, beta = 0, beta_dot = 0;
   CaseFluid::Point f_hp{}, f_lp{};  // the ports' fluid at p_hp, p_lp
   double p_hp = 0, p_lp = 0, q_in = 0, dqin = 0, q_delivery = 0, q_suction = 0;
   double q_in_lp = 0, dqin_lp = 0;  // the filter flow as the suction port receives it, d/dp_lp
+  double m_floor = 0;               // the floor's make-up, sum rho_hat q_floor
   // The lookups and the purely kinematic terms depend on (phi, omega, beta, dbeta/dt) only.
   // CVODE evaluates the right-hand side, the Jacobian and the quadratures of one step at the
   // same t, so most calls reuse them.
@@ -133,25 +137,30 @@ DisplacementChambers::DisplacementChambers(const Case& c, const CaseFluid& f,
       areas_(std::move(areas)) {
   n_dc_ = c_.pump->geometry.n_dc();
   const double atol = c_.solver.atol_pressure;
+  // The masses' atol are their pressures' [Pa] (error_reference scales them by dm/dp).
+  constexpr double kInf = std::numeric_limits<double>::infinity();
   for (int i = 0; i < n_dc_; ++i)
-    add_state({"p_dc" + std::to_string(i + 1), "Pa", atol, 0.0, 2000e5, 1e5});
+    add_state({"m_dc" + std::to_string(i + 1), "m^3", atol, 0.0, kInf, 1e-6});
   // Q_A and Q_in follow from port-to-line differences of only tens of Pa at low flow, so the
   // port pressures need a much tighter absolute tolerance than the DC pressures.
-  add_state({"p_hp", "Pa", 0.01 * atol, 0.0, 2000e5, 1e5});
-  add_state({"p_lp", "Pa", 0.01 * atol, 0.0, 2000e5, 1e5});
+  add_state({"m_hp", "m^3", 0.01 * atol, 0.0, kInf, 1e-6});
+  add_state({"m_lp", "m^3", 0.01 * atol, 0.0, kInf, 1e-6});
   // phi' = omega depends on no state, so the integrator's phi is that of integrating the input
   // (exact for a piecewise-linear speed); the tolerance matters only near phi = 0.
   if (speed == ShaftSpeed::kInput)
     i_phi_ = add_state({"phi", "rad", 1e-6, -std::numeric_limits<double>::infinity(),
                         std::numeric_limits<double>::infinity(), 1.0});
+  // The integrated mass flows: outside the error test (error_reference), atol unused.
+  i_mass_ = add_state({"m_in", "m^3", 1.0, -kInf, kInf, 1e-6});
+  add_state({"m_out", "m^3", 1.0, -kInf, kInf, 1e-6});
+  add_state({"m_floor", "m^3", 1.0, -kInf, kInf, 1e-6});
   add_input({"beta", "rad", true, 1e-2});
   add_input({"beta_dot", "rad/s", true, 1.0});
   add_input({"q_a", "m^3/s", false, 1e-4});
   add_input({"g_a", "m^3/(s Pa)", false, 1e-9});
   if (i_phi_ >= 0) add_input({"omega", "rad/s", true, 100.0});
-  for (const char* n :
-       {"m_dc", "mvo0", "c_add", "q_delivery", "q_suction", "q_in", "q_floor", "q_kin", "m_p",
-        "m_p_text", "mass_in", "mass_out", "mass_floor", "mass_stored"})
+  for (const char* n : {"m_dc", "mvo0", "c_add", "q_delivery", "q_suction", "q_in", "q_floor",
+                        "q_kin", "m_p", "m_p_text", "mass_stored", "p_hp", "p_lp"})
     add_output({n, ""});
 }
 
@@ -182,14 +191,53 @@ const std::vector<double>& DisplacementChambers::q_floor(const Scratch* s) {
 void DisplacementChambers::initial_state(double* y) const {
   const Pump& pump = *c_.pump;
   const double p_a = c_.op.p_out + kAtmosphere, p_t = pump.lines.p_tank;
-  y[n_dc_] = std::max(p_a, p_t);
-  y[n_dc_ + 1] = p_t;
+  std::vector<double> p(n_dc_ + 2);
+  p[n_dc_] = std::max(p_a, p_t);
+  p[n_dc_ + 1] = p_t;
   for (int i = 0; i < n_dc_; ++i) {
     double a_hp = 0, a_lp = 0;
     areas_->evaluate(i, pump.geometry.offset[i], c_.op.beta, a_hp, a_lp);
-    y[i] = a_hp > a_lp ? y[n_dc_] : p_t;
+    p[i] = a_hp > a_lp ? p[n_dc_] : p_t;
   }
+  to_state(0.0, c_.op.beta, p.data(), y);
   if (i_phi_ >= 0) y[i_phi_] = 0.0;  // phi = 0 at t = 0, as omega t at constant speed
+  for (int k = 0; k < 3; ++k) y[i_mass_ + k] = 0.0;
+}
+
+double DisplacementChambers::volume(int i, double phi, double beta) const {
+  return geo_->volume(i, phi + c_.pump->geometry.offset[i], beta);
+}
+
+void DisplacementChambers::to_state(double phi, double beta, const double* p, double* x) const {
+  const PortsAndLines& l = c_.pump->lines;
+  const double iRt = 1 / f_.rho_hat_tank;
+  for (int i = 0; i < n_dc_; ++i) x[i] = fluid_->at(p[i]).rho_hat * iRt * volume(i, phi, beta);
+  x[n_dc_] = fluid_->at(p[n_dc_]).rho_hat * iRt * l.V_HP;
+  x[n_dc_ + 1] = fluid_->at(p[n_dc_ + 1]).rho_hat * iRt * l.V_LP;
+}
+
+void DisplacementChambers::to_pressures(double phi, double beta, const double* x, double* p,
+                                        int* hints) const {
+  const PortsAndLines& l = c_.pump->lines;
+  const double Rt = f_.rho_hat_tank;
+  for (int i = 0; i < n_dc_; ++i)
+    p[i] = fluid_->from_density(Rt * x[i] / volume(i, phi, beta), hints[i]).p;
+  p[n_dc_] = fluid_->from_density(Rt * x[n_dc_] / l.V_HP, hints[n_dc_]).p;
+  p[n_dc_ + 1] = fluid_->from_density(Rt * x[n_dc_ + 1] / l.V_LP, hints[n_dc_ + 1]).p;
+}
+
+void DisplacementChambers::error_reference(const Scratch* s, const double* x, double* v,
+                                           double* scale) const {
+  const Work& w = *static_cast<const Work*>(s);
+  for (int i = 0; i < n_dc_; ++i) {
+    v[i] = w.p[i];
+    scale[i] = x[i] / w.K[i];
+  }
+  v[n_dc_] = w.p_hp;
+  scale[n_dc_] = x[n_dc_] / w.f_hp.K;
+  v[n_dc_ + 1] = w.p_lp;
+  scale[n_dc_ + 1] = x[n_dc_ + 1] / w.f_lp.K;
+  for (int k = 0; k < 3; ++k) scale[i_mass_ + k] = std::numeric_limits<double>::infinity();
 }
 
 void DisplacementChambers::kinematics(Work& w) const {
@@ -250,8 +298,6 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
   }
   w.beta = ctx.u[kBeta];
   w.beta_dot = ctx.u[kBetaDot];
-  w.p_hp = y[n_dc_];
-  w.p_lp = y[n_dc_ + 1];
   const double pf = pump.flow.p_floor, band = pump.flow.floor_band;
   if (!(w.phi == w.kin_phi && w.omega == w.kin_omega && w.beta == w.kin_beta &&
         w.beta_dot == w.kin_beta_dot))
@@ -261,19 +307,32 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
   // Every volume's K, dK/dp and density once per evaluation (tabulated: engine/fluid_table.hpp):
   // derivatives() and jacobian() at the same context reuse them.
   const FluidTable& fluid = *fluid_;
-  w.f_hp = fluid.at(w.p_hp);
-  w.f_lp = fluid.at(w.p_lp);
+  const double R_t = f_.rho_hat_tank;
+  {
+    const FluidTable::Inverse hp =
+        fluid.from_density(R_t * y[n_dc_] / pump.lines.V_HP, w.hint[n_dc_]);
+    const FluidTable::Inverse lp =
+        fluid.from_density(R_t * y[n_dc_ + 1] / pump.lines.V_LP, w.hint[n_dc_ + 1]);
+    if (!(std::isfinite(hp.p) && std::isfinite(lp.p))) return false;
+    w.p_hp = hp.p;
+    w.p_lp = lp.p;
+    w.f_hp = {hp.K, 0.0, R_t * y[n_dc_] / pump.lines.V_HP};
+    w.f_lp = {lp.K, 0.0, R_t * y[n_dc_ + 1] / pump.lines.V_LP};
+  }
   const double iK_hp = 1 / w.f_hp.K, iK_lp = 1 / w.f_lp.K, R_hp = w.f_hp.rho_hat,
                R_lp = w.f_lp.rho_hat;
   double m_floor = 0;
   for (int i = 0; i < n_dc_; ++i) {
     const GeoRow& q = w.geo[i];
-    const double p = y[i];
+    w.V[i] = q[kV];
+    if (!(w.V[i] > 0)) return false;
+    const double Ri = R_t * y[i] / w.V[i];
+    const FluidTable::Inverse fi = fluid.from_density(Ri, w.hint[i]);
+    if (!std::isfinite(fi.p)) return false;
+    const double p = fi.p;
     w.p[i] = p;
-    const CaseFluid::Point fi = fluid.at(p);
     w.K[i] = fi.K;
-    w.Kdp[i] = fi.K_dp;
-    w.R[i] = fi.rho_hat;
+    w.R[i] = Ri;
     const double vdot = w.vdot[i];
     f_.orifice(w.a_hp[i], w.p_hp - p, w.q_hp[i], w.g_hp[i]);
     f_.orifice(w.a_lp[i], w.p_lp - p, w.q_lp[i], w.g_lp[i]);
@@ -284,7 +343,7 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
     double out_hp = -w.q_hp[i], do_p = w.g_hp[i], do_h = -w.g_hp[i];
     double su_lp = w.q_lp[i], ds_p = -w.g_lp[i], ds_l = w.g_lp[i];
     if (up) {
-      const double Ri = fi.rho_hat, iKi = 1 / fi.K;
+      const double iKi = 1 / fi.K;
       auto scale = [](double qv, double g, double e, double iK_up, double iK_dn, double& v,
                       double& d_up, double& d_dn) {
         // v = qv e with e = rho_up / rho_dn: dv/dp_up = e (g + qv / K_up), dv/dp_dn likewise.
@@ -318,6 +377,7 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
     w.dqd_dhp[i] = do_h;
     w.dqs_dp[i] = ds_p;
     w.dqs_dlp[i] = ds_l;
+    w.inflow[i] = in_hp + in_lp;
     const double net = in_hp + in_lp - vdot;
     w.net[i] = net;
     // Sec. 5.3 floor: below p_floor the DC is fed by a make-up source that exactly cancels any
@@ -343,8 +403,6 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
     q_suc += su_lp;
     q_fl += w.q_fl[i];
     m_floor += w.q_fl[i] * w.R[i];
-    w.V[i] = q[kV];
-    if (!(w.V[i] > 0)) return false;
     if (vdot < 0) q_kin -= vdot;
     const double pg = p - kAtmosphere;
     // Vane tip loads: the DC's pressure on its half of each vane tip (w H / 2, radial) reaches
@@ -359,7 +417,6 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
   w.q_delivery = q_del;
   w.q_suction = q_suc;
   f_.orifice(pump.lines.A_filter, pump.lines.p_tank - w.p_lp, w.q_in, w.dqin);  // (3.27)
-  const double R_t = f_.rho_hat_tank;
   w.q_in_lp = w.q_in;
   w.dqin_lp = -w.dqin;
   if (up) {
@@ -367,17 +424,14 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
     w.q_in_lp = w.q_in * e;
     w.dqin_lp = e * (-w.dqin - (w.q_in > 0 ? w.q_in * iK_lp : 0.0));
   }
-  // Mass flows over the density at tank pressure (for the balance; either orifice form).
-  out[kMassIn] = w.q_in * (w.q_in > 0 ? 1.0 : R_lp / R_t);
-  // The delivery port gives q_a at its own density either way (the outlet orifice takes the
-  // text's form: a backflow arrives at the port's density, ~1e-3 off rho(p_A)).
-  out[kMassOut] = ctx.u[kQa] * (R_hp / R_t);
-  out[kMassFloor] = m_floor / R_t;
+  w.m_floor = m_floor;
   // The mass in the DCs and ports over the tank density [m^3]: what the flows above leave
-  // behind, so the balance closes over any window, steady or not.
-  double stored = R_hp * pump.lines.V_HP + R_lp * pump.lines.V_LP;
-  for (int i = 0; i < n_dc_; ++i) stored += w.R[i] * w.V[i];
-  out[kMassStored] = stored / R_t;
+  // behind, so the balance closes over any window, steady or not. The states themselves.
+  double stored = 0;
+  for (int i = 0; i < n_dc_ + 2; ++i) stored += y[i];
+  out[kMassStored] = stored;
+  out[kPhp] = w.p_hp;
+  out[kPlp] = w.p_lp;
   out[kMdc] = m_dc;
   out[kMvo0] = w.mvo0;
   out[kCadd] = w.c_add;
@@ -393,31 +447,44 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
 
 bool DisplacementChambers::derivatives(const Context& ctx, Scratch* s, double* f) const {
   Work& w = *static_cast<Work*>(s);
-  const PortsAndLines& l = c_.pump->lines;
-  for (int i = 0; i < n_dc_; ++i) f[i] = w.K[i] / w.V[i] * (w.net[i] + w.q_fl[i]);  // (3.1)
+  // (3.1) as a mass balance: d(rho V)/dt = rho (Q_in + Q_floor), with rho dV/dt + V rho/K dp/dt
+  // on the left it is (3.1) itself. Over the tank density.
+  const double iRt = 1 / f_.rho_hat_tank;
+  for (int i = 0; i < n_dc_; ++i) f[i] = w.R[i] * iRt * (w.inflow[i] + w.q_fl[i]);
   // (3.23) with the flow signs of (3.19): the port gains what the DCs push into it (erratum).
-  f[n_dc_] = w.f_hp.K / l.V_HP * (w.q_delivery - ctx.u[kQa]);
-  f[n_dc_ + 1] = w.f_lp.K / l.V_LP * (w.q_in_lp - w.q_suction);  // (3.26)
-  if (i_phi_ >= 0) f[i_phi_] = w.omega;                          // d phi / dt, as in (3.10)
+  f[n_dc_] = w.f_hp.rho_hat * iRt * (w.q_delivery - ctx.u[kQa]);
+  f[n_dc_ + 1] = w.f_lp.rho_hat * iRt * (w.q_in_lp - w.q_suction);  // (3.26)
+  // The mass balance's flows: the suction port's intake, the delivery port's q_a (at its own
+  // density either way: the outlet orifice takes the text's form, a backflow arrives at the
+  // port's density, ~1e-3 off rho(p_A)), the floor's make-up.
+  f[i_mass_] = w.f_lp.rho_hat * iRt * w.q_in_lp;
+  f[i_mass_ + 1] = w.f_hp.rho_hat * iRt * ctx.u[kQa];
+  f[i_mass_ + 2] = w.m_floor * iRt;
+  if (i_phi_ >= 0) f[i_phi_] = w.omega;  // d phi / dt, as in (3.10)
   return true;
 }
 
 bool DisplacementChambers::jacobian(const Context& ctx, Scratch* s, JacobianBlocks& J) const {
   Work& w = *static_cast<Work*>(s);
   const int hp = n_dc_, lp = n_dc_ + 1;
-  const PortsAndLines& l = c_.pump->lines;
-  const double Khp = w.f_hp.K, Klp = w.f_lp.K;
+  const double iRt = 1 / f_.rho_hat_tank;
+  const double r_hp = w.f_hp.rho_hat * iRt, r_lp = w.f_lp.rho_hat * iRt;
+  const int mi = i_mass_, mo = i_mass_ + 1, mf = i_mass_ + 2;
   auto& A = J.fx;
   auto& C = J.gx;
+  // First by the pressures: each mass rate is r (inflow + floor) with d r / d p = r / K.
   for (int i = 0; i < n_dc_; ++i) {
-    const double kv = w.K[i] / w.V[i];
-    A(i, i) = w.Kdp[i] / w.V[i] * (w.net[i] + w.q_fl[i]) + kv * (w.dn_dp[i] + w.dqfl_dp[i]);
-    A(i, hp) = kv * (w.dn_dhp[i] + w.dqfl_dhp[i]);
-    A(i, lp) = kv * (w.dn_dlp[i] + w.dqfl_dlp[i]);
-    A(hp, i) = Khp / l.V_HP * w.dqd_dp[i];
-    A(hp, hp) += Khp / l.V_HP * w.dqd_dhp[i];
-    A(lp, i) = -Klp / l.V_LP * w.dqs_dp[i];
-    A(lp, lp) -= Klp / l.V_LP * w.dqs_dlp[i];
+    const double r = w.R[i] * iRt;
+    A(i, i) = r * ((w.inflow[i] + w.q_fl[i]) / w.K[i] + w.dn_dp[i] + w.dqfl_dp[i]);
+    A(i, hp) = r * (w.dn_dhp[i] + w.dqfl_dhp[i]);
+    A(i, lp) = r * (w.dn_dlp[i] + w.dqfl_dlp[i]);
+    A(hp, i) = r_hp * w.dqd_dp[i];
+    A(hp, hp) += r_hp * w.dqd_dhp[i];
+    A(lp, i) = -r_lp * w.dqs_dp[i];
+    A(lp, lp) -= r_lp * w.dqs_dlp[i];
+    A(mf, i) = r * (w.q_fl[i] / w.K[i] + w.dqfl_dp[i]);
+    A(mf, hp) += r * w.dqfl_dhp[i];
+    A(mf, lp) += r * w.dqfl_dlp[i];
     const GeoRow& q = w.geo[i];
     C(kMdc, i) = q[kVbeta];
     C(kQdelivery, i) = w.dqd_dp[i];
@@ -431,11 +498,24 @@ bool DisplacementChambers::jacobian(const Context& ctx, Scratch* s, JacobianBloc
     C(kMpText, i) = q[kPsi];
   }
   C(kQin, lp) = -w.dqin;
-  A(hp, hp) += w.f_hp.K_dp / l.V_HP * (w.q_delivery - ctx.u[kQa]) - Khp / l.V_HP * ctx.u[kGa];
-  A(lp, lp) += w.f_lp.K_dp / l.V_LP * (w.q_in_lp - w.q_suction) + Klp / l.V_LP * w.dqin_lp;
+  C(kPhp, hp) = 1;
+  C(kPlp, lp) = 1;
+  A(hp, hp) += r_hp * ((w.q_delivery - ctx.u[kQa]) / w.f_hp.K - ctx.u[kGa]);
+  A(lp, lp) += r_lp * ((w.q_in_lp - w.q_suction) / w.f_lp.K + w.dqin_lp);
+  A(mi, lp) = r_lp * (w.q_in_lp / w.f_lp.K + w.dqin_lp);
+  A(mo, hp) = r_hp * (ctx.u[kQa] / w.f_hp.K + ctx.u[kGa]);
+  // Then by the masses: at a fixed volume d p / d m = K / m (rho_hat ~ m, d rho_hat / dp =
+  // rho_hat / K).
+  for (int j = 0; j < n_dc_ + 2; ++j) {
+    const double K = j < n_dc_ ? w.K[j] : (j == hp ? w.f_hp.K : w.f_lp.K);
+    const double dp_dm = K / ctx.x[j];
+    A.col(j) *= dp_dm;
+    C.col(j) *= dp_dm;
+  }
   // q_a enters through its input: the port linearised it in p_hp itself (its conductance g_a
   // above); the composer adds its sensitivity through any other state (a line behind it).
-  J.fu(hp, kQa) = -Khp / l.V_HP;
+  J.fu(hp, kQa) = -r_hp;
+  J.fu(mo, kQa) = r_hp;
   J.u_known[kQa] = 1;
   J.u_own[kQa] = 1;
   J.u_known[kGa] = 1;

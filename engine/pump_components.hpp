@@ -44,13 +44,23 @@ CaseFluid case_fluid(const Case& c);
 enum class ShaftSpeed { kConstant, kInput };
 
 // Displacement chambers, delivery and suction ports and the suction filter (Ch. 3).
-// States p_dc1..p_dcN, p_hp, p_lp [Pa abs] and, at ShaftSpeed::kInput, phi [rad] (phi' = omega).
+// States m_dc1..m_dcN, m_hp, m_lp: the mass in each volume over the density at tank pressure
+// [m^3], and, at ShaftSpeed::kInput, phi [rad] (phi' = omega). The pressures are outputs (p_hp,
+// p_lp; per DC through p()): p = rho_hat^-1(rho_hat_tank m / V) (3.21-3.22). Masses, not
+// pressures, because the flows between the volumes then cancel exactly in the right-hand side:
+// the total mass is a linear invariant, which BDF keeps to round-off, where pressure states lost
+// up to 3e-4 of the mass drawn per revolution (the error of the low-K, air-laden chambers). Each
+// state is still held to its pressure's tolerance (error_reference; atol in Pa).
 // Inputs beta, beta_dot (kinematics), q_a (the flow the outlet takes from the delivery port),
 // g_a = d q_a / d p_hp (its conductance, for the Jacobian) and, at ShaftSpeed::kInput, omega
 // [rad/s]. Outputs the flows and moments of Sec. 3.8-3.10: m_dc and m_p are the energy-consistent
 // stator moment and shaft torque (with the vane tip loads), m_p_text the torque of (3.41) as
-// printed; mass_in (from the tank), mass_out (to the outlet) and mass_floor (make-up) are mass
-// flows divided by the density at tank pressure [m^3/s], for the mass balance.
+// printed. The mass balance: states m_in (from the tank), m_out (to the outlet) and m_floor
+// (make-up) integrate the mass flows over the density at tank pressure [m^3]. States, not
+// quadratures: inside the Newton system with the volumes, their sum with the volumes' masses is
+// an invariant of every iterate (the Jacobian's columns sum to zero), where quadratures took the
+// flows of the converged state and left the Newton residual, up to 3e-4 of the mass drawn per
+// revolution, in the balance. They are outside the error test.
 class DisplacementChambers final : public Component {
  public:
   DisplacementChambers(const Case& c, const CaseFluid& f, std::shared_ptr<const GeometryTables> geo,
@@ -67,10 +77,9 @@ class DisplacementChambers final : public Component {
     kQkin,
     kMp,
     kMpText,
-    kMassIn,
-    kMassOut,
-    kMassFloor,
     kMassStored,
+    kPhp,
+    kPlp,
     kOutCount
   };
   enum In { kBeta, kBetaDot, kQa, kGa, kOmega };
@@ -80,9 +89,22 @@ class DisplacementChambers final : public Component {
   bool evaluate_outputs(const Context& c, Scratch* s, double* y) const override;
   bool derivatives(const Context& c, Scratch* s, double* xdot) const override;
   bool jacobian(const Context& c, Scratch* s, JacobianBlocks& J) const override;
+  // Each mass is held to the tolerance of its pressure: v = p, scale = d m / d p = m / K.
+  bool has_error_reference() const override { return true; }
+  void error_reference(const Scratch* s, const double* x, double* v, double* scale) const override;
+  // The states <-> the pressures p (n_dc() DCs, then p_hp, p_lp [Pa abs]) at shaft angle phi and
+  // stator angle beta (the DC volumes); to_state() leaves phi's state alone. to_pressures() gives
+  // NaN for a mass that no pressure has; hints (n_dc() + 2, FluidTable::from_density) only speed
+  // up the next call.
+  void to_state(double phi, double beta, const double* p, double* x) const;
+  void to_pressures(double phi, double beta, const double* x, double* p, int* hints) const;
   int n_dc() const { return n_dc_; }
   // Index of the shaft angle among this component's states; -1 at constant speed.
   int i_phi() const { return i_phi_; }
+  // Indices of the integrated mass flows m_in, m_out, m_floor among its states.
+  int i_mass_in() const { return i_mass_; }
+  int i_mass_out() const { return i_mass_ + 1; }
+  int i_mass_floor() const { return i_mass_ + 2; }
   // Per-DC values of the last evaluation on `s`: pressure, port flows, floor make-up.
   static const std::vector<double>& p(const Scratch* s);
   static const std::vector<double>& q_hp(const Scratch* s);
@@ -91,13 +113,14 @@ class DisplacementChambers final : public Component {
 
  private:
   void kinematics(Work& w) const;
+  double volume(int i, double phi, double beta) const;  // V of DC i (the table's)
   bool phi_column(const Context& ctx, Work& w, JacobianBlocks& J) const;
   Case c_;
   CaseFluid f_;
   std::shared_ptr<const FluidTable> fluid_;  // f_.point() tabulated for the volumes
   std::shared_ptr<const GeometryTables> geo_;
   std::shared_ptr<const AreaTable> areas_;
-  int n_dc_, i_phi_ = -1;
+  int n_dc_, i_phi_ = -1, i_mass_ = -1;
 };
 
 // Where a load's p = a Q^2 + b Q takes a and b from: the case (8.23 as configured), or inputs

@@ -20,6 +20,12 @@ constexpr int kWindowSteps = 8;        // steady-test window steps per revolutio
 constexpr double kMomentFloor = 0.01;  // N m: the smallest scale of a moment's change
 constexpr int kStored = kQuadCount;    // history slot of the stored mass (after the quadratures)
 constexpr double kStoredShare = 0.05;  // scale of the stored mass: 5 % of the mass drawn
+// A fresh Jacobian every 5 steps (CVODE: 51). With the chambers' masses as states the Jacobian
+// carries dp/dm = K/m, which moves with every pressure swing; a stale one let a port opening's
+// Newton iterates settle 150 Pa off in p_HP (a q_A ripple 6 % too large at 600 rpm / 13.7 bar /
+// 47 %) and cost failed steps. Every 5: 11 % fewer steps and right-hand sides over the DOE, 3%
+// fewer instructions per revolution with the extra Jacobians, and that case within 0.1 %.
+constexpr int kJacobianSteps = 5;
 
 SignalStats stats_of(const std::vector<Observables>& s, double Observables::*m, double period) {
   std::vector<double> x;
@@ -55,8 +61,16 @@ void check_physical(const Case& c, const FullPumpModel& model, double t, const d
   bool finite = true;
   for (int i = 0; i < model.size(); ++i) finite = finite && std::isfinite(y[i]);
   const bool overran = beta < g.beta_min - margin || beta > g.beta_max + margin;
-  double p_max = std::max(y[model.i_hp()], y[model.i_lp()]);
-  for (int i = 0; i < n_dc; ++i) p_max = std::max(p_max, y[i]);
+  thread_local std::vector<double> p;  // no allocation per call on the hot path
+  p.resize(n_dc + 2);
+  model.pressures(t, y, p.data());
+  const int i_hp = model.i_hp(), i_lp = model.i_lp();
+  double p_max = std::max(p[i_hp], p[i_lp]);
+  for (int i = 0; i < n_dc; ++i) {
+    finite = finite && std::isfinite(p[i]);
+    p_max = std::max(p_max, p[i]);
+  }
+  finite = finite && std::isfinite(p[i_hp]) && std::isfinite(p[i_lp]);
   p_max = std::max(p_max, p_d_gauge + kAtmosphere);
   const bool too_high = p_max > 2000e5;
   if (finite && !overran && !too_high) return;  // the hot path builds no strings
@@ -67,9 +81,9 @@ void check_physical(const Case& c, const FullPumpModel& model, double t, const d
     m << "the stator overran its end stops: beta = " << beta * 180 / kPi << " deg (stops "
       << g.beta_min * 180 / kPi << ".." << g.beta_max * 180 / kPi << " deg); ";
   if (too_high) m << "a pressure reached " << p_max / 1e5 << " bar; ";
-  m << "offending state: p_HP = " << y[model.i_hp()] / 1e5
-    << " bar, p_LP = " << y[model.i_lp()] / 1e5 << " bar, p_D = " << p_d_gauge / 1e5
-    << " bar gauge, beta = " << beta * 180 / kPi << " deg [" << where_in_run(c, t) << "]";
+  m << "offending state: p_HP = " << p[i_hp] / 1e5 << " bar, p_LP = " << p[i_lp] / 1e5
+    << " bar, p_D = " << p_d_gauge / 1e5 << " bar gauge, beta = " << beta * 180 / kPi << " deg ["
+    << where_in_run(c, t) << "]";
   throw SolverError(m.str());
 }
 
@@ -103,13 +117,16 @@ double steady_error(const std::vector<std::vector<double>>& history, int i, doub
 void warm_state(const FullPumpModel& model, const WarmStart& w, double* y) {
   const int n_dc = model.n_dc();
   std::copy(w.state.begin(), w.state.end(), y);
+  std::vector<double> p = w.pressures;
   const double dp = model.case_().op.p_out - w.op.p_out;
-  const double hp = w.state[model.i_hp()], lp = w.state[model.i_lp()];
+  const double hp = w.pressures[model.i_hp()], lp = w.pressures[model.i_lp()];
   const double hp_new = std::max(hp + dp, lp + 1.0);
   const double span = hp - lp, span_new = hp_new - lp;
   if (span > 0)
-    for (int i = 0; i < n_dc; ++i) y[i] = std::max(lp + (w.state[i] - lp) * span_new / span, 1e3);
-  y[model.i_hp()] = hp_new;
+    for (int i = 0; i < n_dc; ++i)
+      p[i] = std::max(lp + (w.pressures[i] - lp) * span_new / span, 1e3);
+  p[model.i_hp()] = hp_new;
+  model.set_pressures(0.0, p.data(), y);
   if (model.i_line() >= 0) y[model.i_line()] += dp;  // the line's pressure moves with the outlet
 }
 
@@ -169,11 +186,14 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
   oo.max_step = c.solver.max_step_deg / 360.0 * period;
   oo.max_order = c.solver.max_order;
   oo.use_analytic_jacobian = c.solver.analytic_jacobian;
+  oo.jacobian_update_steps = kJacobianSteps;
   oo.max_steps = 2000000;
   solvers::CvodeIntegrator cv(model, oo);
   std::vector<double> y(n);
   model.initial_state(y.data());
-  if (opt.warm_start && !model.free_stator() && static_cast<int>(opt.warm_start->state.size()) == n)
+  if (opt.warm_start && !model.free_stator() &&
+      static_cast<int>(opt.warm_start->state.size()) == n &&
+      static_cast<int>(opt.warm_start->pressures.size()) == model.n_dc() + 2)
     warm_state(model, *opt.warm_start, y.data());
   cv.reset(0.0, y.data());
 
@@ -233,6 +253,7 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
     if (s % per_check != 0) continue;
     // Exact window means from the quadratures.
     cv.interpolate_quadrature(t, q_now.data());
+    model.integrals(ys, q_now.data());
     q_at.push_back(q_now);
     y_at.emplace_back(ys, ys + n);
     const size_t k = q_at.size() - 1;
@@ -357,6 +378,8 @@ SimulationResult simulate(const Case& c, const SimulateOptions& opt,
   res.solver = cv.stats();
   res.final_state.resize(n);
   cv.interpolate(t_end, res.final_state.data());
+  res.final_pressures.resize(model.n_dc() + 2);
+  model.pressures(t_end, res.final_state.data(), res.final_pressures.data());
   for (const auto& [k, v] : res.scalars(c))
     if (!std::isfinite(v))
       throw SolverError("the run produced a non-finite " + k +

@@ -48,7 +48,8 @@ struct SimulationResult {
   // Relative change of the steady-state monitors' window means over the last window step plus its
   // extrapolated remainder (the steady test's error estimate).
   double last_change = 0;
-  std::vector<double> final_state;  // the state at the end of the run (WarmStart)
+  std::vector<double> final_state;      // the state at the end of the run (WarmStart)
+  std::vector<double> final_pressures;  // its DC and port pressures (FullPumpModel::pressures)
   solvers::OdeStats solver;
   double wall_time_s = 0;
   double table_build_s = 0;
@@ -64,6 +65,7 @@ struct SimulationResult {
 // operating point it ran at: a starting point for a neighbouring case.
 struct WarmStart {
   std::vector<double> state;
+  std::vector<double> pressures;  // SimulationResult::final_pressures
   OperatingPoint op;
 };
 

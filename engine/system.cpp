@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -25,6 +26,8 @@ struct System::Workspace {
   std::vector<JacobianBlocks> blocks;
   Eigen::MatrixXd S;                   // d signal / d y
   std::vector<double> xp, up, yp, fp;  // finite-difference buffers
+  // The (t, y) of the last complete evaluation (values[0, n) hold its y); NaN: none.
+  double t_eval = std::numeric_limits<double>::quiet_NaN();
 };
 
 System::System() = default;
@@ -213,6 +216,9 @@ std::unique_ptr<System> SystemBuilder::build() {
     }
   }
 
+  for (int c = 0; c < nc; ++c)
+    if (components_[c]->num_states() > 0 && components_[c]->has_error_reference())
+      s->has_error_reference_ = true;
   // Events, named component.event.
   for (int c = 0; c < nc; ++c) {
     s->nodes_[c]->event_offset = static_cast<int>(s->event_specs_.size());
@@ -272,6 +278,7 @@ std::unique_ptr<System> SystemBuilder::build() {
 
 bool System::evaluate(double t, const double* y, Workspace& w, bool derivatives,
                       double* ydot) const {
+  w.t_eval = std::numeric_limits<double>::quiet_NaN();
   std::copy(y, y + n_, w.values.begin());
   for (int c : derivatives ? rhs_order_ : order_) {
     const Node& nd = *nodes_[c];
@@ -282,7 +289,10 @@ bool System::evaluate(double t, const double* y, Workspace& w, bool derivatives,
     if (!components_[c]->evaluate_outputs(ctx, w.scratch[c].get(), &w.values[nd.out_offset]))
       return false;
   }
-  if (!derivatives) return true;
+  if (!derivatives) {
+    w.t_eval = t;
+    return true;
+  }
   for (size_t c = 0; c < nodes_.size(); ++c) {
     const Node& nd = *nodes_[c];
     if (nd.nx == 0) continue;
@@ -294,7 +304,23 @@ bool System::evaluate(double t, const double* y, Workspace& w, bool derivatives,
   }
   for (int i = 0; i < n_; ++i)
     if (!std::isfinite(ydot[i])) return false;
+  w.t_eval = t;
   return true;
+}
+
+void System::error_reference(double t, const double* y, double* v, double* s) const {
+  Workspace& w = *ws_;
+  if (!(w.t_eval == t && std::equal(y, y + n_, w.values.begin())) &&
+      !evaluate(t, y, w, false, nullptr)) {
+    std::fill(s, s + n_, std::numeric_limits<double>::quiet_NaN());  // CVODE then fails loudly
+    return;
+  }
+  for (size_t c = 0; c < nodes_.size(); ++c) {
+    const Node& nd = *nodes_[c];
+    if (nd.nx > 0 && components_[c]->has_error_reference())
+      components_[c]->error_reference(w.scratch[c].get(), y + nd.x_offset, v + nd.x_offset,
+                                      s + nd.x_offset);
+  }
 }
 
 bool System::rhs(double t, const double* y, double* ydot) {
@@ -475,6 +501,13 @@ std::vector<double> System::abs_tolerances() const {
   for (const auto& c : components_)
     for (const auto& s : c->states()) a.push_back(s.atol);
   return a;
+}
+
+std::vector<std::string> System::state_units() const {
+  std::vector<std::string> u;
+  for (const auto& c : components_)
+    for (const auto& s : c->states()) u.push_back(s.unit);
+  return u;
 }
 
 bool System::has_signal(const std::string& name) const {

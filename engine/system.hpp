@@ -58,10 +58,16 @@ class System final : public solvers::OdeSystem {
   std::vector<solvers::EventSpec> event_specs() const override { return event_specs_; }
   bool event_functions(double t, const double* y, double* g) override;
   bool on_event(double t, double* y, const std::vector<solvers::EventRecord>& fired) override;
+  // The components' error weights (Component::error_reference), from their outputs at (t, y):
+  // the integrator's last evaluation when it was there (CVODE weighs a step with the state it
+  // has just accepted, whose quadratures it evaluated), else a fresh one.
+  bool has_error_reference() const override { return has_error_reference_; }
+  void error_reference(double t, const double* y, double* v, double* s) const override;
 
   // --- composition ---
   void initial_state(double* y) const;
   std::vector<double> abs_tolerances() const;
+  std::vector<std::string> state_units() const;  // StateDecl::unit of every state, in order
   // Signal index by "component.name"; InputError naming the system when absent.
   int signal(const std::string& name) const;
   bool has_signal(const std::string& name) const;
@@ -105,7 +111,9 @@ class System final : public solvers::OdeSystem {
   std::vector<double> quad_atol_;
   std::vector<solvers::EventSpec> event_specs_;
   std::vector<std::pair<int, int>> event_owner_;  // (component, local event)
-  bool events_read_inputs_ = false;  // some event function reads an input (else no evaluation)
+  bool events_read_inputs_ = false;
+  bool has_error_reference_ = false;  // some component weighs its states itself  // some event
+                                      // function reads an input (else no evaluation)
   mutable std::unique_ptr<Workspace> ws_, obs_, fd_;
 };
 

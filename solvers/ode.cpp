@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "common/error.hpp"
@@ -35,8 +36,9 @@ namespace {
 // What the callbacks see: the system and, for error weights with references, the tolerances.
 struct CallbackData {
   OdeSystem* system = nullptr;
+  void* mem = nullptr;  // CVODE's, for the time of y in the error-weight callback
   double rtol = 0;
-  std::vector<double> atol, ref;
+  std::vector<double> atol, v, s;
 };
 }  // namespace
 
@@ -97,12 +99,33 @@ int ewt_cb(N_Vector y, N_Vector ewt, void* user) {
   auto* d = static_cast<CallbackData*>(user);
   const double* yv = N_VGetArrayPointer(y);
   double* w = N_VGetArrayPointer(ewt);
-  const int n = static_cast<int>(d->ref.size());
-  d->system->error_reference(yv, d->ref.data());
+  const int n = static_cast<int>(d->v.size());
+  // CVODE weighs the step from t_n with the state at t_n (zn[0]), so the current time is y's.
+  double t = 0;
+  if (CVodeGetCurrentTime(d->mem, &t) < 0) return -1;
+  std::copy(yv, yv + n, d->v.begin());
+  std::fill(d->s.begin(), d->s.end(), 1.0);
+  d->system->error_reference(t, yv, d->v.data(), d->s.data());
+  // s_i = +inf: y_i is outside the error test. Its weight is then tiny (not zero: CVODE's
+  // difference quotients divide by it) and the others grow by sqrt(n / n_tested), so the RMS
+  // norm over the tested states is what it was without y_i.
+  int tested = 0;
+  double w_min = std::numeric_limits<double>::infinity();
   for (int i = 0; i < n; ++i) {
-    const double tol = d->rtol * std::abs(yv[i] - d->ref[i]) + d->atol[i];
-    if (!(tol > 0)) return -1;
+    if (d->s[i] == std::numeric_limits<double>::infinity()) {
+      w[i] = 0;
+      continue;
+    }
+    const double tol = d->s[i] * (d->rtol * std::abs(d->v[i]) + d->atol[i]);
+    if (!(tol > 0) || !std::isfinite(tol)) return -1;
     w[i] = 1.0 / tol;
+    w_min = std::min(w_min, w[i]);
+    ++tested;
+  }
+  if (tested == 0) return -1;
+  if (tested < n) {
+    const double grow = std::sqrt(static_cast<double>(n) / tested);
+    for (int i = 0; i < n; ++i) w[i] = w[i] > 0 ? w[i] * grow : 1e-12 * w_min;
   }
   return 0;
 }
@@ -137,7 +160,9 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& system, const OdeOptions& o)
   if (system.has_error_reference()) {
     impl_->cb.rtol = o.rtol;
     impl_->cb.atol = o.atol.size() == 1 ? std::vector<double>(n, o.atol[0]) : o.atol;
-    impl_->cb.ref.assign(n, 0.0);
+    impl_->cb.v.assign(n, 0.0);
+    impl_->cb.s.assign(n, 1.0);
+    impl_->cb.mem = impl_->mem;
     check(CVodeWFtolerances(impl_->mem, ewt_cb), "CVodeWFtolerances");
   } else if (o.atol.size() == 1) {
     check(CVodeSStolerances(impl_->mem, o.rtol, o.atol[0]), "CVodeSStolerances");

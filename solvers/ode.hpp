@@ -57,13 +57,16 @@ class OdeSystem {
   virtual bool on_event(double /*t*/, double* /*y*/, const std::vector<EventRecord>& /*fired*/) {
     return false;
   }
-  // Optional references for the error weights. With has_error_reference(), the local error of
-  // component i is weighed by 1 / (rtol |y_i - r_i(y)| + atol_i) instead of CVODE's
-  // 1 / (rtol |y_i| + atol_i): the same error test as if y_i - r_i were the state. A pressure
-  // whose flow is set by a small drop to a neighbour is then held relative to that drop, not to
-  // its absolute value. r_i = 0 keeps the usual weight.
+  // Optional error weights. With has_error_reference(), the local error of component i is
+  // weighed by 1 / (s_i (rtol |v_i| + atol_i)) instead of CVODE's 1 / (rtol |y_i| + atol_i), with
+  // v = v(t, y) and s = s(t, y) > 0 filled by error_reference (on entry v = y, s = 1). v_i = y_i -
+  // r_i is the error test of y_i - r_i as the state: a pressure whose flow is set by a small drop
+  // to a neighbour is held relative to that drop. s_i = dy_i/dp_i with v_i = p_i holds a state
+  // y_i = y(p_i) (a mass) to the error of its pressure p_i. s_i = +inf takes y_i out of the error
+  // test (an integral that only closes a balance); the norm is then the RMS over the others.
   virtual bool has_error_reference() const { return false; }
-  virtual void error_reference(const double* /*y*/, double* /*r*/) const {}
+  virtual void error_reference(double /*t*/, const double* /*y*/, double* /*v*/,
+                               double* /*s*/) const {}
 };
 
 struct OdeOptions {

@@ -17,7 +17,7 @@ TEST(CliMain, VersionNamesVersionShaAndModel) {
   EXPECT_TRUE(std::regex_search(r.out, std::regex("^vdvp [0-9]+\\.[0-9]+\\.[0-9]+\n"))) << r.out;
   EXPECT_TRUE(std::regex_search(r.out, std::regex("\ngit ([0-9a-f]{40}|unknown)( \\(dirty\\))?\n")))
       << r.out;
-  EXPECT_NE(r.out.find("\nmodel vdvp-full-2\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\nmodel vdvp-full-3\n"), std::string::npos) << r.out;
   EXPECT_TRUE(r.err.empty()) << describe(r);
 }
 
@@ -30,7 +30,7 @@ TEST(CliMain, VersionAsJson) {
   EXPECT_TRUE(
       std::regex_match(j["git_sha"].get<std::string>(), std::regex("[0-9a-f]{40}|unknown")));
   EXPECT_TRUE(j["git_dirty"].is_boolean());
-  EXPECT_EQ(j["model_version"], "vdvp-full-2");
+  EXPECT_EQ(j["model_version"], "vdvp-full-3");
   // The text form says the same.
   const RunResult t = run_vdvp({"--version"});
   EXPECT_NE(t.out.find("vdvp " + j["version"].get<std::string>() + "\n"), std::string::npos);

@@ -44,6 +44,53 @@ TEST(FluidTable, MatchesThePointEvaluationAcrossThePressureRange) {
     }
 }
 
+// The chambers' states are masses: their pressures come from from_density(), the inverse of
+// at(). Back to the pressure within round-off of rho_hat (a 1e-16 change of rho_hat moves p by
+// 1e-16 K), with at()'s K; whatever cell the search starts from, bit for bit.
+TEST(FluidTable, FromDensityInvertsTheTable) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> lg(std::log(1.1e3), std::log(2.6e8));
+  for (double air : {0.0, 0.03, 0.3})
+    for (double T : {20.0, 110.0}) {
+      const FluidTable table(case_fluid(table2_with(air, T)));
+      int hint = 0;
+      double ep = 0, eK = 0;
+      for (int i = 0; i < 20000; ++i) {
+        const double p = std::exp(lg(rng));
+        const CaseFluid::Point x = table.at(p);
+        const FluidTable::Inverse y = table.from_density(x.rho_hat, hint);
+        int cold = 0, far = 2000;
+        const FluidTable::Inverse y0 = table.from_density(x.rho_hat, cold);
+        const FluidTable::Inverse y1 = table.from_density(x.rho_hat, far);
+        ASSERT_EQ(y.p, y0.p);
+        ASSERT_EQ(y.p, y1.p);
+        ASSERT_EQ(y.K, y1.K);
+        ep = std::max(ep, std::abs(y.p - p) / (1e-12 * p + 1e-15 * x.K));
+        eK = std::max(eK, std::abs(y.K - x.K) / x.K);
+      }
+      EXPECT_LT(ep, 1.0) << air << " " << T;  // 1e-12 p, or 10 ulps of rho_hat
+      EXPECT_LT(eK, 1e-12) << air << " " << T;
+    }
+}
+
+// Outside the table (below 1 kPa, where point() holds K, and above 2^28 Pa) the inverse is
+// point()'s by Newton's method; a density no pressure has is NaN.
+TEST(FluidTable, FromDensityOutsideTheTableInvertsThePointEvaluation) {
+  for (double air : {0.0, 0.03}) {
+    const CaseFluid f = case_fluid(table2_with(air, 50.0));
+    const FluidTable table(f);
+    int hint = 0;
+    for (double p : {300.0, 1000.0, 1010.0, 3e8, 1.2e9}) {
+      const FluidTable::Inverse y = table.from_density(f.point(p).rho_hat, hint);
+      EXPECT_NEAR(y.p, p, 1e-12 * p + 1e-15 * f.point(p).K) << air << " " << p;
+      EXPECT_NEAR(y.K, f.point(p).K, 1e-12 * f.point(p).K) << air << " " << p;
+    }
+    EXPECT_TRUE(std::isnan(table.from_density(0.0, hint).p));
+    EXPECT_TRUE(std::isnan(table.from_density(-1.0, hint).p));
+    EXPECT_TRUE(std::isnan(table.from_density(NAN, hint).p));
+  }
+}
+
 // rho_hat is the density whose tangent modulus is K (d ln rho_hat / dp = 1 / K): the mass the
 // chambers store follows the pressure they integrate. Central differences of the table's
 // rho_hat against its own K, inside cells and across cell and octave boundaries.

@@ -1,19 +1,18 @@
 // The ODE right-hand side of the full model: analytic Jacobian against finite differences, and
 // the adjustment-system targets of DESIGN.md (stator natural frequency and step response).
-#include "engine/full_model.hpp"
-#include "engine/io/pump_io.hpp"
-#include "engine/io/case_io.hpp"
-
 #include <gtest/gtest.h>
-
-#include "tests/engine/fixtures.hpp"
 
 #include <cmath>
 #include <fstream>
 #include <numbers>
 
+#include "engine/full_model.hpp"
+#include "engine/io/case_io.hpp"
+#include "engine/io/pump_io.hpp"
+#include "engine/pump_components.hpp"
 #include "engine/simulate.hpp"
 #include "engine/stator.hpp"
+#include "tests/engine/fixtures.hpp"
 
 namespace vdvp::engine {
 namespace {
@@ -31,6 +30,7 @@ void check_jacobian(const Case& c) {
   solvers::OdeOptions o;
   o.atol = m.abs_tolerances();
   solvers::CvodeIntegrator cv(m, o);
+  const std::vector<std::string> units = m.system().state_units();
   std::vector<double> y(n), f(n), fp(n), fm(n);
   m.initial_state(y.data());
   cv.reset(0, y.data());
@@ -44,15 +44,68 @@ void check_jacobian(const Case& c) {
     ASSERT_TRUE(m.jacobian(t, y.data(), f.data(), J));
     for (int j = 0; j < n; ++j) {
       std::vector<double> yp = y, ym = y;
-      const double h = j < m.n_dc() + 2 ? 1.0 : 1e-6 * std::max(1.0, std::abs(y[j]));
+      // The DC and port masses by 1e-9 relative (1.5 Pa in oil), the rest relatively.
+      const double h = units[j] == "m^3" ? 1e-9 * std::max(std::abs(y[j]), 1e-9)
+                                         : 1e-6 * std::max(1.0, std::abs(y[j]));
       yp[j] += h;
       ym[j] -= h;
       m.rhs(t, yp.data(), fp.data());
       m.rhs(t, ym.data(), fm.data());
       for (int i = 0; i < n; ++i) {
         const double fd = (fp[i] - fm[i]) / (2 * h);
-        const double scale = std::abs(fd) + std::abs(J(i, j)) + 1e-6 * (std::abs(J.col(j).maxCoeff()) + 1);
+        const double scale =
+            std::abs(fd) + std::abs(J(i, j)) + 1e-6 * (std::abs(J.col(j).maxCoeff()) + 1);
         EXPECT_NEAR(J(i, j), fd, 2e-3 * scale) << "d f" << i << " / d y" << j << " at t = " << t;
+      }
+    }
+  }
+}
+
+// Why the mass balance is exact: the volumes' masses plus the mass delivered, less the mass drawn
+// and made up, have a zero rate (c^T f = 0), and every column of the Jacobian sums to zero under
+// the same weights (c^T J = 0), so each Newton iterate of every step keeps the sum: c^T (I - gamma
+// J) = c^T. Upstream-density orifices; with the text's form the rate is not zero.
+TEST(FullModel, TheMassBalanceIsALinearInvariantOfTheRightHandSideAndTheJacobian) {
+  for (const bool free : {false, true}) {
+    nlohmann::json j = table2_json();
+    if (free) {
+      j["operating_point"]["displacement_fraction"] = 0.6;
+      j["model"]["stator"] = {
+          {"mode", "free"}, {"Q_D_lpm", {{0.0, 0.5}, {1.0, 0.5}}}, {"p_D0_bar", 3.0}};
+    }
+    const Case c = parse_case(j, "test", VDVP_SOURCE_DIR);
+    FullPumpModel m(c, build_geometry_tables(c), build_area_table(*c.pump, c.run.tables));
+    const auto& dc = static_cast<const DisplacementChambers&>(m.system().component("dc"));
+    const int n = m.size();
+    std::vector<double> w(n, 0.0);
+    for (int i = 0; i < m.n_dc() + 2; ++i) w[i] = 1;
+    w[dc.i_mass_out()] = 1;
+    w[dc.i_mass_in()] = -1;
+    w[dc.i_mass_floor()] = -1;
+    solvers::OdeOptions o;
+    o.atol = m.abs_tolerances();
+    solvers::CvodeIntegrator cv(m, o);
+    std::vector<double> y(n), f(n);
+    m.initial_state(y.data());
+    cv.reset(0, y.data());
+    const double T = 2 * std::numbers::pi / c.op.omega;
+    for (double frac : {0.21, 0.37, 0.61, 0.9, 1.23}) {
+      cv.step_to(frac * T);
+      const double t = cv.time();
+      std::copy(cv.state(), cv.state() + n, y.begin());
+      ASSERT_TRUE(m.rhs(t, y.data(), f.data()));
+      Eigen::MatrixXd J(n, n);
+      ASSERT_TRUE(m.jacobian(t, y.data(), f.data(), J));
+      double sum = 0, size = 0;
+      for (int i = 0; i < n; ++i) sum += w[i] * f[i], size += std::abs(w[i] * f[i]);
+      EXPECT_NEAR(sum, 0.0, 1e-13 * size) << "c^T f at t = " << t;
+      for (int k = 0; k < n; ++k) {
+        double s = 0, a = 0;
+        for (int i = 0; i < n; ++i) s += w[i] * J(i, k), a += std::abs(w[i] * J(i, k));
+        // The chambers' own columns are analytic; the stator's reach them through beta, which the
+        // composer differentiates (to ~1e-8).
+        const double tol = k < dc.num_states() ? 1e-12 : 1e-6;
+        EXPECT_NEAR(s, 0.0, tol * a + 1e-300) << "c^T J column " << k << " at t = " << t;
       }
     }
   }
@@ -65,7 +118,8 @@ TEST(FullModel, JacobianMatchesFiniteDifferencesLocked) {
 TEST(FullModel, JacobianMatchesFiniteDifferencesFreeStator) {
   nlohmann::json j = table2_json();
   j["operating_point"]["displacement_fraction"] = 0.6;
-  j["model"]["stator"] = {{"mode", "free"}, {"Q_D_lpm", {{0.0, 0.5}, {1.0, 0.5}}}, {"p_D0_bar", 3.0}};
+  j["model"]["stator"] = {
+      {"mode", "free"}, {"Q_D_lpm", {{0.0, 0.5}, {1.0, 0.5}}}, {"p_D0_bar", 3.0}};
   check_jacobian(parse_case(j, "test", VDVP_SOURCE_DIR));
 }
 
@@ -97,8 +151,8 @@ TEST(FullModel, StatorNaturalFrequencyRange) {
 TEST(FullModel, StatorStepResponseOverdampedAndFast) {
   nlohmann::json j = table2_json();
   const double t_step = 0.02;
-  j["model"]["stator"] = {{"mode", "free"},
-                          {"p_D_bar", {{0.0, 0.0}, {t_step, 0.0}, {t_step + 1e-4, 3.5}, {1.0, 3.5}}}};
+  j["model"]["stator"] = {
+      {"mode", "free"}, {"p_D_bar", {{0.0, 0.0}, {t_step, 0.0}, {t_step + 1e-4, 3.5}, {1.0, 3.5}}}};
   j["model"]["run"] = {{"duration_s", 0.3}};
   const Case c = parse_case(j, "test", VDVP_SOURCE_DIR);
   SimulateOptions opt;
@@ -113,7 +167,7 @@ TEST(FullModel, StatorStepResponseOverdampedAndFast) {
     if (o.t > 0.28) b_end += o.beta, ++n_end;
   b_end /= n_end;
   EXPECT_NEAR(b0, c.pump->geometry.beta_max, 0.05 * kDeg);  // the spring holds it at the stop
-  ASSERT_LT(b_end, b0 - 1.0 * kDeg);                          // it moved substantially
+  ASSERT_LT(b_end, b0 - 1.0 * kDeg);                        // it moved substantially
   double t10 = -1, t90 = -1, b_min = 1e9;
   for (const auto& o : r.timeseries) {
     const double frac = (b0 - o.beta) / (b0 - b_end);
@@ -131,7 +185,8 @@ TEST(FullModel, StatorStepResponseOverdampedAndFast) {
 TEST(FullModel, DominantHarmonic) {
   std::vector<double> x(720);
   for (int i = 0; i < 720; ++i)
-    x[i] = 3 + std::sin(2 * std::numbers::pi * 7 * i / 720.0) + 0.3 * std::cos(2 * std::numbers::pi * 14 * i / 720.0);
+    x[i] = 3 + std::sin(2 * std::numbers::pi * 7 * i / 720.0) +
+           0.3 * std::cos(2 * std::numbers::pi * 14 * i / 720.0);
   EXPECT_EQ(dominant_harmonic(x), 7);
 }
 

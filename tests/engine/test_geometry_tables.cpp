@@ -18,27 +18,32 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 
 using testing::reference_geometry;
 
-// Bilinear tables converge at second order: halving the phi step quarters the worst error.
-TEST(GeometryTables, InterpolationErrorIsSecondOrder) {
+// The tables converge at second order in phi (bilinear), V at fourth (cubic Hermite from V and
+// dV/dphi): halving the phi step quarters the worst error, and divides V's by 16.
+TEST(GeometryTables, InterpolationErrorIsSecondOrderAndFourthForTheVolume) {
   const PumpGeometry g = reference_geometry();
   const double beta = 0.6 * g.beta_max;
-  std::vector<double> err;
+  std::vector<double> err, err_v;
   for (double d : {2.0, 1.0, 0.5}) {
     TableOptions o;
     o.dphi_deg = d;
     const GeometryTables t(g, o);
-    double worst = 0;
+    double worst = 0, worst_v = 0;
     for (double phi = 0.013; phi < 2 * std::numbers::pi; phi += 0.0371) {
       double out[kGeoCount];
       t.lookup(0, phi, beta, out);
       const GeoRow ex = t.exact(0, phi, beta);
-      worst = std::max(worst, std::abs(out[kV] - ex[kV]) / ex[kV]);
+      worst_v = std::max(worst_v, std::abs(out[kV] - ex[kV]) / ex[kV]);
+      worst = std::max(worst, std::abs(out[kVphi] - ex[kVphi]) / std::abs(ex[kV]));
     }
     err.push_back(worst);
+    err_v.push_back(worst_v);
   }
   EXPECT_NEAR(err[0] / err[1], 4.0, 1.0);
   EXPECT_NEAR(err[1] / err[2], 4.0, 1.0);
-  EXPECT_LT(err[2], 1e-4);
+  EXPECT_NEAR(err_v[0] / err_v[1], 16.0, 4.0);
+  EXPECT_NEAR(err_v[1] / err_v[2], 16.0, 4.0);
+  EXPECT_LT(err_v[2], 1e-7);
 }
 
 // A table built for one beta (locked stator) blends its two rows once; it must agree with the
@@ -155,10 +160,17 @@ TEST(GeometryTables, BlocksOverlapByOneEntry) {
   EXPECT_EQ(rows->blocks_built(), before + 2);
   EXPECT_TRUE(rows->has_block(60, 2, 0));
   EXPECT_FALSE(rows->has_block(60, 2, 1));
-  // And it is the midpoint of entries B - 1 and B (from block 1) of the two rows.
+  // And it is the midpoint of entries B - 1 and B (from block 1) of the two rows; V's Hermite
+  // midpoint adds h (V'_a - V'_b) / 8.
   for (int q = 0; q < kGeoCount; ++q) {
-    const double mid = 0.25 * (t.entry(2, 60, B - 1)[q] + t.entry(2, 60, B)[q] +
-                               t.entry(2, 61, B - 1)[q] + t.entry(2, 61, B)[q]);
+    auto mid_of = [&](int ib) {
+      const double* a = t.entry(2, ib, B - 1);
+      const double* b = t.entry(2, ib, B);
+      double m = 0.5 * (a[q] + b[q]);
+      if (q == kV) m += rows->phi_step() * (a[kVphi] - b[kVphi]) / 8;
+      return m;
+    };
+    const double mid = 0.5 * (mid_of(60) + mid_of(61));
     EXPECT_NEAR(out[q], mid, 1e-14 * (std::abs(mid) + 1e-9)) << "q " << q;
   }
 }

@@ -80,9 +80,11 @@ TEST(DisplacementChambers, SpeedInputAtTheCaseSpeedGivesTheConstantSpeedMeans) {
   // ~3e-4 with the last bits of the step sequence (a 1e-13 change of K), so it is sampled at
   // 0.05 deg here.
   for (const char* sig : {"outlet.q_a", "balance.m_1", "dc.m_p"}) {
-    const double a = last_rev_mean(fixed.system(), 3 * T, c.op.omega, sig, 1e-5, 7200);
-    const double b = last_rev_mean(*driven, 3 * T, c.op.omega, sig, 1e-5, 7200);
-    EXPECT_NEAR(b, a, 1e-4 * std::abs(a)) << sig;  // measured <= 3.1e-5 (m_1)
+    // At rtol 1e-6: at the default 1e-5 the constant-speed run's M_1 itself is 2.2e-4 off its
+    // converged value (the driven one 5e-5), so the comparison would measure the tolerance.
+    const double a = last_rev_mean(fixed.system(), 3 * T, c.op.omega, sig, 1e-6, 7200);
+    const double b = last_rev_mean(*driven, 3 * T, c.op.omega, sig, 1e-6, 7200);
+    EXPECT_NEAR(b, a, 1e-4 * std::abs(a)) << sig;  // measured <= 2.9e-5 (m_1)
   }
 }
 

@@ -219,6 +219,39 @@ TEST(Simulate, MassBalanceWithStorageClosesBeforeSteadyState) {
   EXPECT_NE(r.mass_stored_rate, 0.0);
 }
 
+// With masses as the chambers' and ports' states and the mass flows integrated inside the Newton
+// system, the mass balance is an invariant of the integrator, whatever its step sequence: at the
+// default tolerances it closes to round-off. With pressure states and quadratures it missed 1e-4
+// at these 20 % displacement points (up to -3.0e-4 at 2233 rpm / 9.3 bar), and by 7.6e-6 at
+// Table 2; free stator too (the DC volumes then move with beta).
+TEST(Simulate, MassIsConservedToRoundOffAtTheDefaultTolerances) {
+  struct Point {
+    double rpm, bar, fraction;
+  };
+  for (const Point& q : {Point{600, 9.3333, 0.2}, Point{600, 18, 0.2}, Point{2233.33, 9.3333, 0.2},
+                         Point{3866.67, 18, 0.2}, Point{1500, 5.2, 1.0}}) {
+    nlohmann::json j = table2_json();
+    j["operating_point"]["speed_rpm"] = q.rpm;
+    j["operating_point"]["p_out_bar"] = q.bar;
+    j["operating_point"]["displacement_fraction"] = q.fraction;
+    const Case c = make_case(j);
+    const SimulationResult r = simulate(c);
+    double error = NAN;
+    for (const auto& [k, v] : r.scalars(c))
+      if (k == "mass_balance_error") error = v;
+    EXPECT_NEAR(error, 0.0, 1e-12) << q.rpm << " rpm, " << q.bar << " bar, " << q.fraction;
+  }
+  nlohmann::json j = table2_json();
+  j["operating_point"]["displacement_fraction"] = 0.6;
+  j["model"]["stator"] = {
+      {"mode", "free"}, {"Q_D_lpm", {{0.0, 0.5}, {1.0, 0.5}}}, {"p_D0_bar", 3.0}};
+  j["model"]["run"]["duration_s"] = 0.05;
+  const Case c = make_case(j);
+  const SimulationResult r = simulate(c);
+  for (const auto& [k, v] : r.scalars(c))
+    if (k == "mass_balance_error") EXPECT_NEAR(v, 0.0, 1e-12) << "free stator";
+}
+
 TEST(Simulate, OrificeDensityOptionIsChecked) {
   nlohmann::json j = table2_json();
   j["model"]["solver"] = {{"orifice_density", "downstream"}};
@@ -365,14 +398,16 @@ TEST(Simulate, SteadyTestSettlesWhereMeanM1IsNearZero) {
 // A warm start from a neighbouring finished case lands on the same steady state as a cold start.
 TEST(Simulate, WarmStartFromANeighbourGivesTheColdStartsResult) {
   const SimulationResult& from = table2_result();
-  ASSERT_EQ(from.final_state.size(), 7u + 2u);  // seven DCs, p_HP, p_LP
+  // Seven DC masses, the ports', the integrated mass flows; the pressures of the DCs and ports.
+  ASSERT_EQ(from.final_state.size(), 7u + 2u + 3u);
+  ASSERT_EQ(from.final_pressures.size(), 7u + 2u);
   nlohmann::json j = table2_json();
   j["operating_point"]["p_out_bar"] = 8.0;
   j["operating_point"]["speed_rpm"] = 1800;
   const Case c = make_case(j);
   const SimulationResult cold = simulate(c);
   SimulateOptions o;
-  o.warm_start = WarmStart{from.final_state, make_case(table2_json()).op};
+  o.warm_start = WarmStart{from.final_state, from.final_pressures, make_case(table2_json()).op};
   const SimulationResult warm = simulate(c, o);
   EXPECT_TRUE(warm.steady);
   EXPECT_LE(warm.revolutions, cold.revolutions);

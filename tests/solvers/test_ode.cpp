@@ -50,7 +50,9 @@ class Offset : public OdeSystem {
     return true;
   }
   bool has_error_reference() const override { return reference; }
-  void error_reference(const double*, double* r) const override { r[0] = kC; }
+  void error_reference(double, const double* y, double* v, double*) const override {
+    v[0] = y[0] - kC;
+  }
 };
 
 double offset_error(bool reference, long* steps) {
