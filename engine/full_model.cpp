@@ -165,6 +165,10 @@ void FullPumpModel::integrals(const double* y, double* q) const {
   q[kQuadMassFloor] = y[dc_->i_mass_floor()];
 }
 
+bool FullPumpModel::pressures_below(double t, const double* y, double p_limit) const {
+  return dc_->pressures_below(c_.op.omega * t, free_stator() ? y[i_beta_] : c_.op.beta, y, p_limit);
+}
+
 void FullPumpModel::set_pressures(double t, const double* p, double* y) const {
   dc_->to_state(c_.op.omega * t, free_stator() ? y[i_beta_] : c_.op.beta, p, y);
 }

@@ -125,6 +125,8 @@ class FullPumpModel final : public solvers::OdeSystem {
   // integrated mass flows of the state y at the same time.
   void integrals(const double* y, double* q) const;
   void set_pressures(double t, const double* p, double* y) const;
+  // Every DC and port pressure of y at t below p_limit [Pa abs] (DisplacementChambers).
+  bool pressures_below(double t, const double* y, double p_limit) const;
 
   int n_dc() const { return n_dc_; }
   // The masses of the ports (DisplacementChambers: states 0 .. n_dc() - 1 are the DCs').

@@ -74,5 +74,4 @@ AreaTable generate_areas(const PortPlate& plate, const StatorFrame& frame,
                          const std::vector<double>& alpha_rad, int n_phi,
                          const std::vector<double>& beta_levels_rad);
 
-
 }  // namespace vdvp::engine

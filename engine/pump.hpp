@@ -57,7 +57,8 @@ struct Pump {
 
 // Reading a pump file: engine/io/pump_io.hpp.
 
-// Displacement levels (fractions of beta_max) at which generated area files are tabulated (Sec. 3.6).
+// Displacement levels (fractions of beta_max) at which generated area files are tabulated
+// (Sec. 3.6).
 inline const std::vector<double> kAreaLevels = {0.2, 0.5, 1.0};
 
 }  // namespace vdvp::engine

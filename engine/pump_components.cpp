@@ -226,6 +226,16 @@ void DisplacementChambers::to_pressures(double phi, double beta, const double* x
   p[n_dc_ + 1] = fluid_->from_density(Rt * x[n_dc_ + 1] / l.V_LP, hints[n_dc_ + 1]).p;
 }
 
+bool DisplacementChambers::pressures_below(double phi, double beta, const double* x,
+                                           double p_limit) const {
+  const PortsAndLines& l = c_.pump->lines;
+  const double m_limit = fluid_->at(p_limit).rho_hat / f_.rho_hat_tank;  // mass per volume
+  bool ok = x[n_dc_] > 0 && x[n_dc_] < m_limit * l.V_HP && x[n_dc_ + 1] > 0 &&
+            x[n_dc_ + 1] < m_limit * l.V_LP;
+  for (int i = 0; i < n_dc_ && ok; ++i) ok = x[i] > 0 && x[i] < m_limit * volume(i, phi, beta);
+  return ok;
+}
+
 void DisplacementChambers::error_reference(const Scratch* s, const double* x, double* v,
                                            double* scale) const {
   const Work& w = *static_cast<const Work*>(s);

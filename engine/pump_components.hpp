@@ -98,6 +98,9 @@ class DisplacementChambers final : public Component {
   // up the next call.
   void to_state(double phi, double beta, const double* p, double* x) const;
   void to_pressures(double phi, double beta, const double* x, double* p, int* hints) const;
+  // Every DC and port pressure of x below p_limit (and the masses positive), without inverting
+  // the fluid: a mass over its volume against the density at p_limit.
+  bool pressures_below(double phi, double beta, const double* x, double p_limit) const;
   int n_dc() const { return n_dc_; }
   // Index of the shaft angle among this component's states; -1 at constant speed.
   int i_phi() const { return i_phi_; }

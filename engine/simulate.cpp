@@ -23,7 +23,7 @@ constexpr double kStoredShare = 0.05;  // scale of the stored mass: 5 % of the m
 // A fresh Jacobian every 5 steps (CVODE: 51). With the chambers' masses as states the Jacobian
 // carries dp/dm = K/m, which moves with every pressure swing; a stale one let a port opening's
 // Newton iterates settle 150 Pa off in p_HP (a q_A ripple 6 % too large at 600 rpm / 13.7 bar /
-// 47 %) and cost failed steps. Every 5: 11 % fewer steps and right-hand sides over the DOE, 3%
+// 47 %) and cost failed steps. Every 5: 11 % fewer steps and right-hand sides over the DOE, 3 %
 // fewer instructions per revolution with the extra Jacobians, and that case within 0.1 %.
 constexpr int kJacobianSteps = 5;
 
@@ -61,8 +61,12 @@ void check_physical(const Case& c, const FullPumpModel& model, double t, const d
   bool finite = true;
   for (int i = 0; i < model.size(); ++i) finite = finite && std::isfinite(y[i]);
   const bool overran = beta < g.beta_min - margin || beta > g.beta_max + margin;
-  thread_local std::vector<double> p;  // no allocation per call on the hot path
-  p.resize(n_dc + 2);
+  constexpr double kPressureBound = 2000e5;
+  // The hot path compares masses with the bound's density; only a failing state is inverted.
+  if (finite && !overran && p_d_gauge + kAtmosphere <= kPressureBound &&
+      model.pressures_below(t, y, kPressureBound))
+    return;
+  std::vector<double> p(n_dc + 2);
   model.pressures(t, y, p.data());
   const int i_hp = model.i_hp(), i_lp = model.i_lp();
   double p_max = std::max(p[i_hp], p[i_lp]);
@@ -72,8 +76,7 @@ void check_physical(const Case& c, const FullPumpModel& model, double t, const d
   }
   finite = finite && std::isfinite(p[i_hp]) && std::isfinite(p[i_lp]);
   p_max = std::max(p_max, p_d_gauge + kAtmosphere);
-  const bool too_high = p_max > 2000e5;
-  if (finite && !overran && !too_high) return;  // the hot path builds no strings
+  const bool too_high = !(p_max <= kPressureBound);
   std::ostringstream m;
   m.precision(6);
   if (!finite) m << "non-finite state; ";
