@@ -208,61 +208,54 @@ double hermite_volume(const double* a, const double* b, double t, double h) {
 }
 }  // namespace
 
-void GeometryTables::lookup(int dc, double phi, double beta, double* out) const {
+// Inlined into both callers: they run per DC on every right-hand side.
+[[gnu::always_inline]] inline GeometryTables::Cell GeometryTables::locate(int dc, double phi,
+                                                                          double beta) const {
   double x = phi * inv_dphi_;
   x -= n_phi_ * std::floor(x / n_phi_);
   int i0 = static_cast<int>(x);
   if (i0 >= n_phi_) i0 = 0;  // x rounded up to exactly n_phi
   const double fx = x - i0;
-  if (fixed_) {  // one blended row: interpolate in phi only
+  if (fixed_) {  // one blended row: phi only
     const int i1 = (i0 + 1 == n_phi_) ? 0 : i0 + 1;
-    const double* a = &fixed_row_[(static_cast<size_t>(dc) * n_phi_ + i0) * kGeoCount];
-    const double* b = &fixed_row_[(static_cast<size_t>(dc) * n_phi_ + i1) * kGeoCount];
-    for (int q = 0; q < kGeoCount; ++q) out[q] = a[q] + fx * (b[q] - a[q]);
-    out[kV] = hermite_volume(a, b, fx, rows_->phi_step());
-    return;
+    return {&fixed_row_[(static_cast<size_t>(dc) * n_phi_ + i0) * kGeoCount],
+            &fixed_row_[(static_cast<size_t>(dc) * n_phi_ + i1) * kGeoCount],
+            nullptr,
+            nullptr,
+            fx,
+            0.0};
   }
   double y = (beta - beta0_) * inv_dbeta_;
   if (y < j_lo_) y = j_lo_;
   if (y > j_hi_) y = j_hi_;
   int j0 = static_cast<int>(y);
   if (j0 >= j_hi_) j0 = j_hi_ - 1;
-  const double fy = y - j0;
   // Both cell corners i0, i0 + 1 are in i0's block (it holds the next block's first entry too).
   const int k = i0 / GeometryRows::kBlock, o = (i0 - k * GeometryRows::kBlock) * kGeoCount;
   const double* a = rows_->block(j0, dc, k) + o;
-  const double* b = a + kGeoCount;
   const double* c = rows_->block(j0 + 1, dc, k) + o;
-  const double* d = c + kGeoCount;
+  return {a, a + kGeoCount, c, c + kGeoCount, fx, y - j0};
+}
+
+void GeometryTables::lookup(int dc, double phi, double beta, double* out) const {
+  const Cell q = locate(dc, phi, beta);
+  const double h = rows_->phi_step(), fx = q.fx, fy = q.fy;
+  if (q.c == nullptr) {  // one blended row: interpolate in phi only
+    for (int k = 0; k < kGeoCount; ++k) out[k] = q.a[k] + fx * (q.b[k] - q.a[k]);
+    out[kV] = hermite_volume(q.a, q.b, fx, h);
+    return;
+  }
   const double w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
-  for (int q = 0; q < kGeoCount; ++q) out[q] = w00 * a[q] + w10 * b[q] + w01 * c[q] + w11 * d[q];
-  out[kV] = (1 - fy) * hermite_volume(a, b, fx, rows_->phi_step()) +
-            fy * hermite_volume(c, d, fx, rows_->phi_step());
+  for (int k = 0; k < kGeoCount; ++k)
+    out[k] = w00 * q.a[k] + w10 * q.b[k] + w01 * q.c[k] + w11 * q.d[k];
+  out[kV] = (1 - fy) * hermite_volume(q.a, q.b, fx, h) + fy * hermite_volume(q.c, q.d, fx, h);
 }
 
 double GeometryTables::volume(int dc, double phi, double beta) const {
-  double x = phi * inv_dphi_;
-  x -= n_phi_ * std::floor(x / n_phi_);
-  int i0 = static_cast<int>(x);
-  if (i0 >= n_phi_) i0 = 0;
-  const double fx = x - i0;
+  const Cell q = locate(dc, phi, beta);
   const double h = rows_->phi_step();
-  if (fixed_) {
-    const int i1 = (i0 + 1 == n_phi_) ? 0 : i0 + 1;
-    return hermite_volume(&fixed_row_[(static_cast<size_t>(dc) * n_phi_ + i0) * kGeoCount],
-                          &fixed_row_[(static_cast<size_t>(dc) * n_phi_ + i1) * kGeoCount], fx, h);
-  }
-  double y = (beta - beta0_) * inv_dbeta_;
-  if (y < j_lo_) y = j_lo_;
-  if (y > j_hi_) y = j_hi_;
-  int j0 = static_cast<int>(y);
-  if (j0 >= j_hi_) j0 = j_hi_ - 1;
-  const double fy = y - j0;
-  const int k = i0 / GeometryRows::kBlock, o = (i0 - k * GeometryRows::kBlock) * kGeoCount;
-  const double* a = rows_->block(j0, dc, k) + o;
-  const double* c = rows_->block(j0 + 1, dc, k) + o;
-  return (1 - fy) * hermite_volume(a, a + kGeoCount, fx, h) +
-         fy * hermite_volume(c, c + kGeoCount, fx, h);
+  if (q.c == nullptr) return hermite_volume(q.a, q.b, q.fx, h);
+  return (1 - q.fy) * hermite_volume(q.a, q.b, q.fx, h) + q.fy * hermite_volume(q.c, q.d, q.fx, h);
 }
 
 GeoRow GeometryTables::exact(int dc, double phi, double beta) const {

@@ -161,6 +161,13 @@ class GeometryTables {
 
  private:
   void init(double beta_lo, double beta_hi);
+  // The cell (dc, phi, beta) falls in: its phi-corners a, b in the lower beta row and c, d in the
+  // upper one (c, d null for a fixed table), and the position (fx, fy) in it.
+  struct Cell {
+    const double *a, *b, *c, *d;
+    double fx, fy;
+  };
+  Cell locate(int dc, double phi, double beta) const;
 
   std::shared_ptr<const GeometryRows> rows_;
   int n_phi_, j_lo_, j_hi_;

@@ -318,19 +318,17 @@ bool DisplacementChambers::evaluate_outputs(const Context& ctx, Scratch* s, doub
   // derivatives() and jacobian() at the same context reuse them.
   const FluidTable& fluid = *fluid_;
   const double R_t = f_.rho_hat_tank;
+  const double R_hp = R_t * y[n_dc_] / pump.lines.V_HP, R_lp = R_t * y[n_dc_ + 1] / pump.lines.V_LP;
   {
-    const FluidTable::Inverse hp =
-        fluid.from_density(R_t * y[n_dc_] / pump.lines.V_HP, w.hint[n_dc_]);
-    const FluidTable::Inverse lp =
-        fluid.from_density(R_t * y[n_dc_ + 1] / pump.lines.V_LP, w.hint[n_dc_ + 1]);
+    const FluidTable::Inverse hp = fluid.from_density(R_hp, w.hint[n_dc_]);
+    const FluidTable::Inverse lp = fluid.from_density(R_lp, w.hint[n_dc_ + 1]);
     if (!(std::isfinite(hp.p) && std::isfinite(lp.p))) return false;
     w.p_hp = hp.p;
     w.p_lp = lp.p;
-    w.f_hp = {hp.K, 0.0, R_t * y[n_dc_] / pump.lines.V_HP};
-    w.f_lp = {lp.K, 0.0, R_t * y[n_dc_ + 1] / pump.lines.V_LP};
+    w.f_hp = {hp.K, 0.0, R_hp};
+    w.f_lp = {lp.K, 0.0, R_lp};
   }
-  const double iK_hp = 1 / w.f_hp.K, iK_lp = 1 / w.f_lp.K, R_hp = w.f_hp.rho_hat,
-               R_lp = w.f_lp.rho_hat;
+  const double iK_hp = 1 / w.f_hp.K, iK_lp = 1 / w.f_lp.K;
   double m_floor = 0;
   for (int i = 0; i < n_dc_; ++i) {
     const GeoRow& q = w.geo[i];
