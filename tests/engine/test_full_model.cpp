@@ -21,44 +21,66 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 
 using testing::table2_json;
 
-// Runs a little, then compares J with central differences of f at the reached state.
-void check_jacobian(const Case& c) {
-  auto geo = build_geometry_tables(c);
-  auto areas = build_area_table(*c.pump, c.run.tables);
-  FullPumpModel m(c, geo, areas);
+// Table 2 at 60 % displacement with a free stator driven by a constant control flow.
+nlohmann::json free_stator_json() {
+  nlohmann::json j = table2_json();
+  j["operating_point"]["displacement_fraction"] = 0.6;
+  j["model"]["stator"] = {
+      {"mode", "free"}, {"Q_D_lpm", {{0.0, 0.5}, {1.0, 0.5}}}, {"p_D0_bar", 3.0}};
+  return j;
+}
+
+// Integrates the full model of c from its initial state to each fraction of a revolution and
+// calls check(model, t, y, f, J) with the reached state, f and the analytic Jacobian there.
+template <class Check>
+void at_reached_states(const Case& c, std::initializer_list<double> fractions, Check check) {
+  FullPumpModel m(c, build_geometry_tables(c), build_area_table(*c.pump, c.run.tables));
   const int n = m.size();
   solvers::OdeOptions o;
   o.atol = m.abs_tolerances();
   solvers::CvodeIntegrator cv(m, o);
-  const std::vector<std::string> units = m.system().state_units();
-  std::vector<double> y(n), f(n), fp(n), fm(n);
+  std::vector<double> y(n), f(n);
   m.initial_state(y.data());
   cv.reset(0, y.data());
   const double T = 2 * std::numbers::pi / c.op.omega;
-  for (double frac : {0.37, 0.61, 1.23}) {
+  for (double frac : fractions) {
     cv.step_to(frac * T);
     const double t = cv.time();
     std::copy(cv.state(), cv.state() + n, y.begin());
     ASSERT_TRUE(m.rhs(t, y.data(), f.data()));
     Eigen::MatrixXd J(n, n);
     ASSERT_TRUE(m.jacobian(t, y.data(), f.data(), J));
-    for (int j = 0; j < n; ++j) {
-      std::vector<double> yp = y, ym = y;
-      // The DC and port masses by 1e-9 relative (1.5 Pa in oil), the rest relatively.
-      const double h = units[j] == "m^3" ? 1e-9 * std::max(std::abs(y[j]), 1e-9)
-                                         : 1e-6 * std::max(1.0, std::abs(y[j]));
-      yp[j] += h;
-      ym[j] -= h;
-      m.rhs(t, yp.data(), fp.data());
-      m.rhs(t, ym.data(), fm.data());
-      for (int i = 0; i < n; ++i) {
-        const double fd = (fp[i] - fm[i]) / (2 * h);
-        const double scale =
-            std::abs(fd) + std::abs(J(i, j)) + 1e-6 * (std::abs(J.col(j).maxCoeff()) + 1);
-        EXPECT_NEAR(J(i, j), fd, 2e-3 * scale) << "d f" << i << " / d y" << j << " at t = " << t;
-      }
-    }
+    check(m, t, y, f, J);
   }
+}
+
+// Runs a little, then compares J with central differences of f at the reached state.
+void check_jacobian(const Case& c) {
+  at_reached_states(c, {0.37, 0.61, 1.23},
+                    [](FullPumpModel& m, double t, const std::vector<double>& y,
+                       const std::vector<double>&, const Eigen::MatrixXd& J) {
+                      const int n = m.size();
+                      const std::vector<std::string> units = m.system().state_units();
+                      std::vector<double> fp(n), fm(n);
+                      for (int j = 0; j < n; ++j) {
+                        std::vector<double> yp = y, ym = y;
+                        // The DC and port masses by 1e-9 relative (1.5 Pa in oil), the rest
+                        // relatively.
+                        const double h = units[j] == "m^3" ? 1e-9 * std::max(std::abs(y[j]), 1e-9)
+                                                           : 1e-6 * std::max(1.0, std::abs(y[j]));
+                        yp[j] += h;
+                        ym[j] -= h;
+                        m.rhs(t, yp.data(), fp.data());
+                        m.rhs(t, ym.data(), fm.data());
+                        for (int i = 0; i < n; ++i) {
+                          const double fd = (fp[i] - fm[i]) / (2 * h);
+                          const double scale = std::abs(fd) + std::abs(J(i, j)) +
+                                               1e-6 * (std::abs(J.col(j).maxCoeff()) + 1);
+                          EXPECT_NEAR(J(i, j), fd, 2e-3 * scale)
+                              << "d f" << i << " / d y" << j << " at t = " << t;
+                        }
+                      }
+                    });
 }
 
 // Why the mass balance is exact: the volumes' masses plus the mass delivered, less the mass drawn
@@ -67,47 +89,30 @@ void check_jacobian(const Case& c) {
 // J) = c^T. Upstream-density orifices; with the text's form the rate is not zero.
 TEST(FullModel, TheMassBalanceIsALinearInvariantOfTheRightHandSideAndTheJacobian) {
   for (const bool free : {false, true}) {
-    nlohmann::json j = table2_json();
-    if (free) {
-      j["operating_point"]["displacement_fraction"] = 0.6;
-      j["model"]["stator"] = {
-          {"mode", "free"}, {"Q_D_lpm", {{0.0, 0.5}, {1.0, 0.5}}}, {"p_D0_bar", 3.0}};
-    }
-    const Case c = parse_case(j, "test", VDVP_SOURCE_DIR);
-    FullPumpModel m(c, build_geometry_tables(c), build_area_table(*c.pump, c.run.tables));
-    const auto& dc = static_cast<const DisplacementChambers&>(m.system().component("dc"));
-    const int n = m.size();
-    std::vector<double> w(n, 0.0);
-    for (int i = 0; i < m.n_dc() + 2; ++i) w[i] = 1;
-    w[dc.i_mass_out()] = 1;
-    w[dc.i_mass_in()] = -1;
-    w[dc.i_mass_floor()] = -1;
-    solvers::OdeOptions o;
-    o.atol = m.abs_tolerances();
-    solvers::CvodeIntegrator cv(m, o);
-    std::vector<double> y(n), f(n);
-    m.initial_state(y.data());
-    cv.reset(0, y.data());
-    const double T = 2 * std::numbers::pi / c.op.omega;
-    for (double frac : {0.21, 0.37, 0.61, 0.9, 1.23}) {
-      cv.step_to(frac * T);
-      const double t = cv.time();
-      std::copy(cv.state(), cv.state() + n, y.begin());
-      ASSERT_TRUE(m.rhs(t, y.data(), f.data()));
-      Eigen::MatrixXd J(n, n);
-      ASSERT_TRUE(m.jacobian(t, y.data(), f.data(), J));
-      double sum = 0, size = 0;
-      for (int i = 0; i < n; ++i) sum += w[i] * f[i], size += std::abs(w[i] * f[i]);
-      EXPECT_NEAR(sum, 0.0, 1e-13 * size) << "c^T f at t = " << t;
-      for (int k = 0; k < n; ++k) {
-        double s = 0, a = 0;
-        for (int i = 0; i < n; ++i) s += w[i] * J(i, k), a += std::abs(w[i] * J(i, k));
-        // The chambers' own columns are analytic; the stator's reach them through beta, which the
-        // composer differentiates (to ~1e-8).
-        const double tol = k < dc.num_states() ? 1e-12 : 1e-6;
-        EXPECT_NEAR(s, 0.0, tol * a + 1e-300) << "c^T J column " << k << " at t = " << t;
-      }
-    }
+    const Case c = parse_case(free ? free_stator_json() : table2_json(), "test", VDVP_SOURCE_DIR);
+    at_reached_states(
+        c, {0.21, 0.37, 0.61, 0.9, 1.23},
+        [](FullPumpModel& m, double t, const std::vector<double>&, const std::vector<double>& f,
+           const Eigen::MatrixXd& J) {
+          const auto& dc = static_cast<const DisplacementChambers&>(m.system().component("dc"));
+          const int n = m.size();
+          std::vector<double> w(n, 0.0);
+          for (int i = 0; i < m.n_dc() + 2; ++i) w[i] = 1;
+          w[dc.i_mass_out()] = 1;
+          w[dc.i_mass_in()] = -1;
+          w[dc.i_mass_floor()] = -1;
+          double sum = 0, size = 0;
+          for (int i = 0; i < n; ++i) sum += w[i] * f[i], size += std::abs(w[i] * f[i]);
+          EXPECT_NEAR(sum, 0.0, 1e-13 * size) << "c^T f at t = " << t;
+          for (int k = 0; k < n; ++k) {
+            double s = 0, a = 0;
+            for (int i = 0; i < n; ++i) s += w[i] * J(i, k), a += std::abs(w[i] * J(i, k));
+            // The chambers' own columns are analytic; the stator's reach them through beta, which
+            // the composer differentiates (to ~1e-8).
+            const double tol = k < dc.num_states() ? 1e-12 : 1e-6;
+            EXPECT_NEAR(s, 0.0, tol * a + 1e-300) << "c^T J column " << k << " at t = " << t;
+          }
+        });
   }
 }
 
@@ -116,11 +121,7 @@ TEST(FullModel, JacobianMatchesFiniteDifferencesLocked) {
 }
 
 TEST(FullModel, JacobianMatchesFiniteDifferencesFreeStator) {
-  nlohmann::json j = table2_json();
-  j["operating_point"]["displacement_fraction"] = 0.6;
-  j["model"]["stator"] = {
-      {"mode", "free"}, {"Q_D_lpm", {{0.0, 0.5}, {1.0, 0.5}}}, {"p_D0_bar", 3.0}};
-  check_jacobian(parse_case(j, "test", VDVP_SOURCE_DIR));
+  check_jacobian(parse_case(free_stator_json(), "test", VDVP_SOURCE_DIR));
 }
 
 // The text's orifice form (one volume flow on both sides) keeps its own Jacobian; the default
